@@ -1,0 +1,1 @@
+"""Vehicle data: load, validate, convert units and axes; the frozen data model."""

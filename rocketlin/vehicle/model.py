@@ -1,0 +1,594 @@
+"""The frozen vehicle data model: everything in SI units and rocketlin's body frame.
+
+Body frame: right-handed, x forward along the vehicle axis, origin at the vehicle's declared
+reference point (positions are "stations" measured along x from it). Pitch plane is x–z
+(rotation about y), yaw plane is x–y (rotation about z); see :mod:`rocketlin.frames`.
+
+Units (SI throughout): lengths m, masses kg, inertias kg·m², forces N, pressures Pa, angles rad,
+frequencies rad/s, times s. Mass-normalised mode shapes: translations m/√kg, rotations rad/√kg.
+
+Mass properties of a :class:`TimeSlice` are those of the **whole vehicle** at that time (body,
+engines, all propellant, slosh masses included), the figures a trajectory group delivers. Which
+of those masses the FEM modes contain is declared by :class:`FEMBody` (Barrows & Orr 2021, ch. 2:
+integrated body = slosh masses and engines locked into the FEM; reduced body = removed from it).
+The plant builder derives reduced-body properties from these totals when it needs them.
+
+All arrays are read-only copies; all containers are tuples or read-only mappings.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from .._frozen import frozen_array, frozen_mapping
+from ..errors import VehicleDataError
+from ..frames import Frame
+
+__all__ = [
+    "DOF_NAMES",
+    "FEMBody",
+    "Station",
+    "Engine",
+    "SloshTank",
+    "Sensor",
+    "ActuatorSpec",
+    "FilterSpec",
+    "AxisGains",
+    "GainSchedule",
+    "ControllerSpec",
+    "Criteria",
+    "MassProperties",
+    "Aero",
+    "SloshState",
+    "ModeSet",
+    "TimeSlice",
+    "Vehicle",
+]
+
+DOF_NAMES = ("tx", "ty", "tz", "rx", "ry", "rz")
+"""Order of the 6 degrees of freedom in every mode-shape array."""
+
+SensorKind = Literal["rate_gyro", "attitude", "accelerometer"]
+SloshModel = Literal["spring", "pendulum"]
+ActuatorModel = Literal["first_order", "second_order", "third_order", "hydraulic"]
+FilterKind = Literal["lowpass2", "butterworth", "notch", "leadlag", "tf"]
+
+
+@dataclass(frozen=True)
+class FEMBody:
+    """Which masses the structural model (and so its modes) contains.
+
+    Parameters
+    ----------
+    includes_slosh : bool
+        True when the slosh masses are locked into the FEM (integrated body for slosh).
+    includes_engines : bool
+        True when the gimballed engines are locked into the FEM (integrated body for engines).
+    """
+
+    includes_slosh: bool
+    includes_engines: bool
+
+    @property
+    def kind(self) -> Literal["integrated", "reduced", "mixed"]:
+        """``'integrated'`` (both in), ``'reduced'`` (both out) or ``'mixed'``."""
+        if self.includes_slosh and self.includes_engines:
+            return "integrated"
+        if not self.includes_slosh and not self.includes_engines:
+            return "reduced"
+        return "mixed"
+
+
+@dataclass(frozen=True)
+class Station:
+    """A named point of the vehicle. ``position``: (3,) m, body frame."""
+
+    name: str
+    position: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", frozen_array(self.position))
+
+    @property
+    def x(self) -> float:
+        """Axial station, m (positive forward of the reference)."""
+        return float(self.position[0])
+
+
+@dataclass(frozen=True)
+class Engine:
+    """A rocket engine; thrust is per slice (:attr:`TimeSlice.thrust`).
+
+    Parameters
+    ----------
+    name : str
+    station : str
+        Name of the gimbal station.
+    position : ndarray, shape (3,)
+        Gimbal point, m, body frame.
+    mass : float
+        Moving (gimballed) mass m_e, kg.
+    cg_offset : float
+        l_e, distance of the engine c.g. aft of the gimbal, m.
+    inertia_gimbal : float
+        I_eg, moment of inertia of the moving mass about the gimbal (pitch/yaw axes), kg·m².
+    gimballed : bool
+        False for fixed engines: they thrust but do not steer.
+    max_deflection : float
+        Gimbal travel limit, rad.
+    """
+
+    name: str
+    station: str
+    position: np.ndarray
+    mass: float
+    cg_offset: float
+    inertia_gimbal: float
+    gimballed: bool = True
+    max_deflection: float = np.deg2rad(8.0)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", frozen_array(self.position))
+
+    @property
+    def first_moment(self) -> float:
+        """S_e = m_e·l_e, kg·m."""
+        return self.mass * self.cg_offset
+
+
+@dataclass(frozen=True)
+class SloshTank:
+    """A propellant tank with a sloshing mode; per-slice values are in :class:`SloshState`.
+
+    ``model`` selects the spring-mass or the pendulum representation; ``position`` (3,) m is the
+    tank station (default location of the slosh mass).
+    """
+
+    name: str
+    station: str
+    position: np.ndarray
+    model: SloshModel = "spring"
+    propellant: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", frozen_array(self.position))
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """A motion sensor at a station (noise-free; dynamics are blocks, see ``rocketlin.blocks``).
+
+    ``kind``: ``'rate_gyro'`` (angular rate), ``'attitude'`` (IMU attitude) or
+    ``'accelerometer'`` (lateral specific force). ``position`` (3,) m, body frame.
+    """
+
+    name: str
+    kind: SensorKind
+    station: str
+    position: np.ndarray
+    bandwidth: float | None = None
+    damping: float = 0.7
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", frozen_array(self.position))
+
+
+@dataclass(frozen=True)
+class ActuatorSpec:
+    """TVC actuator description (all engines alike).
+
+    Parameters
+    ----------
+    model : {"first_order", "second_order", "third_order", "hydraulic"}
+    bandwidth : float
+        ω_a, rad/s (first order: 1/τ; second order: natural frequency).
+    damping : float
+        ζ_a of the second-order part.
+    pole : float or None
+        Extra real pole of the third-order model, rad/s.
+    rate_limit, position_limit : float or None
+        rad/s and rad, for describing-function gain reduction.
+    hydraulic : Mapping[str, float]
+        Parameters of the hydraulic model (SI), e.g. ``servo_bandwidth`` rad/s,
+        ``oil_stiffness``, ``rod_stiffness``, ``backup_stiffness`` N·m/rad, ``loop_gain`` 1/s,
+        ``load_feedback`` rad/(N·m).
+    """
+
+    model: ActuatorModel = "second_order"
+    bandwidth: float = 60.0
+    damping: float = 0.6
+    pole: float | None = None
+    rate_limit: float | None = None
+    position_limit: float | None = None
+    hydraulic: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "hydraulic", frozen_mapping(self.hydraulic))
+
+
+@dataclass(frozen=True)
+class FilterSpec:
+    """A filter in a controller path.
+
+    ``kind`` selects the family; ``params`` holds its SI parameters: ``lowpass2`` (omega rad/s,
+    zeta), ``butterworth`` (omega, order), ``notch`` (omega, zeta_num, zeta_den), ``leadlag``
+    (omega_zero, omega_pole) or ``tf`` (num, den: coefficient lists in s, highest power first).
+    ``path`` says where it acts: ``'rate'``, ``'attitude'``, ``'command'`` (after summing) or
+    ``'accel'``.
+    """
+
+    kind: FilterKind
+    params: Mapping[str, object]
+    path: Literal["rate", "attitude", "command", "accel"] = "command"
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "params", frozen_mapping(self.params))
+
+
+@dataclass(frozen=True)
+class AxisGains:
+    """Gains of one control axis: δ = −(kp·θ + kd·θ̇ + ki·∫θ + ka·a_lat), rad per rad (or per m/s²)."""
+
+    kp: float = 0.0
+    kd: float = 0.0
+    ki: float = 0.0
+    ka: float = 0.0
+
+
+@dataclass(frozen=True)
+class GainSchedule:
+    """Gains against flight time. ``times`` (n,) s; ``gains[axis][name]`` (n,) values."""
+
+    times: np.ndarray
+    gains: Mapping[str, Mapping[str, np.ndarray]]
+    interpolation: Literal["linear", "pchip"] = "linear"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "times", frozen_array(self.times))
+        object.__setattr__(
+            self,
+            "gains",
+            frozen_mapping(
+                {a: frozen_mapping({k: frozen_array(v) for k, v in g.items()}) for a, g in self.gains.items()}
+            ),
+        )
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """The flight control law as declared in the vehicle file.
+
+    Parameters
+    ----------
+    axes : Mapping[str, AxisGains]
+        Fixed gains per axis (``'pitch'``, ``'yaw'``, ``'roll'``); a schedule overrides them.
+    rate_blend : Mapping[str, float]
+        Rate-gyro name → blending weight (weights sum to 1).
+    attitude_sensor : str
+        Name of the IMU (attitude) sensor.
+    accelerometer : str or None
+        Name of the accelerometer used for load relief.
+    filters : tuple of FilterSpec
+    delay : float
+        Transport delay of the loop, s.
+    sample_rate : float or None
+        Flight computer rate, Hz (None: continuous design).
+    schedule : GainSchedule or None
+    mixing : ndarray or None
+        (2·n_engines, n_axes) map from axis commands to engine deflections (δ_p, δ_y per engine,
+        engines in vehicle order); None lets the plant builder derive it from geometry.
+    """
+
+    axes: Mapping[str, AxisGains] = field(default_factory=dict)
+    rate_blend: Mapping[str, float] = field(default_factory=dict)
+    attitude_sensor: str = ""
+    accelerometer: str | None = None
+    filters: tuple[FilterSpec, ...] = ()
+    delay: float = 0.0
+    sample_rate: float | None = None
+    schedule: GainSchedule | None = None
+    mixing: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "axes", frozen_mapping(self.axes))
+        object.__setattr__(self, "rate_blend", frozen_mapping(self.rate_blend))
+        object.__setattr__(self, "filters", tuple(self.filters))
+        if self.mixing is not None:
+            object.__setattr__(self, "mixing", frozen_array(self.mixing))
+
+
+@dataclass(frozen=True)
+class Criteria:
+    """Stability-margin requirements (nominal by default; dispersed values separately).
+
+    Gain margins in dB, phase margins in degrees, delay margin in s. Flex and slosh
+    gain-stabilised modes must peak at or below ``-flex_gain_margin_db``.
+    """
+
+    rigid_gain_margin_db: float = 6.0
+    aero_gain_margin_db: float = 6.0
+    phase_margin_deg: float = 30.0
+    flex_gain_margin_db: float = 6.0
+    flex_phase_margin_deg: float = 30.0
+    slosh_gain_margin_db: float = 6.0
+    slosh_phase_margin_deg: float = 30.0
+    delay_margin_s: float = 0.0
+    disk_margin_db: float = 0.0
+    dispersed_gain_margin_db: float = 3.0
+    dispersed_phase_margin_deg: float = 20.0
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Whole-vehicle mass properties. mass kg; cg (3,) m body frame; inertia (3,3) kg·m² about cg."""
+
+    mass: float
+    cg: np.ndarray
+    inertia: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "cg", frozen_array(self.cg))
+        object.__setattr__(self, "inertia", frozen_array(self.inertia))
+
+
+@dataclass(frozen=True)
+class Aero:
+    """Linear aerodynamics at a slice.
+
+    Parameters
+    ----------
+    n_alpha : float
+        N_α = q̄·S·C_Nα, normal-force slope, N/rad (pitch; yaw uses ``n_beta``).
+    x_cp : float
+        Centre-of-pressure station, m (body x).
+    n_beta : float
+        Side-force slope for the yaw plane, N/rad (axisymmetric vehicles: equal to n_alpha).
+    cn_alpha, ref_area : float or None
+        C_Nα (1/rad) and S (m²) when the file gave them.
+    """
+
+    n_alpha: float
+    x_cp: float
+    n_beta: float
+    cn_alpha: float | None = None
+    ref_area: float | None = None
+
+
+@dataclass(frozen=True)
+class SloshState:
+    """The sloshing propellant of one tank at one slice.
+
+    Parameters
+    ----------
+    tank : str
+    mass : float
+        Slosh mass m_s, kg.
+    position : ndarray, shape (3,)
+        Location of the slosh mass (spring model) = pendulum bob at rest, m, body frame.
+    frequency : float
+        ω_s, rad/s, at this slice's axial acceleration.
+    damping : float
+        ζ_s (fraction of critical).
+    pendulum_length : float
+        L_p = a_x/ω_s², m (the hinge is L_p forward of ``position``).
+    """
+
+    tank: str
+    mass: float
+    position: np.ndarray
+    frequency: float
+    damping: float
+    pendulum_length: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", frozen_array(self.position))
+
+    @property
+    def hinge(self) -> np.ndarray:
+        """Pendulum hinge point, m, body frame (``pendulum_length`` forward of the bob)."""
+        return frozen_array(self.position + np.array([self.pendulum_length, 0.0, 0.0]))
+
+
+@dataclass(frozen=True)
+class ModeSet:
+    """Free-free structural modes sampled at the vehicle's named stations.
+
+    Parameters
+    ----------
+    frequencies : ndarray, shape (n_modes,)
+        ω_i, rad/s, ascending not required.
+    damping : ndarray, shape (n_modes,)
+        ζ_i.
+    stations : tuple of str, length n_stations
+    shapes : ndarray, shape (n_stations, 6, n_modes)
+        Mass-normalised shapes in the body frame, DOFs :data:`DOF_NAMES`: translations m/√kg,
+        rotations rad/√kg.
+    labels : tuple of str, length n_modes
+        Names used for model states (e.g. ``'bend1'``).
+    body : FEMBody
+        Which masses the FEM that produced the modes contains.
+    source : str
+        File the modes came from (for messages).
+    """
+
+    frequencies: np.ndarray
+    damping: np.ndarray
+    stations: tuple[str, ...]
+    shapes: np.ndarray
+    labels: tuple[str, ...]
+    body: FEMBody
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "frequencies", frozen_array(self.frequencies))
+        object.__setattr__(self, "damping", frozen_array(self.damping))
+        object.__setattr__(self, "shapes", frozen_array(self.shapes))
+        object.__setattr__(self, "stations", tuple(self.stations))
+        object.__setattr__(self, "labels", tuple(self.labels))
+        n = self.frequencies.shape[0]
+        if self.frequencies.ndim != 1 or self.damping.shape != (n,):
+            raise VehicleDataError(
+                f"{self.source}: mode frequencies and damping must both have shape (n_modes,);"
+                f" got {self.frequencies.shape} and {self.damping.shape}"
+            )
+        if self.shapes.shape != (len(self.stations), 6, n):
+            raise VehicleDataError(
+                f"{self.source}: mode shapes must have shape (n_stations={len(self.stations)}, 6,"
+                f" n_modes={n}); got {self.shapes.shape}"
+            )
+        if len(self.labels) != n or len(set(self.labels)) != n:
+            raise VehicleDataError(f"{self.source}: need {n} distinct mode labels, got {self.labels}")
+
+    @property
+    def count(self) -> int:
+        """Number of modes."""
+        return int(self.frequencies.shape[0])
+
+    def shape(self, station: str) -> np.ndarray:
+        """Shapes at ``station``: (6, n_modes) array (read-only)."""
+        try:
+            i = self.stations.index(station)
+        except ValueError:
+            raise VehicleDataError(
+                f"{self.source}: no mode shapes at station {station!r}; have {list(self.stations)}"
+            ) from None
+        return self.shapes[i]
+
+    def select(self, indices: np.ndarray | list[int]) -> ModeSet:
+        """A new ModeSet keeping only the modes at ``indices`` (in that order)."""
+        idx = np.asarray(indices, dtype=int)
+        return ModeSet(
+            frequencies=self.frequencies[idx],
+            damping=self.damping[idx],
+            stations=self.stations,
+            shapes=self.shapes[:, :, idx],
+            labels=tuple(self.labels[i] for i in idx),
+            body=self.body,
+            source=self.source,
+        )
+
+
+@dataclass(frozen=True)
+class TimeSlice:
+    """The vehicle frozen at one flight time.
+
+    Parameters
+    ----------
+    t : float
+        Flight time, s.
+    mach : float
+    qbar : float
+        Dynamic pressure, Pa.
+    velocity : float
+        Airspeed, m/s.
+    mass : MassProperties
+        Whole-vehicle mass properties.
+    thrust : Mapping[str, float]
+        Thrust per engine name, N.
+    drag : float
+        Axial aerodynamic force, N.
+    aero : Aero
+    slosh : tuple of SloshState
+    modes : ModeSet
+    label : str
+        Name of the slice (e.g. ``'max-q'``).
+    """
+
+    t: float
+    mach: float
+    qbar: float
+    velocity: float
+    mass: MassProperties
+    thrust: Mapping[str, float]
+    drag: float
+    aero: Aero
+    slosh: tuple[SloshState, ...]
+    modes: ModeSet
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "thrust", frozen_mapping(self.thrust))
+        object.__setattr__(self, "slosh", tuple(self.slosh))
+
+    @property
+    def total_thrust(self) -> float:
+        """F = Σ thrust, N."""
+        return float(sum(self.thrust.values()))
+
+    @property
+    def axial_acceleration(self) -> float:
+        """a_x = (F − D)/m, m/s²."""
+        return (self.total_thrust - self.drag) / self.mass.mass
+
+    @property
+    def name(self) -> str:
+        """The label, or ``'t=<t>s'`` when there is none."""
+        return self.label or f"t={self.t:g}s"
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """A launch vehicle: configuration plus its time slices (SI, body frame).
+
+    ``units`` and ``frame`` record how the source file was written (for writing it back).
+    """
+
+    name: str
+    description: str
+    stations: Mapping[str, Station]
+    engines: tuple[Engine, ...]
+    tanks: tuple[SloshTank, ...]
+    sensors: tuple[Sensor, ...]
+    actuator: ActuatorSpec
+    controller: ControllerSpec
+    criteria: Criteria
+    fem_body: FEMBody
+    slices: tuple[TimeSlice, ...]
+    source: str = ""
+    units: str = "SI"
+    frame: Frame = field(default_factory=Frame)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stations", frozen_mapping(self.stations))
+        for name in ("engines", "tanks", "sensors", "slices"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+
+    def engine(self, name: str) -> Engine:
+        """The engine called ``name``."""
+        return _by_name(self.engines, name, "engine", self.source)
+
+    def tank(self, name: str) -> SloshTank:
+        """The slosh tank called ``name``."""
+        return _by_name(self.tanks, name, "tank", self.source)
+
+    def sensor(self, name: str) -> Sensor:
+        """The sensor called ``name``."""
+        return _by_name(self.sensors, name, "sensor", self.source)
+
+    def slice_at(self, t: float, *, atol: float = 1e-9) -> TimeSlice:
+        """The slice at flight time ``t`` (s); no interpolation."""
+        for s in self.slices:
+            if abs(s.t - t) <= atol:
+                return s
+        raise VehicleDataError(
+            f"{self.source}: no slice at t = {t:g} s; slices at {[s.t for s in self.slices]} s"
+        )
+
+    @property
+    def times(self) -> np.ndarray:
+        """Flight times of the slices, s, shape (n_slices,)."""
+        return frozen_array([s.t for s in self.slices])
+
+
+def _by_name(items, name, what, source):
+    for item in items:
+        if item.name == name:
+            return item
+    raise VehicleDataError(
+        f"{source}: no {what} called {name!r}; have {[i.name for i in items]}"
+    )
