@@ -1,0 +1,68 @@
+"""Rigid-body summary figures of a time slice (what ``rocketlin validate`` prints).
+
+Whole-vehicle quantities from the slice data (domain.md §3; Greensite, NASA CR-820 series):
+l_α = x_cp − x_cg (c.p. forward of c.g.), l_c = x_cg − x_g (gimbal aft of c.g., thrust-weighted
+over gimballed engines), μ_α = N_α·l_α/I_yy (aero instability, 1/s²; > 0 unstable) and
+μ_c = T_c·l_c/I_yy (control effectiveness, 1/s²), with T_c the gimballed thrust.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import TimeSlice, Vehicle
+
+__all__ = ["SliceSummary", "slice_summary"]
+
+
+@dataclass(frozen=True)
+class SliceSummary:
+    """Summary of one slice. Units: s, kg, m, 1/s², Hz."""
+
+    t: float
+    label: str
+    mass: float
+    x_cg: float
+    mu_alpha: float
+    mu_c: float
+    axial_acceleration: float
+    mode_frequencies_hz: tuple[float, ...]
+    slosh_frequencies_hz: tuple[tuple[str, float], ...]
+
+    def to_dict(self) -> dict:
+        """Plain-Python form (JSON-ready)."""
+        return {
+            "t": self.t,
+            "label": self.label,
+            "mass": self.mass,
+            "x_cg": self.x_cg,
+            "mu_alpha": self.mu_alpha,
+            "mu_c": self.mu_c,
+            "axial_acceleration": self.axial_acceleration,
+            "mode_frequencies_hz": list(self.mode_frequencies_hz),
+            "slosh_frequencies_hz": dict(self.slosh_frequencies_hz),
+        }
+
+
+def slice_summary(vehicle: Vehicle, s: TimeSlice) -> SliceSummary:
+    """Rigid-body figures of ``s`` (pitch plane, whole-vehicle mass properties)."""
+    x_cg = float(s.mass.cg[0])
+    i_yy = float(s.mass.inertia[1, 1])
+    gimballed = [(vehicle.engine(n), f) for n, f in s.thrust.items() if vehicle.engine(n).gimballed]
+    t_c = sum(f for _, f in gimballed)
+    moment = sum(f * (x_cg - e.position[0]) for e, f in gimballed)
+    mu_alpha = s.aero.n_alpha * (s.aero.x_cp - x_cg) / i_yy
+    freqs = tuple(sorted(float(w) / (2 * np.pi) for w in s.modes.frequencies))
+    return SliceSummary(
+        t=s.t,
+        label=s.name,
+        mass=s.mass.mass,
+        x_cg=x_cg,
+        mu_alpha=float(mu_alpha),
+        mu_c=float(moment / i_yy) if t_c else 0.0,
+        axial_acceleration=float(s.axial_acceleration),
+        mode_frequencies_hz=freqs,
+        slosh_frequencies_hz=tuple((st.tank, st.frequency / (2 * np.pi)) for st in s.slosh),
+    )
