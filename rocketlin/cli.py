@@ -53,7 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("validate", help="load and check a vehicle file; print a summary per slice")
     p.add_argument("vehicle", help="vehicle TOML file")
-    p.add_argument("--max-modes", type=int, default=6, help="mode frequencies shown per slice (default 6)")
+    p.add_argument(
+        "--max-modes", type=int, default=6, help="mode frequencies shown per slice (default 6)"
+    )
     p.set_defaults(func=_cmd_validate)
     return parser
 

@@ -69,7 +69,9 @@ class LinearSystem:
                 raise ModelError(f"system {self.name!r}: duplicate {attr[:-1]} names {dup}")
             object.__setattr__(self, attr, names)
         if self.dt is not None and not (np.isfinite(self.dt) and self.dt > 0):
-            raise ModelError(f"system {self.name!r}: dt must be a positive sample time in s or None")
+            raise ModelError(
+                f"system {self.name!r}: dt must be a positive sample time in s or None"
+            )
 
     # ----------------------------------------------------------------- sizes and lookup
     @property
@@ -110,7 +112,9 @@ class LinearSystem:
     ) -> LinearSystem:
         """The system restricted to the named inputs and outputs (same states)."""
         ii = [self.input_index(s) for s in inputs] if inputs is not None else range(self.ninputs)
-        oo = [self.output_index(s) for s in outputs] if outputs is not None else range(self.noutputs)
+        oo = (
+            [self.output_index(s) for s in outputs] if outputs is not None else range(self.noutputs)
+        )
         ii, oo = list(ii), list(oo)
         return LinearSystem(
             self.A,
@@ -197,7 +201,9 @@ class LinearSystem:
             sys = control.tf2ss(sys)
         if not isinstance(sys, control.StateSpace):
             raise ModelError(f"expected a control.StateSpace or TransferFunction, got {type(sys)}")
-        dt = None if (sys.dt is None or sys.dt == 0) else (None if sys.dt is True else float(sys.dt))
+        dt = (
+            None if (sys.dt is None or sys.dt == 0) else (None if sys.dt is True else float(sys.dt))
+        )
         if sys.dt is True:
             raise ModelError("discrete system with unspecified sample time (dt=True); give dt in s")
         return cls(
@@ -252,4 +258,6 @@ def _index(names: tuple[str, ...], name: str, what: str, sysname: str) -> int:
     try:
         return names.index(name)
     except ValueError:
-        raise ModelError(f"system {sysname!r} has no {what} {name!r}; its {what}s are {list(names)}") from None
+        raise ModelError(
+            f"system {sysname!r} has no {what} {name!r}; its {what}s are {list(names)}"
+        ) from None

@@ -10,8 +10,13 @@ Factors (exact by definition of the inch, foot and pound): 1 in = 0.0254 m, 1 ft
 1 lbf = 4.4482216152605 N, hence 1 slinch = 1 lbf·s²/in = 175.126835246… kg and
 1 slug = 1 lbf·s²/ft = 14.5939029372… kg (NIST SP 811, appendix B).
 
-Mass-normalised mode shapes have translation in length/√mass and rotation in 1/√mass
-(Barrows & Orr 2021, section 2.2): ``φ_SI = φ·L/√M`` and ``σ_SI = σ/√M``.
+Mass-normalised mode shapes (ΦᵀMΦ = I with M in the system's mass and mass·length² units) have
+translations in 1/√mass and rotations in rad/(length·√mass), the modal coordinate carrying
+length·√mass (Barrows & Orr 2021, section 2.2: the modal amplitudes are in inch·√slinch). Hence
+``φ_SI = φ/√M`` and ``σ_SI = σ/(L·√M)`` with M, L the mass and length factors; the ratio σ/φ
+(a slope per displacement, 1/length) converts as 1/L, as it must. (An earlier note converted φ
+as a length, which would make ΦᵀM_SIΦ = L²·I; a beam solved in both systems shows the rule
+above — ``tests/vehicle/test_modefiles.py``.)
 """
 
 from __future__ import annotations
@@ -95,8 +100,8 @@ DIMENSIONS: dict[str, Dimension] = {
         Dimension("stiffness_ei", mass=1, length=3, time=-2),
         Dimension("linear_density", mass=1, length=-1),
         Dimension("rotational_stiffness", mass=1, length=2, time=-2),
-        Dimension("mode_translation", length=1, mass=-0.5),
-        Dimension("mode_rotation", mass=-0.5),
+        Dimension("mode_translation", mass=-0.5),
+        Dimension("mode_rotation", length=-1, mass=-0.5),
     )
 }
 
@@ -123,6 +128,6 @@ _UNIT_NAMES = {
     "stiffness_ei": lambda s: f"{s.force_unit}·{_sq(s.length_unit)}",
     "linear_density": lambda s: f"{s.mass_unit}/{s.length_unit}",
     "rotational_stiffness": lambda s: f"{s.force_unit}·{s.length_unit}/rad",
-    "mode_translation": lambda s: f"{s.length_unit}/√{s.mass_unit}",
-    "mode_rotation": lambda s: f"rad/√{s.mass_unit}",
+    "mode_translation": lambda s: f"1/√{s.mass_unit}",
+    "mode_rotation": lambda s: f"rad/({s.length_unit}·√{s.mass_unit})",
 }

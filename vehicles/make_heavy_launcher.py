@@ -9,7 +9,8 @@ modes are mutually consistent:
   48–51, first stage 51–68 (clustered LOX and kerosene tanks, 4 fixed inboard and 4 gimballed
   outboard engines). Figures are rounded public Saturn IB numbers (``shared/data``), made
   consistent rather than copied.
-- **Trajectory**: a gravity turn from a 10 s vertical rise, integrated with thrust rising from
+- **Trajectory**: a pitch program (flight-path angle against time, zero angle of attack)
+  after a 10 s vertical rise, integrated with thrust rising from
   sea level to vacuum with ambient pressure, drag from a Mach-dependent C_D and an exponential
   atmosphere. Events (transonic, max q̄, max μ_α) are found on the trajectory.
 - **Propellant** depletes linearly with burn time; each cylindrical tank's sloshing mass, its
@@ -86,7 +87,18 @@ TANKS = [
 _R_OUT = 1.9
 ENGINES = [
     *(
-        (f"h1_{k + 1}", 1, 65.5, _R_OUT * np.cos(a), _R_OUT * np.sin(a), 700.0, 0.8, 750.0, 0.89e6, 1.0e6)
+        (
+            f"h1_{k + 1}",
+            1,
+            65.5,
+            _R_OUT * np.cos(a),
+            _R_OUT * np.sin(a),
+            700.0,
+            0.8,
+            750.0,
+            0.89e6,
+            1.0e6,
+        )
         for k, a in enumerate(np.deg2rad([45.0, 135.0, 225.0, 315.0]))
     ),
     ("j2", 2, 47.5, 0.0, 0.0, 1400.0, 1.0, 2100.0, 1.0e6, 1.0e6),
@@ -95,9 +107,9 @@ FIXED_THRUST_SL, FIXED_THRUST_VAC = 4 * 0.89e6, 4 * 1.0e6  # four inboard fixed 
 BURN1, BURN2, STAGING, IGNITION2 = 145.0, 470.0, 147.0, 150.0
 SENSORS = [
     ("imu", "attitude", 29.5),
-    ("gyro_fwd", "rate_gyro", 29.8),
+    ("gyro_fwd", "rate_gyro", 29.0),
     ("gyro_aft", "rate_gyro", 47.0),
-    ("accel", "accelerometer", 29.6),
+    ("accel", "accelerometer", 30.0),
 ]
 
 
@@ -126,17 +138,25 @@ def _atmosphere(h: float) -> tuple[float, float, float]:
 
 def drag_coefficient(mach: float) -> float:
     """Axial-force coefficient of a slender launcher: 0.30 subsonic, 0.55 transonic peak, 0.25 high."""
-    return 0.30 + 0.25 * np.exp(-((mach - 1.1) / 0.35) ** 2) - 0.05 * np.clip((mach - 1.5) / 2.0, 0.0, 1.0)
+    return (
+        0.30
+        + 0.25 * np.exp(-(((mach - 1.1) / 0.35) ** 2))
+        - 0.05 * np.clip((mach - 1.5) / 2.0, 0.0, 1.0)
+    )
 
 
 def normal_force_slope(mach: float) -> float:
     """C_Nα per rad (escape tower and capsule included): 3.2 subsonic, 4.2 peak near M 1.2."""
-    return 3.2 + 1.0 * np.exp(-((mach - 1.2) / 0.5) ** 2) - 0.6 * np.clip((mach - 1.5) / 3.0, 0.0, 1.0)
+    return (
+        3.2
+        + 1.0 * np.exp(-(((mach - 1.2) / 0.5) ** 2))
+        - 0.6 * np.clip((mach - 1.5) / 3.0, 0.0, 1.0)
+    )
 
 
 def centre_of_pressure(mach: float) -> float:
-    """c.p. station aft of the nose, m: forward-biased by the escape tower and capsule flare."""
-    return 22.0 - 3.0 * np.exp(-((mach - 1.2) / 0.6) ** 2)
+    """c.p. station aft of the nose, m: fins move it aft, the tower and capsule flare forward."""
+    return 37.0 - 4.0 * np.exp(-(((mach - 1.2) / 0.6) ** 2))
 
 
 def _thrust(stage: int, p_amb: float) -> tuple[dict, float]:
@@ -184,32 +204,34 @@ def _component_masses(t: float) -> dict:
 
 
 # --------------------------------------------------------------------------- trajectory
+def flight_path_angle(t: float) -> float:
+    """Pitch program, rad: vertical for 10 s, then down to 25° at first-stage burnout, 2° at 470 s."""
+    if t < 10.0:
+        return np.pi / 2
+    if t < BURN1:
+        return np.deg2rad(90.0 - 65.0 * ((t - 10.0) / (BURN1 - 10.0)) ** 0.8)
+    return np.deg2rad(25.0 - 23.0 * min((t - BURN1) / (470.0 - BURN1), 1.0))
+
+
 def trajectory(t_end: float = 480.0) -> callable:
     """Integrate the ascent; returns a function t → TrajectoryPoint."""
 
     def rhs(t, y):
-        v, gamma, h = y
+        v, h = y
+        gamma = flight_path_angle(t)
         stage = 1 if t < STAGING else 2
         burning = t < BURN1 or (IGNITION2 <= t < IGNITION2 + BURN2)
         rho, p, a = _atmosphere(h)
         thrusts, fixed = _thrust(stage, p)
         f = (sum(thrusts.values()) + fixed) if burning else 0.0
-        mach = v / a
-        drag = 0.5 * rho * v**2 * REF_AREA * drag_coefficient(mach)
-        m = total_mass(t)
-        vdot = (f - drag) / m - G0 * np.sin(gamma)
-        if t < 10.0:
-            gdot = 0.0
-        elif t < 15.0:
-            gdot = -np.deg2rad(2.0) / 5.0  # pitch-over kick
-        else:
-            gdot = -G0 * np.cos(gamma) / max(v, 1.0) * (1.0 - v**2 / (G0 * (6.371e6 + h)))
-        return [vdot, gdot, v * np.sin(gamma)]
+        drag = 0.5 * rho * v**2 * REF_AREA * drag_coefficient(v / a)
+        vdot = (f - drag) / total_mass(t) - G0 * np.sin(gamma)
+        return [vdot, v * np.sin(gamma)]
 
-    sol = solve_ivp(rhs, (0.0, t_end), [0.1, np.pi / 2, 0.0], max_step=0.5, dense_output=True, rtol=1e-8)
+    sol = solve_ivp(rhs, (0.0, t_end), [0.1, 0.0], max_step=0.5, dense_output=True, rtol=1e-8)
 
     def at(t: float) -> TrajectoryPoint:
-        v, _gamma, h = sol.sol(t)
+        v, h = sol.sol(t)
         stage = 1 if t < STAGING else 2
         rho, p, a = _atmosphere(h)
         thrusts, fixed = _thrust(stage, p)
@@ -284,7 +306,10 @@ def beam_at(t: float, a_x: float) -> tuple[BeamModel, dict]:
             if np.any(sel):
                 mpl[sel] += st["fixed_mass"] / (DX * np.count_nonzero(sel))
                 roll[sel] += st["fixed_mass"] / (DX * np.count_nonzero(sel)) * tank[5] ** 2 / 2.0
-    lumps = [PointMass(x=-s, mass=m, name=n) for n, s, m in LUMPS_UPPER + (LUMPS_LOWER if stage == 1 else [])]
+    lumps = [
+        PointMass(x=-s, mass=m, name=n)
+        for n, s, m in LUMPS_UPPER + (LUMPS_LOWER if stage == 1 else [])
+    ]
     if stage == 1:  # the upper-stage engine is locked structure until it ignites
         _n, _st, s_g, _y, _z, m_e, l_e, *_ = ENGINES[-1]
         lumps.append(PointMass(x=-(s_g + DX * round(l_e / DX)), mass=m_e, name="j2 (locked)"))
@@ -299,7 +324,9 @@ def beam_at(t: float, a_x: float) -> tuple[BeamModel, dict]:
     return beam, slosh
 
 
-def whole_vehicle(beam: BeamModel, slosh: dict, engines: list[tuple]) -> tuple[float, np.ndarray, np.ndarray]:
+def whole_vehicle(
+    beam: BeamModel, slosh: dict, engines: list[tuple]
+) -> tuple[float, np.ndarray, np.ndarray]:
     """Mass kg, c.g. (3,) m and inertia (3,3) kg·m² (body frame) of beam + slosh + moving engines."""
     mp = mass_properties(beam)
     points = [(st["mass"], np.array([-st["station"], 0.0, 0.0])) for st in slosh.values()]
@@ -345,7 +372,13 @@ def choose_slice_times(traj) -> list[tuple[str, float]]:
     return sorted(times, key=lambda item: item[1])
 
 
-def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, mode_formats: str = "native") -> Path:
+def build(
+    out: Path,
+    *,
+    units: str = "in-slinch-s",
+    frame: Frame | None = None,
+    mode_formats: str = "native",
+) -> Path:
     """Write the vehicle file ``out`` and its mode files in ``units`` and ``frame``.
 
     ``mode_formats = "native"`` writes punch files for stage-1 slices and node files for stage-2;
@@ -372,7 +405,7 @@ def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, 
     for name, _kind, s in SENSORS:
         stations[name] = s
     for tank in TANKS:
-        stations[f"{tank[0]}_tank"] = 0.5 * (tank[3] + tank[4])
+        stations[f"{tank[0]}_tank"] = DX * round(0.5 * (tank[3] + tank[4]) / DX)
     station_pos = {n: np.array([-s, 0.0, 0.0]) for n, s in stations.items()}
     for name, _st, s_g, y, z, *_ in ENGINES:
         station_pos[f"gimbal_{name}"] = np.array([-s_g, y, z])
@@ -391,7 +424,11 @@ def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, 
     }
     for name, p in station_pos.items():
         x, y, z = pos_body(p)
-        doc["stations"][name] = {"x": x, **({"y": y} if abs(y) > 0 else {}), **({"z": z} if abs(z) > 0 else {})}
+        doc["stations"][name] = {
+            "x": x,
+            **({"y": y} if abs(y) > 0 else {}),
+            **({"z": z} if abs(z) > 0 else {}),
+        }
     doc["engines"] = [
         {
             "name": name,
@@ -416,10 +453,16 @@ def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, 
         }
     )
     doc["tanks"] = [
-        {"name": t[0], "station": f"{t[0]}_tank", "model": "spring", "propellant": t[2]} for t in TANKS
+        {"name": t[0], "station": f"{t[0]}_tank", "model": "spring", "propellant": t[2]}
+        for t in TANKS
     ]
     doc["sensors"] = [
-        {"name": n, "kind": k, "station": n, **({"bandwidth": 150.0} if k != "accelerometer" else {})}
+        {
+            "name": n,
+            "kind": k,
+            "station": n,
+            **({"bandwidth": 150.0} if k != "accelerometer" else {}),
+        }
         for n, k, _s in SENSORS
     ]
     doc["actuator"] = {
@@ -431,7 +474,7 @@ def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, 
     }
     slice_tables = []
     sched_t, sched_kp, sched_kd = [], [], []
-    for k, (label, t) in enumerate(slices):
+    for label, t in slices:
         p = traj(t)
         engines_now = [e for e in ENGINES if e[1] == p.stage]
         mass_t = total_mass(t)
@@ -457,15 +500,40 @@ def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, 
         stem = f"t{int(round(t)):03d}"
         if mode_formats == "native" and p.stage == 1:
             path = mode_dir / f"{stem}.pch"
-            write_punch_modes(path, node_ids, modes.shapes, modes.frequencies, units=us, frame=frame,
-                              title=f"heavy launcher reduced-body beam FEM, t = {t:g} s")
-            modes_table.update({"file": f"{mode_dir.name}/{path.name}", "format": "punch", "generalised_mass": 1.0})
+            write_punch_modes(
+                path,
+                node_ids,
+                modes.shapes,
+                modes.frequencies,
+                units=us,
+                frame=frame,
+                title=f"heavy launcher reduced-body beam FEM, t = {t:g} s",
+                digits=10,
+            )
+            modes_table.update(
+                {
+                    "file": f"{mode_dir.name}/{path.name}",
+                    "format": "punch",
+                    "generalised_mass": 1.0,
+                    "labels": list(modes.labels),
+                }
+            )
         else:
             path = mode_dir / f"{stem}.npz"
             gen_mass = np.full(modes.count, 2.5)  # shapes scaled by √2.5: renormalised on load
-            write_node_modes(path, node_ids, modes.shapes, modes.frequencies, units=us, frame=frame,
-                             generalised_mass=gen_mass, labels=modes.labels)
-            modes_table.update({"file": f"{mode_dir.name}/{path.name}", "format": "nodes", "renormalise": True})
+            write_node_modes(
+                path,
+                node_ids,
+                modes.shapes,
+                modes.frequencies,
+                units=us,
+                frame=frame,
+                generalised_mass=gen_mass,
+                labels=modes.labels,
+            )
+            modes_table.update(
+                {"file": f"{mode_dir.name}/{path.name}", "format": "nodes", "renormalise": True}
+            )
         thrust = {n: c(f, "force") for n, f in p.thrust_per_engine.items()}
         aero = {
             "cn_alpha": float(normal_force_slope(p.mach)),
@@ -493,7 +561,9 @@ def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, 
                 "mass": {
                     "mass": c(m_total, "mass"),
                     "cg": pos_body(cg),
-                    "inertia": (frame.tensor_from_body(inertia) / us.factor(DIMENSIONS["inertia"])).tolist(),
+                    "inertia": (
+                        frame.tensor_from_body(inertia) / us.factor(DIMENSIONS["inertia"])
+                    ).tolist(),
                 },
                 "aero": aero,
                 "slosh": slosh_tab,
@@ -503,7 +573,13 @@ def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, 
         # preliminary PD schedule by rigid-body placement (domain.md §7): ω_c = 1.5 rad/s, ζ = 0.7
         gimballed = [(e, p.thrust_per_engine[e[0]]) for e in engines_now]
         mu_c = sum(f * (cg[0] + e[2]) for e, f in gimballed) / inertia[1, 1]
-        mu_a = p.qbar * REF_AREA * normal_force_slope(p.mach) * (-centre_of_pressure(p.mach) - cg[0]) / inertia[1, 1]
+        mu_a = (
+            p.qbar
+            * REF_AREA
+            * normal_force_slope(p.mach)
+            * (-centre_of_pressure(p.mach) - cg[0])
+            / inertia[1, 1]
+        )
         wc, zeta = 1.5, 0.7
         sched_t.append(float(t))
         sched_kp.append(float((wc**2 + mu_a) / mu_c))
@@ -517,7 +593,9 @@ def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, 
         "pitch": {"kp": sched_kp[0], "kd": sched_kd[0]},
         "yaw": {"kp": sched_kp[0], "kd": sched_kd[0]},
         "roll": {"kp": 1.0, "kd": 0.3},
-        "filters": [{"kind": "lowpass2", "path": "command", "name": "bending", "omega": 25.0, "zeta": 0.7}],
+        "filters": [
+            {"kind": "lowpass2", "path": "command", "name": "bending", "omega": 25.0, "zeta": 0.7}
+        ],
         "schedule": {
             "times": sched_t,
             "interpolation": "linear",
@@ -528,7 +606,8 @@ def build(out: Path, *, units: str = "in-slinch-s", frame: Frame | None = None, 
     doc["criteria"] = {}
     doc["slices"] = slice_tables
     out.write_text(
-        "# Generated by vehicles/make_heavy_launcher.py — edit the script, not this file.\n" + tomli_w.dumps(doc),
+        "# Generated by vehicles/make_heavy_launcher.py — edit the script, not this file.\n"
+        + tomli_w.dumps(doc),
         encoding="utf-8",
     )
     return out

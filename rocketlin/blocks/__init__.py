@@ -1,1 +1,80 @@
-"""rocketlin.blocks"""
+"""rocketlin.blocks: actuators, sensors, delays, sampling, filters and control laws.
+
+Every block is a :class:`rocketlin.LinearSystem` with named signals, except the frequency
+elements (:class:`ExactDelay`, :class:`ZeroOrderHold`), which the loop layer applies exactly and
+which give a Padé state space on request. Signal names follow the plant's convention:
+``cmd.{ch}`` → actuator → ``tvc.{ch}.delta|delta_dot|delta_ddot`` (or ``tvc.{ch}.torque``);
+plant → ``{sensor}.{axis}.rate|attitude|accel`` → control law → ``cmd.{axis}``.
+"""
+
+from .actuators import actuator, first_order_actuator, second_order_actuator, third_order_actuator
+from .control_law import control_law, engine_mixing, gains_at, mixing_from_spec
+from .delays import (
+    ExactDelay,
+    FrequencyElement,
+    pade,
+    pade_coefficients,
+    pade_phase_error_bound,
+    pade_valid_frequency,
+)
+from .describing import RATE_LIMIT_TRIANGLE_RATIO, actuator_df, rate_limit_df, saturation_df
+from .filters import (
+    Scheduled,
+    butterworth,
+    filter_at,
+    filter_from_spec,
+    interpolate_schedule,
+    lead_lag,
+    lowpass2,
+    notch,
+    state_space_filter,
+    transfer_function,
+    zpk,
+)
+from .hydraulic import HydraulicParameters, hydraulic_actuator
+from .sampling import ZeroOrderHold, discretize
+from .sensors import SENSOR_QUANTITY, sensor_dynamics, sensor_signal
+
+__all__ = [
+    # actuators
+    "actuator",
+    "first_order_actuator",
+    "second_order_actuator",
+    "third_order_actuator",
+    "HydraulicParameters",
+    "hydraulic_actuator",
+    "saturation_df",
+    "rate_limit_df",
+    "actuator_df",
+    "RATE_LIMIT_TRIANGLE_RATIO",
+    # delays and sampling
+    "FrequencyElement",
+    "ExactDelay",
+    "pade",
+    "pade_coefficients",
+    "pade_phase_error_bound",
+    "pade_valid_frequency",
+    "ZeroOrderHold",
+    "discretize",
+    # sensors
+    "SENSOR_QUANTITY",
+    "sensor_signal",
+    "sensor_dynamics",
+    # filters
+    "Scheduled",
+    "interpolate_schedule",
+    "lowpass2",
+    "butterworth",
+    "notch",
+    "lead_lag",
+    "transfer_function",
+    "zpk",
+    "state_space_filter",
+    "filter_at",
+    "filter_from_spec",
+    # control law
+    "gains_at",
+    "control_law",
+    "engine_mixing",
+    "mixing_from_spec",
+]

@@ -71,7 +71,7 @@ class BeamModes:
     frequencies : ndarray, shape (n_modes,)
         ω_i, rad/s, ascending.
     shapes : ndarray, shape (n_modes, n_nodes, 6)
-        Node eigenvectors, DOFs (tx, ty, tz, rx, ry, rz): translations m/√kg, rotations rad/√kg.
+        Node eigenvectors, DOFs (tx, ty, tz, rx, ry, rz): translations 1/√kg, rotations rad/(m·√kg).
     labels : tuple of str, length n_modes
         ``'bend<k>.pitch'`` (x–z plane) or ``'bend<k>.yaw'`` (x–y plane), k counted per plane.
     planes : tuple of {'pitch', 'yaw'}, length n_modes
@@ -203,7 +203,10 @@ def free_free_modes(
     n_elastic = 2 * beam.n_nodes - 2
     if n_modes_per_plane is None:
         n_keep = n_elastic
-    elif int(n_modes_per_plane) != n_modes_per_plane or not 1 <= n_modes_per_plane <= n_elastic:
+    elif (
+        not isinstance(n_modes_per_plane, int | np.integer)
+        or not 1 <= n_modes_per_plane <= n_elastic
+    ):
         raise ModelError(
             f"{beam.label}: n_modes_per_plane must be an integer from 1 to {n_elastic}"
             f" (2·n_nodes − 2 elastic modes per plane for {beam.n_nodes} nodes);"
@@ -301,7 +304,7 @@ def sample_modes(
         slope = sign * modes.shapes[:, :, ir]
         # element nodal values (w_a, w'_a, w_b, w'_b) for each station: (n_stations, 4, n_modes)
         q = np.stack((w[:, el], slope[:, el], w[:, el + 1], slope[:, el + 1]), axis=1)
-        q = np.moveaxis(q, 0, -1)  # (n_stations, 4, n_modes)
+        q = np.transpose(q, (2, 1, 0))  # (n_modes, 4, n_stations) → (n_stations, 4, n_modes)
         out[:, it, :] = np.einsum("sk,skm->sm", n, q)
         out[:, ir, :] = sign * np.einsum("sk,skm->sm", dn, q)
     return ModeSet(

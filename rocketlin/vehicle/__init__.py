@@ -1,6 +1,7 @@
 """Vehicle data: load, validate, convert units and axes; the frozen data model."""
 
 from .loader import load_vehicle, vehicle_from_dict
+from .modefiles import read_mode_file, to_mode_set
 from .model import (
     DOF_NAMES,
     ActuatorSpec,
@@ -29,6 +30,8 @@ __all__ = [
     "vehicle_from_dict",
     "write_vehicle",
     "vehicle_document",
+    "read_mode_file",
+    "to_mode_set",
     "slice_summary",
     "SliceSummary",
     "DOF_NAMES",

@@ -45,7 +45,9 @@ class TableReader:
 
     def __init__(self, data: Any, path: str, source: str, units: UnitSystem) -> None:
         if not isinstance(data, Mapping):
-            raise VehicleDataError(f"{source}: {path or '<root>'}: expected a table, got {_describe(data)}")
+            raise VehicleDataError(
+                f"{source}: {path or '<root>'}: expected a table, got {_describe(data)}"
+            )
         self.data = data
         self.path = path
         self.source = source
@@ -92,9 +94,12 @@ class TableReader:
         """Array of tables ``key`` (``[[key]]``) as readers."""
         value = self.raw(key, _MISSING if required else [])
         if not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
-            raise self.error(key, f"expected an array of tables ([[{key}]]), got {_describe(value)}")
+            raise self.error(
+                key, f"expected an array of tables ([[{key}]]), got {_describe(value)}"
+            )
         return [
-            TableReader(v, f"{self.key_path(key)}[{i}]", self.source, self.units) for i, v in enumerate(value)
+            TableReader(v, f"{self.key_path(key)}[{i}]", self.source, self.units)
+            for i, v in enumerate(value)
         ]
 
     def subtables(self, key: str, *, required: bool = True) -> dict[str, TableReader]:
@@ -107,7 +112,9 @@ class TableReader:
             out[name] = outer.table(name)
         return out
 
-    def string(self, key: str, *, choices: Iterable[str] | None = None, default: Any = _MISSING) -> str:
+    def string(
+        self, key: str, *, choices: Iterable[str] | None = None, default: Any = _MISSING
+    ) -> str:
         """A string value, optionally one of ``choices``."""
         value = self.raw(key, default)
         if value is default and default is not _MISSING:
@@ -156,7 +163,9 @@ class TableReader:
             raise self.error(key, f"expected a number below {below:g} {unit}, got {value!r}")
         return si
 
-    def array(self, key: str, dim: str, *, shape: tuple[int | None, ...], default: Any = _MISSING) -> np.ndarray:
+    def array(
+        self, key: str, dim: str, *, shape: tuple[int | None, ...], default: Any = _MISSING
+    ) -> np.ndarray:
         """A finite numeric array of dimension ``dim`` and ``shape`` (None = any length), in SI."""
         value = self.raw(key, default)
         if value is default and default is not _MISSING:
@@ -170,13 +179,17 @@ class TableReader:
             raise self.error(key, f"{expected}, got {_describe(value)}") from None
         if _contains_bool(value):
             raise self.error(key, f"{expected}, got booleans in {_describe(value)}")
-        if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape, strict=False)):
+        if arr.ndim != len(shape) or any(
+            s is not None and s != a for s, a in zip(shape, arr.shape, strict=False)
+        ):
             raise self.error(key, f"{expected}, got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise self.error(key, f"{expected}, got non-finite entries")
         return arr * self.units.factor(DIMENSIONS[dim])
 
-    def mapping_of_numbers(self, key: str, dim: str, *, required: bool = True, nonnegative: bool = False) -> dict:
+    def mapping_of_numbers(
+        self, key: str, dim: str, *, required: bool = True, nonnegative: bool = False
+    ) -> dict:
         """An inline table ``{name = number}`` converted to SI."""
         sub = self.table(key, required=required)
         if sub is None:

@@ -22,10 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import VehicleDataError
+from ..errors import ModeDataError, VehicleDataError
 from ..frames import Frame
 from ..units import unit_system
 from ._reader import TableReader
+from .modefiles import MODE_FORMATS, read_mode_file, to_mode_set
 from .model import (
     ActuatorSpec,
     Aero,
@@ -45,7 +46,6 @@ from .model import (
     TimeSlice,
     Vehicle,
 )
-from .modefiles import MODE_FORMATS, read_mode_file, to_mode_set
 
 __all__ = ["load_vehicle", "vehicle_from_dict"]
 
@@ -92,7 +92,9 @@ def load_vehicle(path: str | Path) -> Vehicle:
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise VehicleDataError(f"{path}: cannot read the vehicle file ({exc.strerror or exc})") from None
+        raise VehicleDataError(
+            f"{path}: cannot read the vehicle file ({exc.strerror or exc})"
+        ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -100,7 +102,9 @@ def load_vehicle(path: str | Path) -> Vehicle:
     return vehicle_from_dict(data, source=str(path), base_dir=path.parent)
 
 
-def vehicle_from_dict(data: Any, *, source: str = "<vehicle>", base_dir: str | Path = ".") -> Vehicle:
+def vehicle_from_dict(
+    data: Any, *, source: str = "<vehicle>", base_dir: str | Path = "."
+) -> Vehicle:
     """Build a :class:`Vehicle` from an already parsed TOML document (see :func:`load_vehicle`)."""
     return _Loader(data, source, Path(base_dir)).vehicle()
 
@@ -125,7 +129,9 @@ class _Loader:
         root = self.root
         version = root.raw("schema_version", 1)
         if version != 1:
-            raise root.error("schema_version", f"this rocketlin reads schema version 1, got {version!r}")
+            raise root.error(
+                "schema_version", f"this rocketlin reads schema version 1, got {version!r}"
+            )
         meta = root.table("metadata")
         name = meta.string("name")
         description = meta.string("description", default="")
@@ -137,9 +143,12 @@ class _Loader:
         self.frame = self._frame(root.table("frame", required=False), "frame")
         fem = root.table("fem")
         fem_body = FEMBody(
-            includes_slosh=fem.boolean("includes_slosh"), includes_engines=fem.boolean("includes_engines")
+            includes_slosh=fem.boolean("includes_slosh"),
+            includes_engines=fem.boolean("includes_engines"),
         )
-        self.default_damping = fem.number("default_damping", "dimensionless", default=0.005, nonnegative=True, below=1.0)
+        self.default_damping = fem.number(
+            "default_damping", "dimensionless", default=0.005, nonnegative=True, below=1.0
+        )
         fem.finish()
         self.fem_body = fem_body
 
@@ -218,7 +227,10 @@ class _Loader:
     def _station_ref(self, tab: TableReader, key: str = "station") -> tuple[str, np.ndarray]:
         name = tab.string(key)
         if name not in self.stations:
-            raise tab.error(key, f"station {name!r} is not declared in [stations]; declared: {sorted(self.stations)}")
+            raise tab.error(
+                key,
+                f"station {name!r} is not declared in [stations]; declared: {sorted(self.stations)}",
+            )
         return name, self.stations[name].position
 
     # ------------------------------------------------------------------------------ components
@@ -232,7 +244,9 @@ class _Loader:
             cg_offset=tab.number("cg_offset", "length", nonnegative=True),
             inertia_gimbal=tab.number("inertia_gimbal", "inertia", nonnegative=True),
             gimballed=tab.boolean("gimballed", default=True),
-            max_deflection=tab.number("max_deflection", "angle", default=np.deg2rad(8.0), positive=True),
+            max_deflection=tab.number(
+                "max_deflection", "angle", default=np.deg2rad(8.0), positive=True
+            ),
         )
         if engine.inertia_gimbal < engine.mass * engine.cg_offset**2 * (1 - 1e-9):
             raise tab.error(
@@ -272,7 +286,9 @@ class _Loader:
         if tab is None:
             return ActuatorSpec()
         model = tab.string(
-            "model", choices=("first_order", "second_order", "third_order", "hydraulic"), default="second_order"
+            "model",
+            choices=("first_order", "second_order", "third_order", "hydraulic"),
+            default="second_order",
         )
         spec_kwargs: dict[str, Any] = {
             "model": model,
@@ -287,7 +303,9 @@ class _Loader:
         if hyd is not None:
             for key in list(hyd.data):
                 if key not in _HYDRAULIC_DIMS:
-                    raise hyd.error(key, f"unknown hydraulic parameter; known: {sorted(_HYDRAULIC_DIMS)}")
+                    raise hyd.error(
+                        key, f"unknown hydraulic parameter; known: {sorted(_HYDRAULIC_DIMS)}"
+                    )
                 hydraulic[key] = hyd.number(key, _HYDRAULIC_DIMS[key], nonnegative=True)
         if model == "hydraulic" and hyd is None:
             raise tab.error("hydraulic", "the hydraulic model needs an [actuator.hydraulic] table")
@@ -314,11 +332,15 @@ class _Loader:
             sub = tab.table(axis, required=False)
             if sub is not None:
                 axes[axis] = self._gains(sub)
-        blend = tab.mapping_of_numbers("rate_blend", "dimensionless", required=False, nonnegative=True)
+        blend = tab.mapping_of_numbers(
+            "rate_blend", "dimensionless", required=False, nonnegative=True
+        )
         for name in blend:
             self._check_sensor(tab, f"rate_blend.{name}", name, "rate_gyro")
         if blend and abs(sum(blend.values()) - 1.0) > 1e-9:
-            raise tab.error("rate_blend", f"gyro blending weights must sum to 1, got {sum(blend.values()):.12g}")
+            raise tab.error(
+                "rate_blend", f"gyro blending weights must sum to 1, got {sum(blend.values()):.12g}"
+            )
         attitude = tab.string("attitude_sensor", default="")
         if attitude:
             self._check_sensor(tab, "attitude_sensor", attitude, "attitude")
@@ -348,7 +370,9 @@ class _Loader:
     def _check_sensor(self, tab: TableReader, key: str, name: str, kind: str) -> None:
         sensor = self.sensors.get(name)
         if sensor is None:
-            raise tab.error(key, f"no sensor called {name!r}; declared sensors: {sorted(self.sensors)}")
+            raise tab.error(
+                key, f"no sensor called {name!r}; declared sensors: {sorted(self.sensors)}"
+            )
         if sensor.kind != kind:
             raise tab.error(key, f"sensor {name!r} is a {sensor.kind}, expected a {kind}")
 
@@ -362,13 +386,17 @@ class _Loader:
                     raise tab.error(key, f"expected a positive integer, got {value!r}")
                 params[key] = value
             elif dim == "list":
-                params[key] = tuple(float(v) for v in tab.array(key, "dimensionless", shape=(None,)))
+                params[key] = tuple(
+                    float(v) for v in tab.array(key, "dimensionless", shape=(None,))
+                )
             else:
                 params[key] = tab.number(key, dim, positive=True)
         spec = FilterSpec(
             kind=kind,
             params=params,
-            path=tab.string("path", choices=("rate", "attitude", "command", "accel"), default="command"),
+            path=tab.string(
+                "path", choices=("rate", "attitude", "command", "accel"), default="command"
+            ),
             name=tab.string("name", default=""),
         )
         tab.finish()
@@ -414,7 +442,10 @@ class _Loader:
         thrust = tab.mapping_of_numbers("thrust", "force", nonnegative=True)
         for name in thrust:
             if name not in self.engines:
-                raise tab.error(f"thrust.{name}", f"no engine called {name!r}; declared engines: {sorted(self.engines)}")
+                raise tab.error(
+                    f"thrust.{name}",
+                    f"no engine called {name!r}; declared engines: {sorted(self.engines)}",
+                )
         if not thrust:
             raise tab.error("thrust", "expected the thrust of at least one engine, in force units")
         drag = tab.number("drag", "force", default=0.0)
@@ -422,12 +453,16 @@ class _Loader:
         velocity = tab.number("velocity", "velocity", nonnegative=True)
         accel = (sum(thrust.values()) - drag) / mass.mass
         if not accel > 0:
-            raise tab.error("thrust", f"axial acceleration (F − D)/m = {accel:.4g} m/s² must be positive for slosh and follower-thrust models")
+            raise tab.error(
+                "thrust",
+                f"axial acceleration (F − D)/m = {accel:.4g} m/s² must be positive for slosh and follower-thrust models",
+            )
         aero = self._aero(tab.table("aero"), qbar)
         if qbar > 0 and aero.n_alpha != 0 and velocity <= 0:
             raise tab.error("velocity", "expected a positive airspeed where q̄ > 0")
         slosh = tuple(
-            self._slosh(name, sub, accel) for name, sub in tab.subtables("slosh", required=False).items()
+            self._slosh(name, sub, accel)
+            for name, sub in tab.subtables("slosh", required=False).items()
         )
         label = tab.string("label", default="")
         used_stations = {self.engines[e].station for e in thrust}
@@ -454,7 +489,9 @@ class _Loader:
         mass = tab.number("mass", "mass", positive=True)
         cg = self.frame.to_body(tab.array("cg", "length", shape=(3,)))
         inertia_file = tab.array("inertia", "inertia", shape=(3, 3))
-        if not np.allclose(inertia_file, inertia_file.T, rtol=1e-9, atol=1e-12 * np.abs(inertia_file).max()):
+        if not np.allclose(
+            inertia_file, inertia_file.T, rtol=1e-9, atol=1e-12 * np.abs(inertia_file).max()
+        ):
             raise tab.error("inertia", "expected a symmetric 3×3 inertia tensor about the c.g.")
         principal = np.linalg.eigvalsh(0.5 * (inertia_file + inertia_file.T))
         if principal[0] <= 0:
@@ -475,7 +512,9 @@ class _Loader:
         x_cp = sign * tab.number("x_cp", "length")
         if tab.has("n_alpha"):
             if tab.has("cn_alpha") or tab.has("ref_area"):
-                raise tab.error("n_alpha", "give either n_alpha or cn_alpha with ref_area, not both")
+                raise tab.error(
+                    "n_alpha", "give either n_alpha or cn_alpha with ref_area, not both"
+                )
             n_alpha = tab.number("n_alpha", "force_per_angle", nonnegative=True)
             n_beta = tab.number("n_beta", "force_per_angle", default=n_alpha, nonnegative=True)
             aero = Aero(n_alpha=n_alpha, x_cp=x_cp, n_beta=n_beta)
@@ -496,7 +535,9 @@ class _Loader:
     def _slosh(self, name: str, tab: TableReader, accel: float) -> SloshState:
         tank = self.tanks.get(name)
         if tank is None:
-            raise VehicleDataError(f"{self.source}: {tab.path}: no tank called {name!r}; declared tanks: {sorted(self.tanks)}")
+            raise VehicleDataError(
+                f"{self.source}: {tab.path}: no tank called {name!r}; declared tanks: {sorted(self.tanks)}"
+            )
         mass = tab.number("mass", "mass", positive=True)
         if tab.has("x"):
             x = self.frame.rotation[0, 0] * tab.number("x", "length")
@@ -523,7 +564,9 @@ class _Loader:
             mass=mass,
             position=position,
             frequency=float(omega),
-            damping=tab.number("damping", "dimensionless", default=0.005, nonnegative=True, below=1.0),
+            damping=tab.number(
+                "damping", "dimensionless", default=0.005, nonnegative=True, below=1.0
+            ),
             pendulum_length=float(length),
         )
         tab.finish()
@@ -540,7 +583,10 @@ class _Loader:
         frame_tab = tab.table("frame", required=False)
         if frame_tab is not None:
             frame = self._frame(frame_tab, tab.key_path("frame"))
-        raw = read_mode_file(path, fmt)
+        try:
+            raw = read_mode_file(path, fmt)
+        except ModeDataError as exc:
+            raise ModeDataError(f"{self.source}: {tab.key_path('file')}: {exc}") from None
         if fmt == "stations":
             tab.raw("station_nodes", None)
             station_points = {s: s for s in self.stations if s in raw.points}
@@ -578,6 +624,11 @@ class _Loader:
             else:
                 damping = tab.number("damping", "dimensionless", nonnegative=True, below=1.0)
         renormalise = tab.boolean("renormalise", default=False)
+        labels = tab.raw("labels", None)
+        if labels is not None and (
+            not isinstance(labels, list) or not all(isinstance(x, str) for x in labels)
+        ):
+            raise tab.error("labels", f"expected a list of mode names (strings), got {labels!r}")
         tab.finish()
         return to_mode_set(
             raw,
@@ -589,5 +640,6 @@ class _Loader:
             default_damping=self.default_damping,
             damping=damping,
             body=self.fem_body,
+            labels=tuple(labels) if labels is not None else None,
             source_key=f"{self.source}: {tab.path}",
         )

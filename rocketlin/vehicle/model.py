@@ -5,7 +5,8 @@ reference point (positions are "stations" measured along x from it). Pitch plane
 (rotation about y), yaw plane is x–y (rotation about z); see :mod:`rocketlin.frames`.
 
 Units (SI throughout): lengths m, masses kg, inertias kg·m², forces N, pressures Pa, angles rad,
-frequencies rad/s, times s. Mass-normalised mode shapes: translations m/√kg, rotations rad/√kg.
+frequencies rad/s, times s. Mass-normalised mode shapes (ΦᵀMΦ = I in SI): translations 1/√kg,
+rotations rad/(m·√kg); modal coordinates in m·√kg.
 
 Mass properties of a :class:`TimeSlice` are those of the **whole vehicle** at that time (body,
 engines, all propellant, slosh masses included), the figures a trajectory group delivers. Which
@@ -254,7 +255,10 @@ class GainSchedule:
             self,
             "gains",
             frozen_mapping(
-                {a: frozen_mapping({k: frozen_array(v) for k, v in g.items()}) for a, g in self.gains.items()}
+                {
+                    a: frozen_mapping({k: frozen_array(v) for k, v in g.items()})
+                    for a, g in self.gains.items()
+                }
             ),
         )
 
@@ -406,8 +410,8 @@ class ModeSet:
         ζ_i.
     stations : tuple of str, length n_stations
     shapes : ndarray, shape (n_stations, 6, n_modes)
-        Mass-normalised shapes in the body frame, DOFs :data:`DOF_NAMES`: translations m/√kg,
-        rotations rad/√kg.
+        Mass-normalised shapes in the body frame, DOFs :data:`DOF_NAMES`: translations 1/√kg,
+        rotations rad/(m·√kg).
     labels : tuple of str, length n_modes
         Names used for model states (e.g. ``'bend1'``).
     body : FEMBody
@@ -442,7 +446,9 @@ class ModeSet:
                 f" n_modes={n}); got {self.shapes.shape}"
             )
         if len(self.labels) != n or len(set(self.labels)) != n:
-            raise VehicleDataError(f"{self.source}: need {n} distinct mode labels, got {self.labels}")
+            raise VehicleDataError(
+                f"{self.source}: need {n} distinct mode labels, got {self.labels}"
+            )
 
     @property
     def count(self) -> int:
@@ -589,6 +595,4 @@ def _by_name(items, name, what, source):
     for item in items:
         if item.name == name:
             return item
-    raise VehicleDataError(
-        f"{source}: no {what} called {name!r}; have {[i.name for i in items]}"
-    )
+    raise VehicleDataError(f"{source}: no {what} called {name!r}; have {[i.name for i in items]}")

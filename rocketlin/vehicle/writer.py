@@ -17,8 +17,8 @@ import tomli_w
 
 from ..frames import Frame
 from ..units import DIMENSIONS, unit_system
-from .model import TimeSlice, Vehicle
 from .modefiles import write_station_modes
+from .model import TimeSlice, Vehicle
 
 __all__ = ["vehicle_document", "write_vehicle"]
 
@@ -109,7 +109,8 @@ def vehicle_document(
     doc["controller"] = _controller_table(vehicle, us)
     doc["criteria"] = dict(vehicle.criteria.__dict__)
     doc["slices"] = [
-        _slice_table(s, dict(modes), c, pos, frame) for s, modes in zip(vehicle.slices, modes_tables, strict=True)
+        _slice_table(s, dict(modes), c, pos, frame)
+        for s, modes in zip(vehicle.slices, modes_tables, strict=True)
     ]
     return doc
 
@@ -130,16 +131,25 @@ def _controller_table(vehicle: Vehicle, us) -> dict[str, Any]:
         out["sample_rate"] = ctl.sample_rate
     if ctl.filters:
         out["filters"] = [
-            {"kind": f.kind, "path": f.path, "name": f.name, **{k: _plain(v) for k, v in f.params.items()}}
+            {
+                "kind": f.kind,
+                "path": f.path,
+                "name": f.name,
+                **{k: _plain(v) for k, v in f.params.items()},
+            }
             for f in ctl.filters
         ]
     if ctl.mixing is not None:
         out["mixing"] = np.asarray(ctl.mixing).tolist()
     if ctl.schedule is not None:
-        sched: dict[str, Any] = {"times": ctl.schedule.times.tolist(), "interpolation": ctl.schedule.interpolation}
+        sched: dict[str, Any] = {
+            "times": ctl.schedule.times.tolist(),
+            "interpolation": ctl.schedule.interpolation,
+        }
         for axis, gains in ctl.schedule.gains.items():
             sched[axis] = {
-                k: (np.asarray(v) * (us.length_m if k == "ka" else 1.0)).tolist() for k, v in gains.items()
+                k: (np.asarray(v) * (us.length_m if k == "ka" else 1.0)).tolist()
+                for k, v in gains.items()
             }
         out["schedule"] = sched
     return out
@@ -151,7 +161,9 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _slice_table(s: TimeSlice, modes: dict[str, Any], c: Callable, pos: Callable, frame: Frame) -> dict[str, Any]:
+def _slice_table(
+    s: TimeSlice, modes: dict[str, Any], c: Callable, pos: Callable, frame: Frame
+) -> dict[str, Any]:
     sign = frame.rotation[0, 0]
     table: dict[str, Any] = {"t": s.t}
     if s.label:
@@ -177,7 +189,12 @@ def _slice_table(s: TimeSlice, modes: dict[str, Any], c: Callable, pos: Callable
         if s.aero.n_beta != s.aero.n_alpha and s.qbar > 0:
             aero["cn_beta"] = s.aero.n_beta / (s.qbar * s.aero.ref_area)
     else:
-        aero.update({"n_alpha": c(s.aero.n_alpha, "force_per_angle"), "n_beta": c(s.aero.n_beta, "force_per_angle")})
+        aero.update(
+            {
+                "n_alpha": c(s.aero.n_alpha, "force_per_angle"),
+                "n_beta": c(s.aero.n_beta, "force_per_angle"),
+            }
+        )
     table["aero"] = aero
     if s.slosh:
         table["slosh"] = {
@@ -212,9 +229,7 @@ def write_vehicle(
     for k, s in enumerate(vehicle.slices):
         mode_path = mode_dir / f"slice{k:02d}.toml"
         write_station_modes(mode_path, s.modes, units=unit_system(units), frame=frame)
-        tables.append(
-            {"file": str(mode_path.relative_to(path.parent)), "format": "stations"}
-        )
+        tables.append({"file": str(mode_path.relative_to(path.parent)), "format": "stations"})
     doc = vehicle_document(vehicle, units=units, frame=frame, modes_tables=tables)
     path.write_text(tomli_w.dumps(doc), encoding="utf-8")
     return path

@@ -70,7 +70,7 @@ def _nonuniform_beam(**kw):
     mass = 400.0 + 600.0 * xm / 30.0
     ei = 5e9 * (1.0 + 0.5 * np.cos(xm / 5.0))
     pts = (
-        PointMass(x[0], 3000.0, inertia=[200.0, 900.0, 700.0], name="engine"),
+        PointMass(x[0], 3000.0, inertia=[200.0, 900.0, 900.0], name="engine"),
         PointMass(x[-1], 1500.0, inertia=[100.0, 400.0, 400.0], name="payload"),
         PointMass(x[10], 2000.0, name="lox"),
     )
@@ -81,10 +81,8 @@ def _nonuniform_beam(**kw):
 
 
 def test_free_free_roots_match_cited_values():
-    # Blevins, "Formulas for natural frequency and mode shape", table 8-1: 4.7300, 7.8532, ...
-    np.testing.assert_allclose(
-        _free_free_beta_l(4), [4.7300, 7.8532, 10.9956, 14.1372], atol=5e-5
-    )
+    # Blevins, Formulas for Natural Frequency and Mode Shape (1979), ch. 8, free-free beam
+    np.testing.assert_allclose(_free_free_beta_l(4), [4.7300, 7.8532, 10.9956, 14.1372], atol=5e-5)
 
 
 def test_uniform_free_free_frequencies_match_analytic():
@@ -168,9 +166,10 @@ def test_mass_normalised_and_stiffness_diagonal(n_keep):
         k, m = plane_matrices(beam, plane)
         phi, omega = _plane_vectors(modes, plane)
         eye = np.eye(omega.size)
-        np.testing.assert_allclose(phi.T @ m @ phi, eye, atol=1e-9)
+        np.testing.assert_allclose(phi.T @ m @ phi, eye, atol=1e-12)
+        # φᵀKφ in floating point carries rounding ~ε·ω²_max/(ω_i ω_j), about 1e-10 here
         scaled_k = (phi.T @ k @ phi) / np.outer(omega, omega)
-        np.testing.assert_allclose(scaled_k, eye, atol=1e-9)
+        np.testing.assert_allclose(scaled_k, eye, atol=1e-8)
 
 
 def test_modes_are_planar_and_have_no_axial_or_torsion_part():
@@ -201,8 +200,9 @@ def test_rigid_body_modes_are_orthogonal_to_elastic_modes():
 
 def test_forward_end_translation_is_positive():
     modes = free_free_modes(_nonuniform_beam(), n_modes_per_plane=4)
-    w = np.where(np.array(modes.planes)[:, None] == "pitch", modes.shapes[:, :, TZ],
-                 modes.shapes[:, :, TY])
+    w = np.where(
+        np.array(modes.planes)[:, None] == "pitch", modes.shapes[:, :, TZ], modes.shapes[:, :, TY]
+    )
     assert np.all(w[:, -1] > 0.0)
 
 
@@ -239,7 +239,8 @@ def test_asymmetric_stiffness_splits_the_pairs():
     np.testing.assert_allclose(yaw, 2.0 * pitch, rtol=1e-10)
     gaps = np.diff(modes.frequencies) / modes.frequencies[1:]
     assert gaps.min() > 1e-2
-    assert modes.labels[:2] == ("bend1.pitch", "bend2.pitch")  # 2ω1 > ω2 (ratio 2.76)
+    # yaw1 = 2·pitch1 lies below pitch2 = (7.8532/4.7300)²·pitch1 = 2.757·pitch1
+    assert modes.labels[:3] == ("bend1.pitch", "bend1.yaw", "bend2.pitch")
 
 
 def test_unequal_rotary_inertia_splits_the_pairs():
@@ -289,7 +290,7 @@ def test_sampling_at_nodes_returns_node_vectors():
 
 def test_sampling_between_nodes_uses_hermite_cubics():
     # A two-node beam: the element's cubic is the mode shape, so check against the cubic
-    # through the node values and slopes (evaluated here with numpy's Hermite-free polyfit).
+    # through the node values and slopes, solved here as a plain 4×4 polynomial fit.
     beam = BeamModel([0.0, 2.0], 5.0, 1e4)
     modes = free_free_modes(beam, planes=("pitch",))
     xs = np.linspace(0.0, 2.0, 9)
@@ -486,3 +487,13 @@ def test_constrained_model_is_reported_as_not_free_free(monkeypatch):
     with pytest.raises(ModelError, match="free-free") as info:
         free_free_modes(BeamModel(X, 1.0, 1e3))
     assert isinstance(info.value, RocketlinError) and isinstance(info.value, ValueError)
+
+
+def test_near_mechanism_is_reported_as_not_free_free():
+    # One element 1e-14 times softer than the rest: a third zero-frequency mode (a hinge)
+    # below the rounding level of the assembled stiffness.
+    x = np.linspace(0.0, 10.0, 21)
+    ei = np.full(20, 1e6)
+    ei[10] = 1e-8
+    with pytest.raises(ModelError, match="mechanism"):
+        free_free_modes(BeamModel(x, 10.0, ei))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+import sys
 import tomllib
 from pathlib import Path
 
@@ -29,7 +30,9 @@ def assert_same_vehicle(a, b, *, rtol=1e-11):
     assert [s.t for s in a.slices] == pytest.approx([s.t for s in b.slices], rel=rtol)
     assert a.stations.keys() == b.stations.keys()
     for name in a.stations:
-        np.testing.assert_allclose(a.stations[name].position, b.stations[name].position, rtol=rtol, atol=1e-9)
+        np.testing.assert_allclose(
+            a.stations[name].position, b.stations[name].position, rtol=rtol, atol=1e-9
+        )
     for ea, eb in zip(a.engines, b.engines, strict=True):
         np.testing.assert_allclose(ea.position, eb.position, rtol=rtol, atol=1e-9)
         for attr in ("mass", "cg_offset", "inertia_gimbal", "max_deflection"):
@@ -44,7 +47,10 @@ def assert_same_vehicle(a, b, *, rtol=1e-11):
         assert sa.aero.n_alpha == pytest.approx(sb.aero.n_alpha, rel=rtol)
         assert sa.aero.x_cp == pytest.approx(sb.aero.x_cp, rel=rtol)
         for ka, kb in zip(sa.slosh, sb.slosh, strict=True):
-            assert (ka.tank, ka.mass, ka.frequency) == pytest.approx((kb.tank, kb.mass, kb.frequency), rel=rtol)
+            assert ka.tank == kb.tank
+            assert (ka.mass, ka.frequency, ka.damping) == pytest.approx(
+                (kb.mass, kb.frequency, kb.damping), rel=rtol
+            )
             np.testing.assert_allclose(ka.position, kb.position, rtol=rtol, atol=1e-9)
         ma, mb = sa.modes, sb.modes
         np.testing.assert_allclose(ma.frequencies, mb.frequencies, rtol=rtol)
@@ -52,8 +58,8 @@ def assert_same_vehicle(a, b, *, rtol=1e-11):
         common = [s for s in ma.stations if s in mb.stations]
         assert common
         scale = np.abs(ma.shapes).max()
-        for st in common:
-            np.testing.assert_allclose(ma.shape(st), mb.shape(st), rtol=1e-9, atol=1e-12 * scale)
+        for name in common:
+            np.testing.assert_allclose(ma.shape(name), mb.shape(name), rtol=1e-9, atol=1e-12 * scale)
 
 
 # --------------------------------------------------------------------------- the example vehicles
@@ -71,9 +77,11 @@ def test_heavy_launcher_meets_the_specification():
     assert sum(s.kind == "rate_gyro" for s in v.sensors) == 2
     assert any(s.kind == "attitude" for s in v.sensors)
     for s in v.slices:
-        pitch = [lab for lab in s.modes.labels if lab.endswith("pitch")]
-        assert len(pitch) >= 8, s.name
-        assert len(s.slosh) == 2, s.name
+        pitch_plane = np.abs(s.modes.shapes[:, [2, 4], :]).max(axis=(0, 1)) > 0  # tz or ry
+        yaw_plane = np.abs(s.modes.shapes[:, [1, 5], :]).max(axis=(0, 1)) > 0  # ty or rz
+        assert pitch_plane.sum() >= 8 and yaw_plane.sum() >= 8, s.name
+        assert sum(lab.endswith("pitch") for lab in s.modes.labels) == pitch_plane.sum()
+        assert len(s.slosh) == (4 if "h1_fixed" in s.thrust else 2), s.name  # 2 tanks per stage
         summ = slice_summary(v, s)
         # realistic ranges for a large launcher (Greensite; SP-8036): μ_c ~ 0.3–10 1/s², |μ_α| < 3
         assert 0.3 < summ.mu_c < 10.0, (s.name, summ.mu_c)
@@ -90,14 +98,22 @@ def test_heavy_launcher_in_fem_units_equals_the_same_vehicle_written_in_si(tmp_p
     """The generator writes the heavy launcher again in SI with x forward; both load alike."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("make_heavy", ROOT / "vehicles" / "make_heavy_launcher.py")
+    spec = importlib.util.spec_from_file_location(
+        "make_heavy", ROOT / "vehicles" / "make_heavy_launcher.py"
+    )
     gen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(gen)
+    sys.modules[spec.name] = gen  # dataclasses in the script need their module registered
+    try:
+        spec.loader.exec_module(gen)
+    finally:
+        del sys.modules[spec.name]
     si_path = gen.build(tmp_path / "heavy_si.toml", units="SI", frame=Frame())
     si = load_vehicle(si_path)
     fem = load_vehicle(HEAVY)
     assert si.units == "SI" and fem.units == "in-slinch-s"
-    assert_same_vehicle(fem, si, rtol=1e-9)  # committed file vs regenerated: also proves it is current
+    assert_same_vehicle(
+        fem, si, rtol=1e-9
+    )  # committed file vs regenerated: also proves it is current
 
 
 @pytest.mark.parametrize(
@@ -117,10 +133,14 @@ def test_unit_factors_against_hand_numbers(tmp_path):
     doc = _doc(path)
     s0 = doc["slices"][0]
     assert s0["mass"]["mass"] * 175.126835 == pytest.approx(v.slices[0].mass.mass, rel=1e-8)
-    assert s0["mass"]["inertia"][1][1] * 0.1129848 == pytest.approx(v.slices[0].mass.inertia[1, 1], rel=1e-6)
+    assert s0["mass"]["inertia"][1][1] * 0.1129848 == pytest.approx(
+        v.slices[0].mass.inertia[1, 1], rel=1e-6
+    )
     assert s0["thrust"]["main"] * 4.448222 == pytest.approx(v.slices[0].thrust["main"], rel=1e-6)
     # x aft: the file's station coordinate is minus the body one, in inches
-    assert doc["stations"]["gimbal"]["x"] * -0.0254 == pytest.approx(v.stations["gimbal"].x, rel=1e-12)
+    assert doc["stations"]["gimbal"]["x"] * -0.0254 == pytest.approx(
+        v.stations["gimbal"].x, rel=1e-12
+    )
 
 
 # --------------------------------------------------------------------------- bad input
@@ -143,20 +163,45 @@ def _mutated(path_keys, value, *, delete=False):
 @pytest.mark.parametrize(
     ("path", "value", "delete", "expect"),
     [
-        (("slices", 0, "mass", "mass"), None, True, ["bad.toml", "slices[0].mass.mass", "required"]),
+        (
+            ("slices", 0, "mass", "mass"),
+            None,
+            True,
+            ["bad.toml", "slices[0].mass.mass", "required"],
+        ),
         (("units", "system"), "cgs", False, ["units.system", "cgs"]),
-        (("slices", 1, "mass", "cg"), [1.0, 2.0], False, ["slices[1].mass.cg", "shape (3)", "m", "(2,)"]),
+        (
+            ("slices", 1, "mass", "cg"),
+            [1.0, 2.0],
+            False,
+            ["slices[1].mass.cg", "shape (3)", "m", "(2,)"],
+        ),
         (("slices", 0, "mass", "mass"), -5.0, False, ["slices[0].mass.mass", "positive", "kg"]),
         (("slices", 0, "qbar"), math.nan, False, ["slices[0].qbar", "finite", "N/m²"]),
         (("slices", 2, "velocity"), math.inf, False, ["slices[2].velocity", "finite", "m/s"]),
-        (("engines", 0, "station"), "nowhere", False, ["engines[0].station", "nowhere", "not declared"]),
+        (
+            ("engines", 0, "station"),
+            "nowhere",
+            False,
+            ["engines[0].station", "nowhere", "not declared"],
+        ),
         (("slices", 1, "t"), 1.0, False, ["slices[1].t", "duplicate slice time"]),
-        (("slices", 0, "mass", "inertia"), [[1, 0, 0], [0, -1, 0], [0, 0, 1]], False, ["inertia", "positive definite"]),
+        (
+            ("slices", 0, "mass", "inertia"),
+            [[1, 0, 0], [0, -1, 0], [0, 0, 1]],
+            False,
+            ["inertia", "positive definite"],
+        ),
         (("slices", 0, "thrust", "ghost"), 1.0e5, False, ["slices[0].thrust.ghost", "no engine"]),
         (("slices", 0, "mass", "cg_ofset"), 1.0, False, ["unknown key", "cg_ofset"]),
         (("engines", 0, "mass"), "heavy", False, ["engines[0].mass", "number", "kg"]),
         (("controller", "rate_blend"), {"gyro": 0.5}, False, ["rate_blend", "sum to 1"]),
-        (("controller", "rate_blend"), {"imu": 1.0}, False, ["rate_blend.imu", "attitude", "rate_gyro"]),
+        (
+            ("controller", "rate_blend"),
+            {"imu": 1.0},
+            False,
+            ["rate_blend.imu", "attitude", "rate_gyro"],
+        ),
         (("slices", 0, "slosh", "prop", "omega"), None, True, ["frequency_hz", "exactly one"]),
         (("slices", 0, "modes", "file"), "missing_modes.toml", False, ["missing_modes.toml"]),
         (("frame",), {"x": "aft"}, False, ["frame.flip", "proper rotation"]),

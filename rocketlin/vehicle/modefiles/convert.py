@@ -85,7 +85,7 @@ def shapes_to_body_si(
 def shapes_from_body_si(
     shapes: np.ndarray, *, units: UnitSystem, frame: Frame, generalised_mass: np.ndarray
 ) -> np.ndarray:
-    """Inverse of :func:`shapes_to_body_si`: file shapes with generalised mass ``generalised_mass``."""
+    """Inverse of :func:`shapes_to_body_si`: shapes of generalised mass ``generalised_mass``."""
     out = frame.shape_from_body(np.asarray(shapes, dtype=float))
     out *= np.sqrt(np.asarray(generalised_mass, dtype=float) * units.mass_kg)
     out[..., 3:6, :] *= units.length_m
@@ -156,7 +156,8 @@ def to_mode_set(
     if bad.any():
         raise ctx.error(
             "frequencies",
-            f"frequencies must be finite and > 0 rad/s, shape ({n},); bad: {ctx.list_bad(bad, freq)}"
+            f"frequencies must be finite and > 0 rad/s, shape ({n},);"
+            f" bad: {ctx.list_bad(bad, freq)}"
             " (rigid-body modes must be left out, e.g. with RawModeData.select)",
         )
 
@@ -209,7 +210,9 @@ class _Context:
 def _per_mode(ctx: _Context, value, quantity: str, unit: str) -> np.ndarray:
     n = ctx.raw.n_modes
     if isinstance(value, bool):
-        raise ctx.error(quantity, f"expected a number or an array of shape ({n},) in {unit}; got {value!r}")
+        raise ctx.error(
+            quantity, f"expected a number or an array of shape ({n},) in {unit}; got {value!r}"
+        )
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
@@ -219,7 +222,9 @@ def _per_mode(ctx: _Context, value, quantity: str, unit: str) -> np.ndarray:
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
-        raise ctx.error(quantity, f"expected shape ({n},) (one per mode) in {unit}; got {arr.shape}")
+        raise ctx.error(
+            quantity, f"expected shape ({n},) (one per mode) in {unit}; got {arr.shape}"
+        )
     return arr
 
 
@@ -296,7 +301,9 @@ def _resolve_stations(ctx: _Context, station_points) -> tuple[tuple[str, ...], l
         return tuple(str(p) for p in raw.points), list(range(len(raw.points)))
     if not isinstance(station_points, Mapping) or not station_points:
         raise ctx.error(
-            "shapes", f"station_points must be a non-empty mapping station → point; got {station_points!r}"
+            "shapes",
+            "no stations to sample: station_points must be a non-empty mapping station name →"
+            f" file point (none of the vehicle's stations is in the file?); got {station_points!r}",
         )
     index = {p: i for i, p in enumerate(raw.points)}
     by_node = raw.format != "stations"

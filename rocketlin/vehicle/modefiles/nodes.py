@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import ModeDataError
-from ...frames import Frame
+from ...frames import BODY_FRAME, Frame
 from ...units import UnitSystem
 from ._io import read_bytes, source_name, write_bytes
 from .convert import shapes_from_body_si
@@ -119,7 +119,9 @@ def read_node_modes(path: str | os.PathLike) -> RawModeData:
             )
         labels = tuple(str(s) for s in lab)
         if len(set(labels)) != n or not all(labels):
-            raise ModeDataError(f"{source}: labels must be {n} distinct non-empty strings; got {labels}")
+            raise ModeDataError(
+                f"{source}: labels must be {n} distinct non-empty strings; got {labels}"
+            )
     return RawModeData(
         frequencies=2.0 * math.pi * freq,
         generalised_mass=mgen,
@@ -134,12 +136,12 @@ def read_node_modes(path: str | os.PathLike) -> RawModeData:
 
 def write_node_modes(
     path: str | os.PathLike,
-    *,
     node_ids: Sequence[int] | np.ndarray,
     eigenvectors: np.ndarray,
     frequencies: Sequence[float] | np.ndarray,
+    *,
     units: UnitSystem,
-    frame: Frame,
+    frame: Frame = BODY_FRAME,
     generalised_mass: float | np.ndarray | None = None,
     damping: float | np.ndarray | None = None,
     labels: Sequence[str] | None = None,
@@ -156,7 +158,7 @@ def write_node_modes(
     frequencies : array, shape (n_modes,)
         ω_i, rad/s (written in Hz).
     units, frame : UnitSystem, Frame
-        Units and axes to write in.
+        Units and axes to write in (default frame: body frame, x forward).
     generalised_mass : float or ndarray of shape (n_modes,), optional
         Generalised mass of the written eigenvectors in ``units`` (default 1).
     damping : float or ndarray of shape (n_modes,), optional
@@ -166,7 +168,9 @@ def write_node_modes(
     -------
     Path
     """
-    ids, shapes, omega, mgen = node_writer_inputs(path, node_ids, eigenvectors, frequencies, generalised_mass)
+    ids, shapes, omega, mgen = node_writer_inputs(
+        path, node_ids, eigenvectors, frequencies, generalised_mass
+    )
     n = omega.shape[0]
     raw = shapes_from_body_si(shapes, units=units, frame=frame, generalised_mass=mgen)
     out = {
@@ -180,7 +184,9 @@ def write_node_modes(
     if labels is not None:
         lab = [str(s) for s in labels]
         if len(lab) != n:
-            raise ModeDataError(f"{source_name(path)}: labels must have {n} entries; got {len(lab)}")
+            raise ModeDataError(
+                f"{source_name(path)}: labels must have {n} entries; got {len(lab)}"
+            )
         out["labels"] = np.array(lab, dtype=str)
     buf = io.BytesIO()
     np.savez(buf, **out)
@@ -196,15 +202,23 @@ def node_writer_inputs(path, node_ids, eigenvectors, frequencies, generalised_ma
         ids_arr = np.array(node_ids)
     except (TypeError, ValueError) as exc:
         raise ModeDataError(f"{source}: cannot write modes: {exc}") from None
-    if ids_arr.ndim != 1 or ids_arr.dtype.kind not in "iu" or len(np.unique(ids_arr)) != ids_arr.size:
-        raise ModeDataError(f"{source}: node_ids must be distinct integers, shape (n_nodes,); got {node_ids!r}")
+    if (
+        ids_arr.ndim != 1
+        or ids_arr.dtype.kind not in "iu"
+        or len(np.unique(ids_arr)) != ids_arr.size
+    ):
+        raise ModeDataError(
+            f"{source}: node_ids must be distinct integers, shape (n_nodes,); got {node_ids!r}"
+        )
     n_nodes = ids_arr.size
     if vec.ndim != 3 or vec.shape[1:] != (n_nodes, 6) or omega.shape != (vec.shape[0],):
         raise ModeDataError(
             f"{source}: need eigenvectors of shape (n_modes, n_nodes={n_nodes}, 6) and"
             f" frequencies of shape (n_modes,); got {vec.shape} and {omega.shape}"
         )
-    mgen = _writer_per_mode(path, 1.0 if generalised_mass is None else generalised_mass, "generalised_mass", omega.size)
+    mgen = _writer_per_mode(
+        path, 1.0 if generalised_mass is None else generalised_mass, "generalised_mass", omega.size
+    )
     if not np.all(mgen > 0):
         raise ModeDataError(f"{source}: generalised_mass must be > 0; got {mgen.tolist()}")
     return [int(i) for i in ids_arr], np.transpose(vec, (1, 2, 0)), omega, mgen
@@ -218,7 +232,9 @@ def _writer_per_mode(path, value, name: str, n: int) -> np.ndarray:
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise ModeDataError(f"{source_name(path)}: {name} must be finite, one number or shape ({n},); got {value!r}")
+        raise ModeDataError(
+            f"{source_name(path)}: {name} must be finite, one number or shape ({n},); got {value!r}"
+        )
     return arr
 
 
@@ -228,7 +244,9 @@ def _numeric(source: str, arr: np.ndarray, name: str) -> np.ndarray:
     return arr.astype(float)
 
 
-def _per_mode(source: str, arr: np.ndarray, name: str, unit: str, n: int, *, scalar: bool = True) -> np.ndarray:
+def _per_mode(
+    source: str, arr: np.ndarray, name: str, unit: str, n: int, *, scalar: bool = True
+) -> np.ndarray:
     vals = _numeric(source, arr, name)
     if scalar and vals.ndim == 0:
         return np.full(n, float(vals))

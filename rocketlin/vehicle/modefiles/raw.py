@@ -134,7 +134,9 @@ class RawModeData:
         if len(ids) != n or len(set(ids)) != n:
             raise ModeDataError(f"{self.source}: need {n} distinct mode ids, got {ids}")
         object.__setattr__(self, "mode_ids", ids)
-        object.__setattr__(self, "keys", frozen_mapping({**_DEFAULT_KEYS[self.format], **self.keys}))
+        object.__setattr__(
+            self, "keys", frozen_mapping({**_DEFAULT_KEYS[self.format], **self.keys})
+        )
 
     @property
     def n_modes(self) -> int:

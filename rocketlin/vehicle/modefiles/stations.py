@@ -8,7 +8,7 @@ Schema (unknown keys are errors)::
     damping = [..]                 # optional: n_modes values (or one number), fraction of critical
     generalised_mass = [..]        # required: n_modes values (or one number), file mass unit
     labels = ["bend1", ...]        # optional: n_modes distinct names
-    [stations.<name>]              # one table per station; quote names with dots: [stations."gyro.aft"]
+    [stations.<name>]              # one table per station (quote dotted names: [stations."a.b"])
     tx = [..]  ty = [..]  tz = [..]  # translation per unit modal coordinate, n_modes values each
     rx = [..]  ry = [..]  rz = [..]  # rotation, rad per file length unit per unit modal coordinate
 
@@ -31,7 +31,7 @@ import numpy as np
 import tomli_w
 
 from ...errors import ModeDataError
-from ...frames import Frame
+from ...frames import BODY_FRAME, Frame
 from ...units import UnitSystem
 from ..model import DOF_NAMES, ModeSet
 from ._io import read_bytes, source_name, write_bytes
@@ -90,10 +90,19 @@ def read_station_modes(path: str | os.PathLike) -> RawModeData:
             f"{source}: modes.generalised_mass is required (file mass unit, {n} values or one"
             " number; 1 for mass-normalised modes); it is never assumed"
         )
-    mgen = _numbers(source, modes["generalised_mass"], "modes.generalised_mass", "file mass unit", n, scalar=True)
+    mgen = _numbers(
+        source,
+        modes["generalised_mass"],
+        "modes.generalised_mass",
+        "file mass unit",
+        n,
+        scalar=True,
+    )
     damping = None
     if "damping" in modes:
-        damping = _numbers(source, modes["damping"], "modes.damping", "fraction of critical", n, scalar=True)
+        damping = _numbers(
+            source, modes["damping"], "modes.damping", "fraction of critical", n, scalar=True
+        )
     labels = None
     if "labels" in modes:
         labels = modes["labels"]
@@ -103,24 +112,34 @@ def read_station_modes(path: str | os.PathLike) -> RawModeData:
             or not all(isinstance(s, str) and s for s in labels)
             or len(set(labels)) != n
         ):
-            raise ModeDataError(f"{source}: modes.labels must be {n} distinct non-empty strings; got {labels!r}")
+            raise ModeDataError(
+                f"{source}: modes.labels must be {n} distinct non-empty strings; got {labels!r}"
+            )
 
     stations = _table(source, doc, "stations")
     if not stations:
-        raise ModeDataError(f"{source}: [stations] is empty; need at least one [stations.<name>] table")
+        raise ModeDataError(
+            f"{source}: [stations] is empty; need at least one [stations.<name>] table"
+        )
     names = list(stations)
     shapes = np.zeros((len(names), 6, n))
     for i, name in enumerate(names):
         tab = stations[name]
         where = f"stations.{_key(name)}"
         if not isinstance(tab, dict):
-            raise ModeDataError(f"{source}: {where} must be a table of {list(DOF_NAMES)} arrays; got {tab!r}")
+            raise ModeDataError(
+                f"{source}: {where} must be a table of {list(DOF_NAMES)} arrays; got {tab!r}"
+            )
         _check_keys(source, tab, DOF_NAMES, f"{where}.")
         if not tab:
             raise ModeDataError(f"{source}: {where} has none of the keys {list(DOF_NAMES)}")
         for d, dof in enumerate(DOF_NAMES):
             if dof in tab:
-                u = "translation per unit modal coordinate" if d < 3 else "rad per length unit per unit modal coordinate"
+                u = (
+                    "translation per unit modal coordinate"
+                    if d < 3
+                    else "rad per length unit per unit modal coordinate"
+                )
                 shapes[i, d] = _numbers(source, tab[dof], f"{where}.{dof}", u, n)
     return RawModeData(
         frequencies=omega,
@@ -140,7 +159,7 @@ def write_station_modes(
     modes: ModeSet,
     *,
     units: UnitSystem,
-    frame: Frame,
+    frame: Frame = BODY_FRAME,
     generalised_mass: float | np.ndarray | None = None,
     frequency_key: Literal["frequency_hz", "omega"] = "frequency_hz",
     description: str | None = None,
@@ -155,7 +174,7 @@ def write_station_modes(
     units : UnitSystem
         Units to write in.
     frame : Frame
-        Axes to write in.
+        Axes to write in (default: body frame, x forward).
     generalised_mass : float or ndarray of shape (n_modes,), optional
         Generalised mass of the written shapes in ``units`` (default 1: mass normalised in
         the file's units); reading back needs ``renormalise=True`` when it is not 1.
@@ -170,9 +189,16 @@ def write_station_modes(
     n = modes.count
     mgen = _write_mass(path, generalised_mass, n)
     if frequency_key not in ("frequency_hz", "omega"):
-        raise ModeDataError(f"{source_name(path)}: frequency_key must be 'frequency_hz' or 'omega'; got {frequency_key!r}")
+        raise ModeDataError(
+            f"{source_name(path)}: frequency_key must be 'frequency_hz' or 'omega';"
+            f" got {frequency_key!r}"
+        )
     shapes = shapes_from_body_si(modes.shapes, units=units, frame=frame, generalised_mass=mgen)
-    freq = modes.frequencies / (2.0 * math.pi) if frequency_key == "frequency_hz" else modes.frequencies
+    freq = (
+        modes.frequencies / (2.0 * math.pi)
+        if frequency_key == "frequency_hz"
+        else modes.frequencies
+    )
     doc: dict = {}
     if description:
         doc["description"] = str(description)
@@ -184,7 +210,11 @@ def write_station_modes(
     }
     stations: dict = {}
     for i, name in enumerate(modes.stations):
-        tab = {dof: shapes[i, d].tolist() for d, dof in enumerate(DOF_NAMES) if np.any(shapes[i, d] != 0)}
+        tab = {
+            dof: shapes[i, d].tolist()
+            for d, dof in enumerate(DOF_NAMES)
+            if np.any(shapes[i, d] != 0)
+        }
         stations[name] = tab or {"tx": shapes[i, 0].tolist()}
     doc["stations"] = stations
     return write_bytes(path, tomli_w.dumps(doc).encode("utf-8"), "station mode")
@@ -198,7 +228,8 @@ def _write_mass(path, value, n: int) -> np.ndarray:
         arr = np.full(n, float(arr))
     if arr.shape != (n,) or not np.all(np.isfinite(arr) & (arr > 0)):
         raise ModeDataError(
-            f"{source_name(path)}: generalised_mass must be positive, one number or shape ({n},); got {value!r}"
+            f"{source_name(path)}: generalised_mass must be positive, one number or shape"
+            f" ({n},); got {value!r}"
         )
     return arr
 
@@ -219,18 +250,25 @@ def _table(source: str, doc: dict, key: str) -> dict:
 def _check_keys(source: str, tab: dict, allowed, where: str) -> None:
     unknown = [k for k in tab if k not in allowed]
     if unknown:
-        raise ModeDataError(f"{source}: unknown key(s) {[where + k for k in unknown]}; allowed: {list(allowed)}")
+        raise ModeDataError(
+            f"{source}: unknown key(s) {[where + k for k in unknown]}; allowed: {list(allowed)}"
+        )
 
 
-def _numbers(source: str, value, key: str, unit: str, n: int | None, *, scalar: bool = False) -> np.ndarray:
+def _numbers(
+    source: str, value, key: str, unit: str, n: int | None, *, scalar: bool = False
+) -> np.ndarray:
     """A float array of shape (n,) from a TOML list (or one number when ``scalar``)."""
-    expect = f"{'one number or ' if scalar else ''}an array of {n if n is not None else 'n_modes'} numbers ({unit})"
+    count = n if n is not None else "n_modes"
+    expect = f"{'one number or ' if scalar else ''}an array of {count} numbers ({unit})"
     if scalar and _is_number(value):
         return np.full(n, float(value))
     if not isinstance(value, list) or not all(_is_number(v) for v in value):
         raise ModeDataError(f"{source}: {key} must be {expect}; got {value!r}")
     if n is not None and len(value) != n:
-        raise ModeDataError(f"{source}: {key} must have shape (n_modes={n},) ({unit}); got {len(value)} values")
+        raise ModeDataError(
+            f"{source}: {key} must have shape (n_modes={n},) ({unit}); got {len(value)} values"
+        )
     return np.array(value, dtype=float)
 
 

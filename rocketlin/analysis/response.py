@@ -1,0 +1,363 @@
+"""Exact frequency response of a SISO open loop without polynomials.
+
+The open loop is ``L(s) = G(s)·e^{−sτ}`` with ``G(s) = c (sI − A)⁻¹ b + d`` (continuous time) or
+``L(z) = G(z)·z^{−k}``, ``z = e^{jωΔt}``, ``τ = kΔt`` (discrete time). The delay factor is exact.
+A is transformed once, when the loop is *prepared*; each frequency then costs O(n) or O(n²):
+
+* **modal path** (default when it is accurate). After diagonal balancing
+  (``scipy.linalg.matrix_balance``), ``A = V Λ V⁻¹`` and
+
+      G(x) = d + Σᵢ rᵢ / (x − λᵢ),     rᵢ = (c V)ᵢ (V⁻¹ b)ᵢ,
+
+  O(n) per point and vectorised over frequencies as one matrix product. The residue form also
+  gives rigorous bounds on |G|, |dG/dω| and |d²G/dω²| over a frequency interval, which
+  :mod:`rocketlin.analysis.crossings` uses to prove that no crossing is missed. Its accuracy is
+  governed by the eigenvector condition number κ₁(V) (error ≈ n·ε·κ·Σ|rᵢ|/|x − λᵢ|), so the
+  path is taken only when the LAPACK estimate of κ₁(V) is at most ``1e8`` and the residue sum
+  matches dense solves of ``(xI − A) y = b`` at a few test points to a relative 1e-8.
+* **Schur path** (fallback: defective or nearly defective A, e.g. a rigid double integrator).
+  The complex Schur form ``A = Z T Zᴴ`` (unitary, backward stable) turns each frequency into one
+  triangular solve ``(xI − T) y = Zᴴ b``, O(n²), done by back substitution vectorised over all
+  frequencies. This is the triangular variant of the Hessenberg method of Laub (1981) and Misra &
+  Patel (1988): one O(n³) reduction, then O(n²) per frequency.
+
+References: A. J. Laub, "Efficient multivariable frequency response computations", IEEE TAC 26
+(1981); P. Misra and R. V. Patel, "A determinant identity and its application in evaluating
+frequency response matrices", SIAM J. Matrix Anal. Appl. 9 (1988).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+import scipy.linalg as sla
+
+from .._frozen import frozen_array
+from ..errors import AnalysisError
+from ._adapt import siso_arrays
+
+__all__ = ["PreparedLoop", "prepare_loop"]
+
+_KAPPA_MAX = 1e8  # largest eigenvector condition number accepted for the modal path
+_REP_TOL = 1e-8  # largest relative mismatch against dense solves accepted for the modal path
+_AXIS_TOL = 1e-9  # relative distance to the stability boundary below which a pole is "on" it
+_CHUNK = 2_000_000  # complex entries per (points × states) work array
+
+
+@dataclass(frozen=True, eq=False)
+class PreparedLoop:
+    """A SISO open loop transformed once for fast, exact frequency responses.
+
+    Build it with :func:`prepare_loop`; every analysis function accepts it in place of a loop and
+    then skips the O(n³) preparation.
+
+    Attributes
+    ----------
+    name : str
+        Name of the loop (for messages).
+    dt : float or None
+        Sample time in s (discrete loop) or None (continuous).
+    delay : float
+        Exact delay τ in s (for a discrete loop a whole number ``delay_samples`` of samples).
+    delay_samples : int
+        τ/Δt for a discrete loop, 0 for a continuous one.
+    A, b, c : ndarray
+        The balanced real realisation, shapes (n, n), (n,), (n,).
+    d : float
+        Feedthrough.
+    path : {'modal', 'schur'}
+        Which evaluation the loop uses (module docstring).
+    poles : ndarray of complex, shape (n,)
+        Open-loop poles (eigenvalues of A): rad/s for continuous loops, z-plane for discrete ones.
+    residues : ndarray of complex, shape (n,) or (0,)
+        Residues rᵢ of the modal path (empty on the Schur path).
+    eigvec_condition : float
+        LAPACK 1-norm estimate of κ(V) (inf when A is numerically defective).
+    representation_error : float
+        Largest relative mismatch of the modal residue sum against dense solves (0 on the Schur
+        path, which is backward stable).
+    """
+
+    name: str
+    dt: float | None
+    delay: float
+    delay_samples: int
+    A: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: float
+    path: Literal["modal", "schur"]
+    poles: np.ndarray
+    residues: np.ndarray
+    eigvec_condition: float
+    representation_error: float
+    _T: np.ndarray = field(repr=False)
+    _bt: np.ndarray = field(repr=False)
+    _ct: np.ndarray = field(repr=False)
+
+    # ----------------------------------------------------------------- sizes and pole sets
+    @property
+    def nstates(self) -> int:
+        """Number of states n."""
+        return int(self.A.shape[0])
+
+    @property
+    def is_discrete(self) -> bool:
+        """True for a sampled loop."""
+        return self.dt is not None
+
+    @property
+    def nyquist_frequency(self) -> float:
+        """π/Δt in rad/s for a discrete loop, inf for a continuous one."""
+        return np.inf if self.dt is None else float(np.pi / self.dt)
+
+    @property
+    def s_poles(self) -> np.ndarray:
+        """Poles as continuous-time rad/s values (log(z)/Δt for discrete loops; z = 0 dropped)."""
+        if self.dt is None:
+            return self.poles
+        p = self.poles[np.abs(self.poles) > 1e-300]
+        return np.log(p) / self.dt
+
+    def boundary_distance(self) -> np.ndarray:
+        """Signed distance of each pole past the stability boundary, shape (n,).
+
+        Re λ (continuous) or |λ| − 1 (discrete): positive means unstable.
+        """
+        if self.dt is None:
+            return self.poles.real
+        return np.abs(self.poles) - 1.0
+
+    def _axis_mask(self) -> np.ndarray:
+        dist = self.boundary_distance()
+        if self.dt is None:
+            scale = max(float(np.max(np.abs(self.poles), initial=0.0)), 1e-12) * 1e-3
+            return np.abs(dist) <= _AXIS_TOL * np.maximum(np.abs(self.poles), scale)
+        return np.abs(dist) <= _AXIS_TOL
+
+    @property
+    def n_unstable_poles(self) -> int:
+        """P: open-loop poles strictly outside the stability region (boundary poles excluded)."""
+        return int(np.sum((self.boundary_distance() > 0) & ~self._axis_mask()))
+
+    @property
+    def axis_pole_frequencies(self) -> np.ndarray:
+        """Distinct frequencies ω ≥ 0 (rad/s) of poles on the stability boundary (sorted).
+
+        Integrators give ω = 0; undamped modes give ω = Im λ (continuous) or arg(λ)/Δt
+        (discrete). The response is infinite there; these points are excluded from the search.
+        """
+        p = self.poles[self._axis_mask()]
+        w = np.abs(p.imag) if self.dt is None else np.abs(np.angle(p)) / self.dt
+        w = np.sort(w)
+        if w.size == 0:
+            return frozen_array(w)
+        keep = np.concatenate([[True], np.diff(w) > 1e-9 * np.maximum(w[1:], 1e-12)])
+        return frozen_array(w[keep])
+
+    # ----------------------------------------------------------------- evaluation
+    def rational(self, x: np.ndarray) -> np.ndarray:
+        """G(x) without the delay at complex points x (s in rad/s, or z), shape (m,)."""
+        return self._rational(np.atleast_1d(np.asarray(x, dtype=complex)), derivative=False)[0]
+
+    def evaluate(self, x: np.ndarray) -> np.ndarray:
+        """The full L(x) = G(x)·e^{−xτ} (continuous) or G(x)·x^{−k} (discrete), shape (m,)."""
+        x = np.atleast_1d(np.asarray(x, dtype=complex))
+        g = self._rational(x, derivative=False)[0]
+        if self.dt is None:
+            return g * np.exp(-x * self.delay) if self.delay else g
+        return g * x ** (-self.delay_samples) if self.delay_samples else g
+
+    def response(self, omega: np.ndarray) -> np.ndarray:
+        """L(jω) (continuous) or L(e^{jωΔt}) (discrete), exact delay included.
+
+        Parameters
+        ----------
+        omega : array_like, shape (m,)
+            Frequencies in rad/s.
+
+        Returns
+        -------
+        ndarray of complex, shape (m,)
+        """
+        return self.response_derivative(omega, derivative=False)[0]
+
+    def response_derivative(
+        self, omega: np.ndarray, *, derivative: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """L and dL/dω (per rad/s) at frequencies ``omega`` (rad/s), each shape (m,)."""
+        omega = _check_omega(omega)
+        x = np.exp(1j * omega * self.dt) if self.dt is not None else 1j * omega
+        g, dg = self._rational(x, derivative=derivative)
+        rot = np.exp(-1j * omega * self.delay) if self.delay else None
+        if derivative:
+            dx = 1j * self.dt * x if self.dt is not None else 1j
+            dl = dg * dx - 1j * self.delay * g if self.delay else dg * dx
+        else:
+            dl = None
+        if rot is not None:
+            g = g * rot
+            dl = dl * rot if dl is not None else None
+        return g, dl
+
+    def _rational(self, x: np.ndarray, *, derivative: bool):
+        x = x.ravel()
+        n = self.nstates
+        g = np.full(x.shape, self.d, dtype=complex)
+        dg = np.zeros(x.shape, dtype=complex) if derivative else None
+        if n == 0 or x.size == 0:
+            return g, dg
+        step = max(1, _CHUNK // n)
+        for lo in range(0, x.size, step):
+            sl = slice(lo, lo + step)
+            if self.path == "modal":
+                inv = 1.0 / (x[sl, None] - self.poles[None, :])
+                g[sl] += inv @ self.residues
+                if derivative:
+                    dg[sl] = -(inv * inv) @ self.residues
+            else:
+                y = _back_substitute(self._T, x[sl], np.broadcast_to(self._bt, (x[sl].size, n)))
+                g[sl] += y @ self._ct
+                if derivative:
+                    dg[sl] = -(_back_substitute(self._T, x[sl], y) @ self._ct)
+        return g, dg
+
+
+def prepare_loop(
+    loop,
+    *,
+    delay: float = 0.0,
+    dt: float | None = None,
+    input: str | None = None,
+    output: str | None = None,
+    path: Literal["auto", "modal", "schur"] = "auto",
+) -> PreparedLoop:
+    """Transform a SISO open loop once for exact, fast frequency responses.
+
+    Parameters
+    ----------
+    loop : LinearSystem, control.StateSpace, control.TransferFunction, (A, B, C, D) or PreparedLoop
+        The open loop L broken at the actuator command; the closed loop is 1 + L = 0.
+    delay : float
+        Exact input/output delay τ in s (≥ 0); a whole number of samples for discrete loops.
+    dt : float or None
+        Sample time in s for ``(A, B, C, D)`` arrays of a discrete loop (other forms carry it).
+    input, output : str, optional
+        Names selecting one loop of a multi-input/multi-output LinearSystem.
+    path : {'auto', 'modal', 'schur'}
+        Evaluation path (module docstring); 'auto' takes the modal one when it is accurate.
+        Asking for 'modal' on a loop where it is not accurate raises AnalysisError.
+
+    Returns
+    -------
+    PreparedLoop
+
+    Raises
+    ------
+    AnalysisError
+        Non-SISO loop, NaN/inf entries, negative delay, improper closed loop (D = −1), delay of a
+        discrete loop that is not a whole number of samples.
+    """
+    if isinstance(loop, PreparedLoop):
+        if delay and delay != loop.delay:
+            raise AnalysisError(
+                f"loop {loop.name!r} was prepared with delay {loop.delay} s; got delay={delay}"
+            )
+        return loop
+    if path not in ("auto", "modal", "schur"):
+        raise AnalysisError(f"path must be 'auto', 'modal' or 'schur'; got {path!r}")
+    arr = siso_arrays(loop, delay=delay, dt=dt, input=input, output=output)
+    n = arr.A.shape[0]
+    if n:
+        A, scale = sla.matrix_balance(arr.A, permute=False, separate=True)
+        scale = scale[0]
+        b, c = arr.b / scale, arr.c * scale
+    else:
+        A, b, c = arr.A, arr.b, arr.c
+    common = dict(name=arr.name, dt=arr.dt, delay=arr.delay, delay_samples=arr.delay_samples, d=arr.d)
+    modal = None if path == "schur" else _modal(A, b, c, arr.d)
+    if modal is not None:
+        lam, res, kappa, err = modal
+        if kappa <= _KAPPA_MAX and err <= _REP_TOL:
+            empty = np.zeros(0, dtype=complex)
+            return PreparedLoop(
+                A=frozen_array(A), b=frozen_array(b), c=frozen_array(c), path="modal",
+                poles=frozen_array(lam, dtype=complex), residues=frozen_array(res, dtype=complex),
+                eigvec_condition=kappa, representation_error=err,
+                _T=frozen_array(np.zeros((0, 0)), dtype=complex), _bt=empty, _ct=empty, **common,
+            )  # fmt: skip
+        if path == "modal":
+            raise AnalysisError(
+                f"loop {arr.name!r}: the modal path is inaccurate (eigenvector condition number"
+                f" {kappa:.3g}, residue mismatch {err:.3g}); use path='auto' or 'schur'"
+            )
+    else:
+        kappa = np.inf
+    T, Z = sla.schur(A, output="complex") if n else (np.zeros((0, 0), complex), np.eye(0))
+    return PreparedLoop(
+        A=frozen_array(A), b=frozen_array(b), c=frozen_array(c), path="schur",
+        poles=frozen_array(np.diag(T), dtype=complex),
+        residues=frozen_array(np.zeros(0), dtype=complex),
+        eigvec_condition=float(kappa), representation_error=0.0,
+        _T=frozen_array(T, dtype=complex), _bt=frozen_array(Z.conj().T @ b, dtype=complex),
+        _ct=frozen_array(c @ Z, dtype=complex), **common,
+    )  # fmt: skip
+
+
+# --------------------------------------------------------------------- private helpers
+def _check_omega(omega) -> np.ndarray:
+    omega = np.atleast_1d(np.asarray(omega, dtype=float)).ravel()
+    if not np.all(np.isfinite(omega)):
+        raise AnalysisError("frequencies omega must be finite (rad/s)")
+    return omega
+
+
+def _modal(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float):
+    """(poles, residues, κ₁(V) estimate, relative mismatch at test points) or None."""
+    n = A.shape[0]
+    if n == 0:
+        return np.zeros(0, complex), np.zeros(0, complex), 1.0, 0.0
+    lam, V = np.linalg.eig(A)
+    lam = lam.astype(complex)
+    V = V.astype(complex)
+    lu, piv, info = sla.lapack.zgetrf(V)
+    if info != 0:
+        return lam, np.zeros(n, complex), np.inf, np.inf
+    anorm = float(np.abs(V).sum(axis=0).max())
+    rcond, _ = sla.lapack.zgecon(lu, anorm, norm="1")
+    kappa = np.inf if rcond <= 0 else float(1.0 / rcond)
+    bt = sla.lu_solve((lu, piv), b.astype(complex), check_finite=False)
+    res = (c @ V) * bt
+    if kappa > _KAPPA_MAX or not np.all(np.isfinite(res)):
+        return lam, res, kappa, np.inf
+    err = 0.0
+    for x in _test_points(lam):
+        y = np.linalg.solve(x * np.eye(n) - A, b)
+        exact = c @ y + d
+        scale = abs(d) + np.sum(np.abs(res) / np.abs(x - lam))
+        err = max(err, abs(exact - (d + np.sum(res / (x - lam)))) / scale)
+    return lam, res, kappa, float(err)
+
+
+def _test_points(lam: np.ndarray) -> list[complex]:
+    """A few points off the poles: one at the pole scale, one by the most lightly damped pole."""
+    mag = np.abs(lam)
+    ref = float(np.exp(np.mean(np.log(mag[mag > 0])))) if np.any(mag > 0) else 1.0
+    pts = [complex(0.3 * ref, ref)]
+    osc = lam[np.abs(lam.imag) > 0]
+    if osc.size:
+        p = osc[np.argmin(np.abs(osc.real) / np.abs(osc))]
+        pts.append(complex(p.real + max(abs(p.real), 1e-6 * abs(p)), abs(p.imag)))
+    return pts
+
+
+def _back_substitute(T: np.ndarray, x: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve (xₖ I − T) yₖ = rhsₖ for upper-triangular T at every point xₖ; shape (m, n)."""
+    n = T.shape[0]
+    y = np.empty(rhs.shape, dtype=complex)
+    for i in range(n - 1, -1, -1):
+        acc = rhs[:, i] + (y[:, i + 1 :] @ T[i, i + 1 :] if i + 1 < n else 0.0)
+        y[:, i] = acc / (x - T[i, i])
+    return y
