@@ -342,15 +342,15 @@ def _modal(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float):
 
 
 def _test_points(lam: np.ndarray) -> list[complex]:
-    """A few points off the poles: one at the pole scale, one by the most lightly damped pole."""
-    mag = np.abs(lam)
-    ref = float(np.exp(np.mean(np.log(mag[mag > 0])))) if np.any(mag > 0) else 1.0
-    pts = [complex(0.3 * ref, ref)]
+    """One point off the poles: beside the most lightly damped pole (where the residue sum is
+    most sensitive), else at the geometric mean pole magnitude."""
     osc = lam[np.abs(lam.imag) > 0]
     if osc.size:
         p = osc[np.argmin(np.abs(osc.real) / np.abs(osc))]
-        pts.append(complex(p.real + max(abs(p.real), 1e-6 * abs(p)), abs(p.imag)))
-    return pts
+        return [complex(p.real + max(abs(p.real), 1e-6 * abs(p)), abs(p.imag))]
+    mag = np.abs(lam)
+    ref = float(np.exp(np.mean(np.log(mag[mag > 0])))) if np.any(mag > 0) else 1.0
+    return [complex(0.3 * ref, ref)]
 
 
 def _back_substitute(T: np.ndarray, x: np.ndarray, rhs: np.ndarray) -> np.ndarray:

@@ -83,12 +83,11 @@ def build_plant(
     layout = make_layout(vehicle, ts, options)
     bodies = attached_bodies(vehicle, ts, layout)
     part = body_part(ts, bodies)
-    reduced = body_part(ts, bodies, exclude_all=True)
     a_x = ts.axial_acceleration
 
     m_all = inertia_matrix(layout, part, bodies)
     c_all, k_all = elastic_terms(layout, ts)
-    k_all = k_all + axial_stiffness(layout, a_x, reduced, [_true_only(b) for b in bodies])
+    k_all = k_all + axial_stiffness(layout, a_x, part, bodies)
     k_all = k_all + thrust_stiffness(layout, vehicle, ts) + drag_stiffness(layout, ts)
     c_aero, k_aero, wind = aero_terms(layout, ts)
     c_all, k_all = c_all + c_aero, k_all + k_aero
@@ -163,10 +162,6 @@ def build_plant(
         mass_matrix_check=options.mass_matrix_check,
         name=f"{vehicle.name}:{ts.name}:{options.plane}",
     )
-
-
-def _true_only(b):
-    return b
 
 
 def build_plants(vehicle: Vehicle, *, options: PlantOptions | None = None) -> tuple[PlantModel, ...]:

@@ -147,9 +147,7 @@ def test_one_plus_l_vanishes_at_closed_loop_eigenvalues():
     ol = break_loop(items, zero_inputs=["wind.pitch.alpha"])
     cl = closed_loop(items, outputs=[], zero_inputs=["wind.pitch.alpha"])
     lam = cl.poles()
-    ret = 1.0 + ol.system.evaluate(lam)[:, 0, 0]
-    # |1 + L| is tiny relative to the size of L's factors near each eigenvalue
-    assert np.all(np.abs(ret) < 1e-6 * (1.0 + np.abs(ol.system.evaluate(lam + 1e-3)[:, 0, 0])))
+    assert np.max(np.abs(1.0 + ol.system.evaluate(lam)[:, 0, 0])) < 1e-6
 
 
 # ----------------------------------------------------------------------- two axes, coupled
@@ -234,7 +232,7 @@ def test_loop_at_a_time_equals_mimo_reduction():
     expect = lm[:, 0, 0] - lm[:, 0, 1] * lm[:, 1, 0] / (1.0 + lm[:, 1, 1])
     pitch = loops["cmd.pitch"]
     # the yaw delay sits inside the closed yaw loop, coupled to pitch: exact only by the LFT
-    assert pitch.placements in (("input:cmd.pitch", "coupled"), ("output:cmd.pitch", "coupled"))
+    assert pitch.placements == ("input:cmd.pitch", "coupled")  # SISO: reported as input side
     assert pitch.delay is None
     assert rel_err(pitch.response(w)[:, 0, 0], expect) < 1e-9
 

@@ -59,7 +59,9 @@ def assert_same_vehicle(a, b, *, rtol=1e-11):
         assert common
         scale = np.abs(ma.shapes).max()
         for name in common:
-            np.testing.assert_allclose(ma.shape(name), mb.shape(name), rtol=1e-9, atol=1e-12 * scale)
+            np.testing.assert_allclose(
+                ma.shape(name), mb.shape(name), rtol=1e-9, atol=1e-12 * scale
+            )
 
 
 # --------------------------------------------------------------------------- the example vehicles
