@@ -5,6 +5,8 @@ A :class:`LinearSystem` is ``ẋ = A x + B u, y = C x + D u`` (continuous, ``dt 
 input and output (``bend3.q``, ``tvc.pitch.delta``, ``gyro.aft.rate``). Loops are assembled and
 broken by these names (``rocketlin.loops``). Conversion to and from ``control.StateSpace`` keeps
 the names; python-control (which imports matplotlib) is imported only inside those methods.
+python-control forbids ``.`` in signal names, so its view writes ``:`` in its place
+(``tvc:pitch:delta``) and :meth:`LinearSystem.from_control` maps ``:`` back to ``.``.
 
 Arrays are read-only; operations return new systems.
 """
@@ -177,7 +179,7 @@ class LinearSystem:
 
     # ----------------------------------------------------------------- interop
     def to_control(self):
-        """A ``control.StateSpace`` with the same matrices and signal names."""
+        """A ``control.StateSpace`` with the same matrices and signal names (``.`` written ``:``)."""
         import control  # lazy: python-control imports matplotlib
 
         return control.ss(
@@ -186,10 +188,10 @@ class LinearSystem:
             np.array(self.C),
             np.array(self.D),
             dt=0 if self.dt is None else self.dt,
-            states=list(self.states),
-            inputs=list(self.inputs),
-            outputs=list(self.outputs),
-            name=self.name or None,
+            states=[_to_control_name(n) for n in self.states],
+            inputs=[_to_control_name(n) for n in self.inputs],
+            outputs=[_to_control_name(n) for n in self.outputs],
+            name=_to_control_name(self.name) if self.name else None,
         )
 
     @classmethod
@@ -211,11 +213,11 @@ class LinearSystem:
             np.asarray(sys.B),
             np.asarray(sys.C),
             np.asarray(sys.D),
-            tuple(sys.state_labels),
-            tuple(sys.input_labels),
-            tuple(sys.output_labels),
+            tuple(_from_control_name(n) for n in sys.state_labels),
+            tuple(_from_control_name(n) for n in sys.input_labels),
+            tuple(_from_control_name(n) for n in sys.output_labels),
             dt=dt,
-            name=name if name is not None else (sys.name or ""),
+            name=name if name is not None else _from_control_name(sys.name or ""),
         )
 
     @classmethod
@@ -234,12 +236,16 @@ class LinearSystem:
     ) -> LinearSystem:
         """Build from plain arrays, naming unnamed signals ``x0…``, ``u0…``, ``y0…``."""
         A = np.atleast_2d(np.asarray(A, dtype=float)) if np.size(A) else np.zeros((0, 0))
-        B = np.asarray(B, dtype=float)
-        C = np.asarray(C, dtype=float)
         D = np.atleast_2d(np.asarray(D, dtype=float))
         n = A.shape[0]
-        B = B.reshape(n, -1) if n else np.zeros((0, D.shape[1]))
-        C = C.reshape(-1, n) if n else np.zeros((D.shape[0], 0))
+        B = np.asarray(B, dtype=float)
+        C = np.asarray(C, dtype=float)
+        if n == 0:
+            B, C = np.zeros((0, D.shape[1])), np.zeros((D.shape[0], 0))
+        if B.ndim == 1:
+            B = B.reshape(-1, 1)
+        if C.ndim == 1:
+            C = C.reshape(1, -1)
         m, p = B.shape[1], C.shape[0]
         return cls(
             A,
@@ -252,6 +258,14 @@ class LinearSystem:
             dt=dt,
             name=name,
         )
+
+
+def _to_control_name(name: str) -> str:
+    return name.replace(".", ":")
+
+
+def _from_control_name(name: str) -> str:
+    return name.replace(":", ".")
 
 
 def _index(names: tuple[str, ...], name: str, what: str, sysname: str) -> int:

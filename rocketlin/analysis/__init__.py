@@ -1,1 +1,59 @@
-"""rocketlin.analysis"""
+"""rocketlin.analysis: exact frequency responses, all crossings, certified stability and margins.
+
+Pure computation on SISO open loops L broken at the actuator command (closed loop 1 + L = 0),
+with an optional exact delay, continuous or discrete. Loops may be rocketlin LinearSystems,
+python-control systems or (A, B, C, D) arrays.
+
+Typical use::
+
+    from rocketlin.analysis import prepare_loop, stability_margins, LoopModes, LoopMode
+
+    report = stability_margins(loop, delay=0.02, modes=LoopModes((LoopMode("bend1", "bending",
+                               18.0, 0.005),)), criteria=vehicle.criteria)
+    report.stable, report.crossings.all, report.classified, report.verdicts
+
+Loop-at-a-time analysis of MIMO loops (break one loop, others closed) is not yet provided:
+break the loop with ``rocketlin.loops`` and pass the SISO result.
+"""
+
+from .certificate import StabilityCertificate, nyquist_certificate
+from .classify import (
+    ClassifiedMargins,
+    CriterionVerdict,
+    LoopMode,
+    LoopModes,
+    ModeMargin,
+    classify_margins,
+    evaluate_criteria,
+)
+from .crossings import Crossing, Crossings, find_crossings, wrap_phase_deg
+from .disk import DiskMargin, disk_from_alpha, disk_margin
+from .grid import DEFAULT_CLUSTER_OFFSETS, frequency_grid
+from .margins import MarginReport, delay_margin, stability_margins
+from .response import PreparedLoop, prepare_loop
+
+__all__ = [
+    "PreparedLoop",
+    "prepare_loop",
+    "frequency_grid",
+    "DEFAULT_CLUSTER_OFFSETS",
+    "Crossing",
+    "Crossings",
+    "find_crossings",
+    "wrap_phase_deg",
+    "StabilityCertificate",
+    "nyquist_certificate",
+    "DiskMargin",
+    "disk_margin",
+    "disk_from_alpha",
+    "LoopMode",
+    "LoopModes",
+    "ModeMargin",
+    "ClassifiedMargins",
+    "CriterionVerdict",
+    "classify_margins",
+    "evaluate_criteria",
+    "MarginReport",
+    "stability_margins",
+    "delay_margin",
+]

@@ -123,7 +123,10 @@ class ExactDelay(FrequencyElement):
     def pade(self, order: int) -> LinearSystem:
         """The [order/order] Padé state space of this delay (see :func:`pade`)."""
         return pade(
-            self.tau, order, input=self.input, output=self.output,
+            self.tau,
+            order,
+            input=self.input,
+            output=self.output,
             name=self.name or f"delay.{self.output}",
         )
 

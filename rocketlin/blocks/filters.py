@@ -15,9 +15,10 @@ Families (s in rad/s; every filter has unit gain at s = 0 except the general for
 All are realised as cascades of first/second-order sections (:mod:`rocketlin.blocks._realize`).
 
 **Scheduling.** A :class:`~rocketlin.vehicle.model.FilterSpec` parameter may be a number, a
-callable of flight time ``f(t) -> float`` or a :class:`Scheduled` table (times, values,
-interpolation); :func:`filter_at` resolves them at a time t and :func:`filter_from_spec` builds
-the filter of that instant (frozen-time analysis, domain notes §8).
+callable of flight time ``f(t) -> float``, a :class:`Scheduled` table (times, values,
+interpolation) or a mapping with those keys; :func:`filter_at` resolves them at a time t and
+:func:`filter_from_spec` builds the filter of that instant (frozen-time analysis, domain notes
+§8).
 """
 
 from __future__ import annotations
@@ -249,7 +250,11 @@ _PARAMS: Mapping[str, tuple[str, ...]] = {
 
 
 def filter_at(spec: FilterSpec, t: float | None = None) -> FilterSpec:
-    """The spec with every scheduled parameter (callable or :class:`Scheduled`) evaluated at t.
+    """The spec with every scheduled parameter evaluated at flight time t.
+
+    A scheduled parameter is a callable ``f(t)``, a :class:`Scheduled` or a mapping with keys
+    ``times`` and ``values`` (and optionally ``interpolation``, ``outside``), as a vehicle file
+    would write a table.
 
     Parameters
     ----------
@@ -259,6 +264,8 @@ def filter_at(spec: FilterSpec, t: float | None = None) -> FilterSpec:
     """
     params = {}
     for key, value in spec.params.items():
+        if isinstance(value, Mapping) and {"times", "values"} <= set(value):
+            value = Scheduled(**value)
         if isinstance(value, Scheduled) or callable(value):
             if t is None:
                 raise ModelError(

@@ -135,16 +135,20 @@ class HydraulicParameters:
         return cls(**params)
 
     @property
+    def structural_compliance(self) -> float:
+        """1/K_s = 1/K_r + 1/K_b, rad/(N·m) (0 when rod and backup structure are rigid)."""
+        return 1.0 / self.rod_stiffness + 1.0 / self.backup_stiffness
+
+    @property
     def structural_stiffness(self) -> float:
         """K_s, series stiffness of rod and backup structure, N·m/rad (inf when both rigid)."""
-        return 1.0 / (1.0 / self.rod_stiffness + 1.0 / self.backup_stiffness)
+        c = self.structural_compliance
+        return float("inf") if c == 0.0 else 1.0 / c
 
     @property
     def effective_stiffness(self) -> float:
         """K_eff = 1/(1/K_o + 1/K_r + 1/K_b), N·m/rad."""
-        return 1.0 / (
-            1.0 / self.oil_stiffness + 1.0 / self.rod_stiffness + 1.0 / self.backup_stiffness
-        )
+        return 1.0 / (1.0 / self.oil_stiffness + self.structural_compliance)
 
     def load_resonance(self, inertia_gimbal: float) -> float:
         """ω_L = √(K_eff/I_eg), rad/s, for a nozzle inertia I_eg (kg·m²) about the gimbal."""
@@ -170,7 +174,7 @@ def hydraulic_actuator(params: HydraulicParameters, *, channel: str = "pitch") -
     if not channel or not isinstance(channel, str):
         raise ModelError(f"actuator channel must be a non-empty string; got {channel!r}")
     wv, kl, keff = params.servo_bandwidth, params.loop_gain, params.effective_stiffness
-    ct = (1.0 / params.structural_stiffness) if params.position_feedback == "ram" else 0.0
+    ct = params.structural_compliance if params.position_feedback == "ram" else 0.0
     kt, cl = params.load_feedback, params.leakage
     dyn = params.pressure_feedback_bandwidth is not None
     n = 3 if dyn else 2

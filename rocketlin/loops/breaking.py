@@ -99,20 +99,23 @@ class OpenLoop:
 
 
 def default_break_points(systems: Sequence[Item]) -> tuple[str, ...]:
-    """The actuator commands ``cmd.*`` that some block drives and another consumes, in order."""
-    produced, consumed = [], []
+    """The axis commands ``cmd.{axis}`` that some block drives and another consumes, in order.
+
+    When there are none (no axis-level commands, e.g. engines commanded directly), every
+    ``cmd.*`` loop signal is used. With engine mixing the engine commands
+    ``cmd.{engine}.{plane}`` are therefore not broken by default.
+    """
+    produced, consumed = set(), []
     for it in systems:
         if isinstance(it, LinearSystem):
-            produced += list(it.outputs)
+            produced.update(it.outputs)
             consumed += list(it.inputs)
         elif isinstance(it, FrequencyElement):
-            produced.append(it.output)
+            produced.add(it.output)
             consumed.append(it.input)
-    out = []
-    for s in consumed:
-        if s.startswith("cmd.") and s in produced and s not in out:
-            out.append(s)
-    return tuple(out)
+    loop = [s for s in dict.fromkeys(consumed) if s.startswith("cmd.") and s in produced]
+    axes = [s for s in loop if "." not in s[len("cmd.") :]]
+    return tuple(axes or loop)
 
 
 def break_loop(
@@ -131,7 +134,8 @@ def break_loop(
         The blocks of the loop (plant, actuators, sensors, filters, control laws, delays).
     at : str or sequence of str or None
         Break point(s): signal names that a block drives and another consumes (or inputs fed by
-        ``connections``). None: every ``cmd.*`` signal (:func:`default_break_points`).
+        ``connections``). None: every axis command ``cmd.{axis}``
+        (:func:`default_break_points`).
     connections : mapping, optional
         Explicit input sources, as in :func:`rocketlin.loops.connect`.
     zero_inputs : sequence of str

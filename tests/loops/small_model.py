@@ -19,9 +19,22 @@ import numpy as np
 from rocketlin import LinearSystem
 
 P = dict(
-    m=5.0e4, I=2.0e6, n_alpha=1.5e6, l_alpha=4.0, F=1.0e6, T_c=1.0e6, l_c=10.0, D=1.0e5,
-    V=400.0, S_e=1000.0, I_eg=1500.0, omega=2 * np.pi * 2.0, zeta=0.005, phi_g=4.0e-3,
-    sigma_r=-3.0e-4, sigma_n=2.0e-4,
+    m=5.0e4,
+    I=2.0e6,
+    n_alpha=1.5e6,
+    l_alpha=4.0,
+    F=1.0e6,
+    T_c=1.0e6,
+    l_c=10.0,
+    D=1.0e5,
+    V=400.0,
+    S_e=1000.0,
+    I_eg=1500.0,
+    omega=2 * np.pi * 2.0,
+    zeta=0.005,
+    phi_g=4.0e-3,
+    sigma_r=-3.0e-4,
+    sigma_n=2.0e-4,
 )
 
 
@@ -49,10 +62,17 @@ def plant(axis: str = "pitch") -> LinearSystem:
     C[3, :2] = [-1.0 / v, 1.0]
     D[3, 3] = 1.0
     return LinearSystem(
-        A, B, C, D,
+        A,
+        B,
+        C,
+        D,
         tuple(f"{axis}.{s}" for s in ("w", "theta", "theta_dot", "bend1.q", "bend1.qdot")),
-        (f"tvc.{axis}.delta", f"tvc.{axis}.delta_dot", f"tvc.{axis}.delta_ddot",
-         f"wind.{axis}.alpha"),
+        (
+            f"tvc.{axis}.delta",
+            f"tvc.{axis}.delta_dot",
+            f"tvc.{axis}.delta_ddot",
+            f"wind.{axis}.alpha",
+        ),
         (f"gyro.{axis}.rate", f"imu.{axis}.attitude", f"{axis}.theta", f"{axis}.alpha"),
         name=f"plant.{axis}",
     )

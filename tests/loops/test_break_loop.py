@@ -65,7 +65,9 @@ def hand_loop(s, tau=TAU):
     return fn * (KP * att + KI * att / s + KD * flp * hg * rate) * act * np.exp(-s * tau)
 
 
-OMEGA = np.unique(np.concatenate([np.logspace(-2, 3, 300), P["omega"] * np.linspace(0.97, 1.03, 61)]))
+OMEGA = np.unique(
+    np.concatenate([np.logspace(-2, 3, 300), P["omega"] * np.linspace(0.97, 1.03, 61)])
+)
 
 
 def rel_err(a, b):
@@ -90,8 +92,10 @@ def test_default_break_point_is_the_actuator_command():
 
 
 def _indep_pade(tau, n):
-    c = [factorial(2 * n - k) * factorial(n) / (factorial(2 * n) * factorial(k) * factorial(n - k))
-         for k in range(n + 1)]
+    c = [
+        factorial(2 * n - k) * factorial(n) / (factorial(2 * n) * factorial(k) * factorial(n - k))
+        for k in range(n + 1)
+    ]
     num = np.array([c[k] * (-tau) ** k for k in range(n + 1)])[::-1]
     den = np.array([c[k] * tau**k for k in range(n + 1)])[::-1]
     return num, den
@@ -115,7 +119,9 @@ def _char_poly(pade=None):
     n_n, d_n = [1, 2 * ZN_N * W_N, W_N**2], [1, 2 * ZD_N * W_N, W_N**2]
     pm = np.polymul
     d_l = pm(pm(pm(pm(pm(den, d_a), d_n), d_lp), d_g), [1.0, 0.0])
-    inner = np.polyadd(pm(pm(pm([KP, KI], att_n), d_lp), d_g), KD * pm(pm(pm(n_lp, n_g), rate_n), [1.0, 0.0]))
+    inner = np.polyadd(
+        pm(pm(pm([KP, KI], att_n), d_lp), d_g), KD * pm(pm(pm(n_lp, n_g), rate_n), [1.0, 0.0])
+    )
     n_l = pm(pm(n_n, n_a), inner)
     if pade is not None:
         d_l, n_l = pm(d_l, pade[1]), pm(n_l, pade[0])
@@ -238,8 +244,16 @@ def test_loop_at_a_time_equals_mimo_reduction():
 
 
 def test_decoupled_axis_delay_is_unused():
-    items = [plant("pitch"), *blocks("pitch", delay=False)[1:], ExactDelay(tau=TAU, input="cmd.pitch", output="cmd.pitch")]
-    items += [plant("yaw"), *blocks("yaw", delay=False)[1:], ExactDelay(tau=0.5, input="cmd.yaw", output="cmd.yaw")]
+    items = [
+        plant("pitch"),
+        *blocks("pitch", delay=False)[1:],
+        ExactDelay(tau=TAU, input="cmd.pitch", output="cmd.pitch"),
+    ]
+    items += [
+        plant("yaw"),
+        *blocks("yaw", delay=False)[1:],
+        ExactDelay(tau=0.5, input="cmd.yaw", output="cmd.yaw"),
+    ]
     ol = break_loop(items, "cmd.pitch", zero_inputs=ZERO)
     assert ol.placements == ("input:cmd.pitch", "unused")
     assert ol.delay == TAU

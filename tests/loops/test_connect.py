@@ -5,7 +5,13 @@ import numpy as np
 import pytest
 
 from rocketlin import AssemblyError, LinearSystem
-from rocketlin.blocks import ExactDelay, control_law, lowpass2, second_order_actuator
+from rocketlin.blocks import (
+    ExactDelay,
+    control_law,
+    engine_mixing,
+    lowpass2,
+    second_order_actuator,
+)
 from rocketlin.loops import break_loop, closed_loop, connect
 from rocketlin.vehicle.model import AxisGains, ControllerSpec
 
@@ -13,7 +19,9 @@ from .small_model import plant
 
 
 def gain(k, u, y, name=""):
-    return LinearSystem(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[k]], (), (u,), (y,), name=name)
+    return LinearSystem(
+        np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[k]], (), (u,), (y,), name=name
+    )
 
 
 def integrator(u, y, name):
@@ -43,7 +51,9 @@ def test_explicit_sum_with_gains():
     """u = 2·a − 0.5·r with r external: y = k·u."""
     src = gain(1.0, "x", "a", "src")
     sink = gain(3.0, "u", "y", "sink")
-    sys = connect(src, sink, connections={"u": {"a": 2.0, "r": -0.5}}, inputs=["x", "r"], outputs=["y"])
+    sys = connect(
+        src, sink, connections={"u": {"a": 2.0, "r": -0.5}}, inputs=["x", "r"], outputs=["y"]
+    )
     assert sys.inputs == ("x", "r")
     assert np.allclose(sys.D, [[6.0, -1.5]])
 
@@ -137,19 +147,11 @@ def test_mixed_sample_times_are_refused():
 
 
 # ------------------------------------------------------------------------ python-control
-def _escaped(sys: LinearSystem) -> LinearSystem:
-    """python-control 0.10 rejects '.' in signal names; map it to ':' (reversible here)."""
-    def f(names):
-        return [n.replace(".", ":") for n in names]
-    return sys.renamed(states=f(sys.states), inputs=f(sys.inputs), outputs=f(sys.outputs),
-                       name=sys.name.replace(".", ":"))
-
-
 def test_connect_matches_control_interconnect():
     items = loop_items()
     ours = connect(*items, inputs=["wind.pitch.alpha"], outputs=["pitch.theta", "pitch.alpha"])
     theirs = control.interconnect(
-        [_escaped(s).to_control() for s in items],
+        [s.to_control() for s in items]  # names escaped "." → ":" by LinearSystem,
         inplist=["wind:pitch:alpha"],
         outlist=["pitch:theta", "pitch:alpha"],
     )
@@ -162,8 +164,37 @@ def test_connect_matches_control_interconnect():
 
 def test_assembled_loop_round_trips_through_control():
     cl = closed_loop(loop_items(), inputs=["wind.pitch.alpha"], outputs=["pitch.theta"])
-    back = LinearSystem.from_control(_escaped(cl).to_control())
+    back = LinearSystem.from_control(cl.to_control())
     for attr in ("A", "B", "C", "D"):
         assert np.array_equal(getattr(back, attr), getattr(cl, attr))
-    assert back.states == _escaped(cl).states
-    assert back.inputs == ("wind:pitch:alpha",) and back.outputs == ("pitch:theta",)
+    assert back.states == cl.states
+    assert back.inputs == ("wind.pitch.alpha",) and back.outputs == ("pitch.theta",)
+
+
+def test_default_break_points_with_engine_mixing():
+    """Two engines share the pitch command through the mixing; L is broken at cmd.pitch."""
+    mu_a, mu_c, kp, kd = 3.0, 5.0, 1.2, 0.4
+    rigid = LinearSystem(
+        [[0.0, 1.0], [mu_a, 0.0]],
+        [[0.0, 0.0], [mu_c / 2, mu_c / 2]],
+        [[0.0, 1.0], [1.0, 0.0]],
+        np.zeros((2, 2)),
+        ("theta", "theta_dot"),
+        ("tvc.e1.pitch.delta", "tvc.e2.pitch.delta"),
+        ("gyro.pitch.rate", "imu.pitch.attitude"),
+    )
+    mix = engine_mixing([[1.0], [0.0], [1.0], [0.0]], engines=["e1", "e2"], axes=["pitch"])
+    acts = [gain(1.0, f"cmd.{e}.pitch", f"tvc.{e}.pitch.delta", f"act.{e}") for e in ("e1", "e2")]
+    spec = ControllerSpec(
+        axes={"pitch": AxisGains(kp=kp, kd=kd)}, rate_blend={"gyro": 1.0}, attitude_sensor="imu"
+    )
+    items = [rigid, mix, *acts, control_law(spec, "pitch")]
+    ol = break_loop(items)
+    assert ol.at == ("cmd.pitch",)
+    w = np.logspace(-1, 2, 30)
+    s = 1j * w
+    assert np.allclose(ol.response(w)[:, 0, 0], (kp + kd * s) * mu_c / (s * s - mu_a), rtol=1e-12)
+    engines = break_loop(items, ["cmd.e1.pitch", "cmd.e2.pitch"])
+    assert engines.size == 2
+    half = (kp + kd * s) * mu_c / 2 / (s * s - mu_a)  # every engine sees every engine's half
+    assert np.allclose(engines.response(w), half[:, None, None] * np.ones((1, 2, 2)), rtol=1e-12)
