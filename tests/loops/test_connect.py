@@ -151,7 +151,7 @@ def test_connect_matches_control_interconnect():
     items = loop_items()
     ours = connect(*items, inputs=["wind.pitch.alpha"], outputs=["pitch.theta", "pitch.alpha"])
     theirs = control.interconnect(
-        [s.to_control() for s in items]  # names escaped "." → ":" by LinearSystem,
+        [s.to_control() for s in items],  # LinearSystem escapes "." as ":"
         inplist=["wind:pitch:alpha"],
         outlist=["pitch:theta", "pitch:alpha"],
     )
