@@ -23,8 +23,9 @@ Two scans share one result type:
 
   Unresolved intervals are halved. This is a proof (up to the stated floating-point allowance)
   that the brackets found contain every crossing of the residue form, however narrow: no grid
-  density has to be guessed. Frequencies beyond ω_max are covered by a tail bound
-  |G − d| ≤ Σ|rᵢ|/(ω − |λᵢ|).
+  density has to be guessed. Above the pole radius R = max|λᵢ| the Markov expansion
+  G − d = Σₖ c Aᵏ b / s^{k+1} gives much tighter bounds (it keeps the cancellation between
+  residues), used both on intervals and for the tail beyond ω_max.
 
 * :func:`sampled_scan` (Schur path: defective A). No residue bounds exist, so it samples a dense
   pole-aware grid, brackets sign changes, and — because two crossings inside one grid interval
@@ -52,6 +53,7 @@ _MIN_REL_WIDTH = 1e-13  # intervals narrower than this (relative) are reported u
 _MAX_LEVELS = 80
 _CHUNK = 2_000_000
 _TAIL_EXTENSIONS = 12
+_MAX_INTERVALS = 100_000  # live intervals per refinement level
 
 
 @dataclass(frozen=True)
@@ -68,6 +70,8 @@ class Scan:
     certified: bool
     unresolved: tuple[tuple[float, float], ...]
     notes: tuple[str, ...]
+    # final partition of the certified scan: a, b, L(m), bound on |dL/dω|, disk radius ρ
+    cells: tuple[np.ndarray, ...] | None = None
 
 
 # --------------------------------------------------------------------- shared geometry
@@ -153,8 +157,51 @@ def _distances(pl: PreparedLoop, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.where(inside, np.abs(np.abs(lam) - 1.0)[None, :], np.minimum(da, db))
 
 
-def interval_bounds(pl: PreparedLoop, a: np.ndarray, b: np.ndarray, absr: np.ndarray):
-    """Bounds (M0, M1, M2) on |L|, |dL/dω|, |d²L/dω²| over each interval (modal path)."""
+_MARKOV_TERMS = 8
+
+
+def markov_data(pl: PreparedLoop, absr: np.ndarray):
+    """|Markov parameters| |c Aᵏ b| (k < K), the pole radius R and Σ|rᵢ| for high-ω bounds."""
+    if pl.dt is not None or pl.nstates == 0:
+        return None
+    keep = absr > 0
+    radius = float(np.max(np.abs(pl.poles[keep]), initial=0.0))
+    A, x = np.asarray(pl.A), np.asarray(pl.b, dtype=float)
+    out = []
+    for _ in range(_MARKOV_TERMS):
+        out.append(abs(float(np.asarray(pl.c) @ x)))
+        x = A @ x
+    return np.array(out), radius, float(absr.sum())
+
+
+def markov_bounds(mk, a: np.ndarray):
+    """Bounds on |G − d|, |G'|, |G''| for |s| ≥ a > R from G − d = Σₖ mₖ s^{−k−1} (else inf).
+
+    With the Markov parameters mₖ = c Aᵏ b = Σᵢ rᵢλᵢᵏ, the remainder after K terms is
+    Σᵢ rᵢ (λᵢ/s)^K / (s − λᵢ), bounded by Σ|rᵢ| R^K / (|s|^K (|s| − R)); its derivatives alike.
+    These bounds keep the cancellation between residues that the term-by-term bound loses.
+    """
+    m, R, S = mk
+    K = m.size
+    x = np.asarray(a, dtype=float)
+    ok = x > 1.05 * R
+    x = np.where(ok, x, 2.0 * R + 1.0)
+    k = np.arange(K)[None, :]
+    p = m[None, :] / x[:, None] ** (k + 1)
+    e = x - R
+    q = S * (R / x) ** K
+    b0 = p.sum(1) + q / e
+    b1 = (p * (k + 1)).sum(1) / x + q * (K / (x * e) + 1.0 / e**2)
+    b2 = (p * (k + 1) * (k + 2)).sum(1) / x**2 + q * (
+        K * (K + 1) / (x**2 * e) + 2 * K / (x * e**2) + 2.0 / e**3
+    )
+    inf = np.full(x.shape, np.inf)
+    return np.where(ok, b0, inf), np.where(ok, b1, inf), np.where(ok, b2, inf)
+
+
+def interval_bounds(pl: PreparedLoop, a: np.ndarray, b: np.ndarray, absr: np.ndarray, mk=None):
+    """Bounds (M0, M1, M2) on |L|, |dL/dω|, |d²L/dω²| over each interval (modal path), plus the
+    term-by-term sums Σ|rᵢ|/δᵢ and its ω-derivative bound used for error allowances."""
     k = a.size
     s1, s2, s3 = np.empty(k), np.empty(k), np.empty(k)
     n = max(pl.nstates, 1)
@@ -171,6 +218,10 @@ def interval_bounds(pl: PreparedLoop, a: np.ndarray, b: np.ndarray, absr: np.nda
     m0 = abs(pl.d) + s1
     if pl.dt is None:
         g1, g2 = s2, 2.0 * s3
+        if mk is not None:
+            b0, b1, b2 = markov_bounds(mk, a)
+            m0 = np.minimum(m0, abs(pl.d) + b0)
+            g1, g2 = np.minimum(g1, b1), np.minimum(g2, b2)
     else:
         g1, g2 = pl.dt * s2, pl.dt**2 * (s2 + 2.0 * s3)
     m1 = g1 + tau * m0
@@ -218,11 +269,12 @@ def certified_scan(
     """Certified bracketing on the modal path (module docstring). floor: |L| below which phase
     crossovers are not sought (their gain margin exceeds −20·log10(floor) dB)."""
     absr = _scan_residues(pl)
+    mk = markov_data(pl, absr)
     notes: list[str] = []
     wmax = _default_omega_max(pl) if omega_max is None else float(omega_max)
     tail_ok, wmax, tail_winding = (True, wmax, 0.0)
     if pl.dt is None:
-        tail_ok, wmax, tail_winding, tail_note = _tail(pl, absr, wmax, floor, nyquist)
+        tail_ok, wmax, tail_winding, tail_note = _tail(pl, absr, mk, wmax, floor, nyquist)
         if tail_note:
             notes.append(tail_note)
     radius = _modal_radius(pl, absr, wmax)
@@ -246,7 +298,7 @@ def certified_scan(
     pend = np.ones((3, a.size), dtype=bool)
     pend[2] &= nyquist
     samples_w, samples_l = [pts], [lp]
-    gain_br, phase_br, unresolved = [], [], []
+    gain_br, phase_br, unresolved, cells = [], [], [], []
     winding = 0.0
     tol = max(_EVAL_TOL, 100.0 * pl.representation_error)
     for _level in range(_MAX_LEVELS):
@@ -255,7 +307,7 @@ def certified_scan(
         m = 0.5 * (a + b)
         h = 0.5 * (b - a)
         lm, dlm = pl.response_derivative(m)
-        m0, m1, m2, s1, g1 = interval_bounds(pl, a, b, absr)
+        m0, m1, m2, s1, g1 = interval_bounds(pl, a, b, absr, mk)
         eps_v = tol * (abs(pl.d) + s1)
         eps_d = tol * g1 + pl.delay * eps_v
         rho = m1 * h * (1 + 1e-9) + eps_v
@@ -288,11 +340,15 @@ def certified_scan(
         winding += float(np.sum(np.angle((1.0 + lb[sel]) / (1.0 + la[sel]))))
         pend &= ~newly
         split = pend.any(axis=0)
+        done = ~split
+        cells.append((a[done], b[done], lm[done], m1[done], rho[done]))
         samples_w.append(m[split])
         samples_l.append(lm[split])
         tiny = split & (h <= _MIN_REL_WIDTH * np.maximum(m, 1e-300))
-        for i in np.flatnonzero(tiny):
-            unresolved.append((float(a[i]), float(b[i])))
+        if 2 * int(np.sum(split)) > _MAX_INTERVALS:  # degenerate loop (e.g. L real on the axis)
+            tiny = split
+            notes.append(f"interval budget {_MAX_INTERVALS} exhausted at refinement level {_level}")
+        unresolved.extend(zip(a[tiny].tolist(), b[tiny].tolist(), strict=True))
         split &= ~tiny
         idx = np.flatnonzero(split)
         a = np.concatenate([a[idx], m[idx]])
@@ -300,8 +356,8 @@ def certified_scan(
         la, lb = np.concatenate([la[idx], lm[idx]]), np.concatenate([lm[idx], lb[idx]])
         pend = np.concatenate([pend[:, idx], pend[:, idx]], axis=1)
     else:
-        for i in range(a.size):
-            unresolved.append((float(a[i]), float(b[i])))
+        unresolved.extend(zip(a.tolist(), b.tolist(), strict=True))
+    unresolved = _merge(unresolved)
     for w, eps, part in arcs:
         winding += _arc_winding(pl, w, eps, part)
     winding += tail_winding
@@ -323,6 +379,7 @@ def certified_scan(
         certified=tail_ok and not unresolved,
         unresolved=tuple(unresolved),
         notes=tuple(notes),
+        cells=tuple(np.concatenate([c[k] for c in cells]) for k in range(5)) if cells else None,
     )
 
 
@@ -336,7 +393,7 @@ def _real_at_symmetry_points(pl: PreparedLoop, w: np.ndarray, lw: np.ndarray) ->
     return lw
 
 
-def _tail(pl: PreparedLoop, absr: np.ndarray, wmax: float, floor: float, nyquist: bool):
+def _tail(pl: PreparedLoop, absr: np.ndarray, mk, wmax: float, floor: float, nyquist: bool):
     """Extend ω_max until the tail bound proves there is nothing left beyond it."""
     d = abs(pl.d)
     mag = np.abs(pl.poles)
@@ -344,6 +401,8 @@ def _tail(pl: PreparedLoop, absr: np.ndarray, wmax: float, floor: float, nyquist
     wmax = max(wmax, 2.0 * top)
     for _ in range(_TAIL_EXTENSIONS):
         t = float(np.sum(absr / (wmax - mag))) if mag.size else 0.0
+        if mk is not None:
+            t = min(t, float(markov_bounds(mk, np.array([wmax]))[0][0]))
         gain_ok = abs(d - 1.0) > t
         phase_ok = d + t < floor
         if pl.delay:
@@ -364,6 +423,16 @@ def _tail(pl: PreparedLoop, absr: np.ndarray, wmax: float, floor: float, nyquist
         f_end = 1.0 if pl.delay else 1.0 + pl.d
         winding = float(np.angle(f_end / f_top))
     return gain_ok and nyq_ok, wmax, winding, note
+
+
+def _merge(intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    out: list[tuple[float, float]] = []
+    for lo, hi in sorted(intervals):
+        if out and lo <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], hi))
+        else:
+            out.append((lo, hi))
+    return out
 
 
 def _stack(parts: list[np.ndarray]) -> np.ndarray:

@@ -27,7 +27,7 @@ from scipy.optimize import minimize_scalar
 
 from ..errors import AnalysisError
 from ._results import ToDict
-from ._scan import Scan, interval_bounds
+from ._scan import Scan, interval_bounds, markov_data
 from .crossings import crossings_and_scan
 from .response import PreparedLoop, prepare_loop
 
@@ -114,7 +114,7 @@ def disk_from_scan(pl: PreparedLoop, scan: Scan, *, skew: float = 0.0) -> DiskMa
     if pl.dt is None and inf_val > best:
         best, best_w = inf_val, np.inf
     certified = pl.path == "modal" and scan.certified
-    if certified and w.size > 1:
+    if certified and scan.cells is not None:
         best, best_w = _branch_and_bound(pl, scan, c, best, best_w)
     else:
         best, best_w = _local_maxima(pl, w, vals, c, best, best_w)
@@ -131,38 +131,30 @@ def disk_from_scan(pl: PreparedLoop, scan: Scan, *, skew: float = 0.0) -> DiskMa
     )
 
 
-def _intervals(scan: Scan) -> tuple[np.ndarray, np.ndarray]:
-    w = scan.omega
-    a, b = w[:-1], w[1:]
-    inside_gap = np.zeros(a.size, dtype=bool)
-    for lo, hi in scan.gaps:
-        inside_gap |= (a < hi) & (b > lo)
-    keep = ~inside_gap & (b > a)
-    return a[keep], b[keep]
-
-
 def _branch_and_bound(pl: PreparedLoop, scan: Scan, c: float, best: float, best_w: float):
     absr = np.abs(pl.residues)
-    a, b = _intervals(scan)
+    mk = markov_data(pl, absr)
+    a, b, lm, m1, rho = scan.cells
     for _ in range(_MAX_LEVELS):
         if a.size == 0:
             break
         m, h = 0.5 * (a + b), 0.5 * (b - a)
-        lm = pl.response(m)
+        if lm is None:
+            lm = pl.response(m)
+            _, m1, _, s1, _ = interval_bounds(pl, a, b, absr, mk)
+            rho = m1 * h * (1 + 1e-9) + 1e-11 * (abs(pl.d) + s1)
         vm = np.abs(1.0 / (1.0 + lm) + c)
         i = int(np.argmax(vm))
         if vm[i] > best:
             best, best_w = float(vm[i]), float(m[i])
-        _, m1, _, s1, _ = interval_bounds(pl, a, b, absr)
-        rho = m1 * h * (1 + 1e-9) + 1e-11 * (abs(pl.d) + s1)
         fmin = np.abs(1.0 + lm) - rho
         with np.errstate(divide="ignore", invalid="ignore"):
             upper = np.where(fmin > 0, vm + m1 * h / fmin**2, np.inf)
-        split = upper > best * (1 + _RTOL)
-        split &= h > 1e-13 * m
+        split = (upper > best * (1 + _RTOL)) & (h > 1e-13 * m)
         idx = np.flatnonzero(split)
         a = np.concatenate([a[idx], m[idx]])
         b = np.concatenate([m[idx], b[idx]])
+        lm = None
     if np.isfinite(best_w) and best_w > 0:
         best, best_w = _polish(pl, c, best, best_w)
     return best, best_w

@@ -13,8 +13,9 @@ A is transformed once, when the loop is *prepared*; each frequency then costs O(
   gives rigorous bounds on |G|, |dG/dω| and |d²G/dω²| over a frequency interval, which
   :mod:`rocketlin.analysis.crossings` uses to prove that no crossing is missed. Its accuracy is
   governed by the eigenvector condition number κ₁(V) (error ≈ n·ε·κ·Σ|rᵢ|/|x − λᵢ|), so the
-  path is taken only when the LAPACK estimate of κ₁(V) is at most ``1e8`` and the residue sum
-  matches dense solves of ``(xI − A) y = b`` at a few test points to a relative 1e-8.
+  path is taken only when the LAPACK estimate of κ₁(V) is at most ``1e8`` and, for κ above 1e4
+  (where the a-priori bound n·ε·κ is no longer negligible), the residue sum matches a dense solve
+  of ``(xI − A) y = b`` beside the most lightly damped pole to a relative 1e-8.
 * **Schur path** (fallback: defective or nearly defective A, e.g. a rigid double integrator).
   The complex Schur form ``A = Z T Zᴴ`` (unitary, backward stable) turns each frequency into one
   triangular solve ``(xI − T) y = Zᴴ b``, O(n²), done by back substitution vectorised over all
@@ -42,6 +43,7 @@ __all__ = ["PreparedLoop", "prepare_loop"]
 
 _KAPPA_MAX = 1e8  # largest eigenvector condition number accepted for the modal path
 _REP_TOL = 1e-8  # largest relative mismatch against dense solves accepted for the modal path
+_KAPPA_TRUST = 1e4  # below this κ the a-priori error bound n·ε·κ is used instead of test solves
 _AXIS_TOL = 1e-9  # relative distance to the stability boundary below which a pole is "on" it
 _CHUNK = 2_000_000  # complex entries per (points × states) work array
 
@@ -332,6 +334,9 @@ def _modal(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float):
     res = (c @ V) * bt
     if kappa > _KAPPA_MAX or not np.all(np.isfinite(res)):
         return lam, res, kappa, np.inf
+    if kappa <= _KAPPA_TRUST:
+        # error bound n·ε·κ is already far below _REP_TOL: skip the O(n³) test solve
+        return lam, res, kappa, float(n * np.finfo(float).eps * kappa)
     err = 0.0
     for x in _test_points(lam):
         y = np.linalg.solve(x * np.eye(n) - A, b)

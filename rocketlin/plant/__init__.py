@@ -8,7 +8,7 @@ or pendulum slosh — in planar pitch, planar yaw or coupled three-axis form, an
 """
 
 from .builder import build_plant, build_plants
-from .mixing import MIXING_AXES, engine_mixing, with_axis_inputs
+from .mixing import MIXING_AXES, engine_mixing, steering_engines, with_axis_inputs
 from .model import MassMatrixWarning, PlantModel
 from .options import EngineFormulation, Plane, PlantOptions, SloshFormulation
 from .reduction import Reduction, residualize_modes, truncate_modes
@@ -24,6 +24,7 @@ __all__ = [
     "MassMatrixWarning",
     "MIXING_AXES",
     "engine_mixing",
+    "steering_engines",
     "with_axis_inputs",
     "Reduction",
     "truncate_modes",

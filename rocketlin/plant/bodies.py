@@ -1,8 +1,9 @@
 r"""Inertia, pseudo-gravity and elastic terms: the elastic body and the bodies attached to it.
 
 Kinetic energy (Lagrange; Barrows & Orr 2021, ch. 2). The vehicle is the elastic body the mode
-data describe plus *attached bodies*: each slosh mass (a particle) and each engine (a rigid body
-hinged at its gimbal; fixed engines have no hinge). With the velocity ``v = J_v q̇`` of an attached
+data describe plus *attached bodies*: each slosh mass (a particle) and each steering engine (a
+rigid body hinged at its gimbal). Fixed engines and engines not firing at the slice are structure
+(vehicles/README.md): their mass is part of the FEM body whatever ``FEMBody`` says. With the velocity ``v = J_v q̇`` of an attached
 body's c.g. and its angular velocity ``ω = J_ω q̇``,
 
     J_ω = J_r(a) + J_β,     J_v = J_u(a) + J_d − [o]× J_ω,     o = −l x̂
@@ -61,9 +62,16 @@ from .kinematics import (
 )
 from .layout import Layout
 from .mass_properties import RigidPart, remove_parts
+from .mixing import steering_engines
 
-__all__ = ["AttachedBody", "attached_bodies", "body_part", "inertia_matrix", "axial_stiffness",
-           "elastic_terms"]
+__all__ = [
+    "AttachedBody",
+    "attached_bodies",
+    "body_part",
+    "inertia_matrix",
+    "axial_stiffness",
+    "elastic_terms",
+]
 
 _PENDULUM_RTOL = 1e-3
 
@@ -137,36 +145,54 @@ def attached_bodies(vehicle: Vehicle, ts: TimeSlice, layout: Layout) -> list[Att
         else:
             for axis, col in cols.items():
                 j_trans[:, col] = LATERAL[axis]
-        out.append(AttachedBody(
-            f"slosh.{tank.name}", "slosh", float(state.mass), tank.station, position, length,
-            np.zeros((3, 3)), j_trans, j_rot, body.includes_slosh,
-        ))
-    k = 0
-    for eng in vehicle.engines:
+        out.append(
+            AttachedBody(
+                f"slosh.{tank.name}",
+                "slosh",
+                float(state.mass),
+                tank.station,
+                position,
+                length,
+                np.zeros((3, 3)),
+                j_trans,
+                j_rot,
+                body.includes_slosh,
+            )
+        )
+    for k, eng in enumerate(steering_engines(vehicle, ts)):
         i_c = eng.inertia_gimbal - eng.mass * eng.cg_offset**2
         if i_c < -1e-9 * max(eng.inertia_gimbal, 1e-30) or eng.mass < 0:
             raise ModelError(
                 f"{vehicle.source}: engine {eng.name!r}: inertia about the gimbal {eng.inertia_gimbal:g} "
                 f"kg·m² is less than m_e·l_e² = {eng.mass * eng.cg_offset**2:g} kg·m²"
             )
-        j_rot = np.zeros((3, n))
-        if eng.gimballed:
-            j_rot = layout.engine_rotation(k)
-            k += 1
-        out.append(AttachedBody(
-            f"engine.{eng.name}", "engine", float(eng.mass), eng.station,
-            np.asarray(eng.position, dtype=float), float(eng.cg_offset),
-            np.diag([0.0, max(i_c, 0.0), max(i_c, 0.0)]), np.zeros((3, n)), j_rot,
-            body.includes_engines,
-        ))
+        j_rot = layout.engine_rotation(k)
+        out.append(
+            AttachedBody(
+                f"engine.{eng.name}",
+                "engine",
+                float(eng.mass),
+                eng.station,
+                np.asarray(eng.position, dtype=float),
+                float(eng.cg_offset),
+                np.diag([0.0, max(i_c, 0.0), max(i_c, 0.0)]),
+                np.zeros((3, n)),
+                j_rot,
+                body.includes_engines,
+            )
+        )
     return out
 
 
-def body_part(ts: TimeSlice, bodies: list[AttachedBody], *, exclude_all: bool = False) -> RigidPart:
+def body_part(ts: TimeSlice, bodies: list[AttachedBody]) -> RigidPart:
     """Rigid properties of the elastic body: the whole vehicle less the bodies not in the FEM."""
-    whole = RigidPart("vehicle", float(ts.mass.mass), np.asarray(ts.mass.cg, dtype=float),
-                      np.asarray(ts.mass.inertia, dtype=float))
-    parts = [b.part() for b in bodies if exclude_all or not b.in_fem]
+    whole = RigidPart(
+        "vehicle",
+        float(ts.mass.mass),
+        np.asarray(ts.mass.cg, dtype=float),
+        np.asarray(ts.mass.inertia, dtype=float),
+    )
+    parts = [b.part() for b in bodies if not b.in_fem]
     return remove_parts(whole, parts, where=f"slice {ts.name!r}")
 
 

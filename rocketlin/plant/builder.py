@@ -93,38 +93,8 @@ def build_plant(
     c_all, k_all = c_all + c_aero, k_all + k_aero
 
     free = np.flatnonzero(~layout.prescribed)
-    fixed = np.flatnonzero(layout.prescribed)
-    inputs: list[str] = []
-    b_cols: list[np.ndarray] = []
-    explicit: dict[str, np.ndarray] = {}
-    for col in layout.engine_cols:
-        name = layout.names[col]
-        if layout.prescribed[col]:
-            for suffix, mat in (("", k_all), ("_dot", c_all), ("_ddot", m_all)):
-                inputs.append(name + suffix)
-                b_cols.append(-mat[free, col])
-        else:
-            vec = np.zeros(layout.n)
-            vec[col] = 1.0
-            explicit[name.removesuffix(".delta") + ".torque"] = vec
-    explicit.update(wind)
-    for name, vec in explicit.items():
-        inputs.append(name)
-        b_cols.append(vec[free])
-
-    rows = plant_outputs(layout, vehicle, ts)
-    p, m = len(rows), len(inputs)
-    cq = np.array([r.cq for r in rows]).reshape(p, layout.n)
-    cv = np.array([r.cv for r in rows]).reshape(p, layout.n)
-    ca = np.array([r.ca for r in rows]).reshape(p, layout.n)
-    d = np.zeros((p, m))
-    for i, r in enumerate(rows):
-        for name, value in r.du.items():
-            d[i, inputs.index(name)] += value
-    for col in fixed:
-        name = layout.names[col]
-        for suffix, mat in (("", cq), ("_dot", cv), ("_ddot", ca)):
-            d[:, inputs.index(name + suffix)] += mat[:, col]
+    inputs, b = _inputs(layout, free, m_all, c_all, k_all, wind)
+    outputs, cq, cv, ca, d = _outputs(layout, vehicle, ts, inputs)
 
     names = tuple(layout.names[i] for i in free)
     kinds = tuple(layout.kinds[i] for i in free)
@@ -140,9 +110,9 @@ def build_plant(
         M=m_all[np.ix_(free, free)],
         C=c_all[np.ix_(free, free)],
         K=k_all[np.ix_(free, free)],
-        B=np.column_stack(b_cols) if b_cols else np.zeros((free.size, 0)),
-        inputs=tuple(inputs),
-        outputs=tuple(r.name for r in rows),
+        B=b,
+        inputs=inputs,
+        outputs=outputs,
         Cq=cq[:, free],
         Cv=cv[:, free],
         Ca=ca[:, free],
@@ -160,10 +130,58 @@ def build_plant(
         mixing_rows=layout.mixing_rows,
         axis_level=options.plane != "three_axis",
         mass_matrix_check=options.mass_matrix_check,
-        name=f"{vehicle.name}:{ts.name}:{options.plane}",
+        name=f"{vehicle.name}/{ts.name}/{options.plane}",
     )
 
 
-def build_plants(vehicle: Vehicle, *, options: PlantOptions | None = None) -> tuple[PlantModel, ...]:
+def _inputs(layout, free, m_all, c_all, k_all, wind):
+    """Input names and the generalised-force matrix (n_free, m).
+
+    Prescribed engine coordinates become three inputs each, ``δ`` (column ``−K_fp``), ``δ̇``
+    (``−C_fp``) and ``δ̈`` (``−M_fp``); free ones get the actuator torque (unit generalised force
+    on the nozzle angle); then the wind angles.
+    """
+    names: list[str] = []
+    cols: list[np.ndarray] = []
+    explicit: dict[str, np.ndarray] = {}
+    for col in layout.engine_cols:
+        name = layout.names[col]
+        if layout.prescribed[col]:
+            for suffix, mat in (("", k_all), ("_dot", c_all), ("_ddot", m_all)):
+                names.append(name + suffix)
+                cols.append(-mat[free, col])
+        else:
+            vec = np.zeros(layout.n)
+            vec[col] = 1.0
+            explicit[name.removesuffix(".delta") + ".torque"] = vec
+    explicit.update(wind)
+    for name, vec in explicit.items():
+        names.append(name)
+        cols.append(vec[free])
+    b = np.column_stack(cols) if cols else np.zeros((free.size, 0))
+    return tuple(names), b
+
+
+def _outputs(layout, vehicle, ts, inputs):
+    """Output names and maps over all coordinates, with prescribed coordinates folded into D."""
+    rows = plant_outputs(layout, vehicle, ts)
+    p = len(rows)
+    cq = np.array([r.cq for r in rows]).reshape(p, layout.n)
+    cv = np.array([r.cv for r in rows]).reshape(p, layout.n)
+    ca = np.array([r.ca for r in rows]).reshape(p, layout.n)
+    d = np.zeros((p, len(inputs)))
+    for i, r in enumerate(rows):
+        for name, value in r.du.items():
+            d[i, inputs.index(name)] += value
+    for col in np.flatnonzero(layout.prescribed):
+        name = layout.names[col]
+        for suffix, mat in (("", cq), ("_dot", cv), ("_ddot", ca)):
+            d[:, inputs.index(name + suffix)] += mat[:, col]
+    return tuple(r.name for r in rows), cq, cv, ca, d
+
+
+def build_plants(
+    vehicle: Vehicle, *, options: PlantOptions | None = None
+) -> tuple[PlantModel, ...]:
     """:func:`build_plant` at every slice of ``vehicle``, in slice order."""
     return tuple(build_plant(vehicle, ts, options=options) for ts in vehicle.slices)

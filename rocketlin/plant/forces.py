@@ -10,13 +10,13 @@ point moves by ``J_u(g) q`` laterally and by ``X₂(g)`` (second order) axially:
 
     Q = T J_u(g)ᵀ (Ω × x̂) + T ∂X₂(g)/∂q
 
-In the planar pitch form (``x_g = −l_c``, one mode) this is
-``Q_z = T (θ + σ_g q − δ)`` … with ``β = −δ``: ``Q_z = T θ + T σ_g q − T δ``,
-``Q_θ = T l_c δ − T (φ_g + l_c σ_g) q`` and ``Q_q = T φ_g (σ_g q − δ)``: the control force
-``−T_c δ`` and moment ``+T_c l_c δ`` of domain.md §2, the follower terms ``T σ_g`` and the moment
-``−T φ_g q`` of the thrust acting at the displaced gimbal. The thrust passes through the gimbal, so
-it does no work on the nozzle angle. Fixed engines have ``β = 0``. With ``follower_thrust=False``
-the local slope is left out of ``Ω``.
+In the planar pitch form (gimbal at ``x_g = −l_c`` on the axis, one mode with ``φ_g``, ``σ_g``
+there, ``β = −δ``) this is ``Q_z = T (θ + σ_g q − δ)``, ``Q_θ = T l_c δ − T (φ_g + l_c σ_g) q`` and
+``Q_q = T φ_g (σ_g q − δ)``: the control force ``−T_c δ`` and moment ``+T_c l_c δ`` of domain.md
+§2, the follower terms ``T σ_g`` and the moment ``−T φ_g q`` of the thrust acting at the
+displaced gimbal. The thrust passes through the gimbal, so it does no work on the nozzle angle.
+Fixed engines have ``β = 0``; engines not firing at the slice (absent from its thrust table)
+exert nothing. With ``follower_thrust=False`` the local slope is left out of ``Ω``.
 
 Axial force ``D`` (drag), along the body axis through the c.g.: ``Q = −D J_tᵀ (θ × x̂)``; with the
 thrust this gives the ``(F − D) θ`` term of the translation equation. It has no flexible terms.
@@ -44,6 +44,7 @@ from .kinematics import (
     h_rotation_displacement,
 )
 from .layout import Layout
+from .mixing import steering_engines
 
 __all__ = ["thrust_stiffness", "drag_stiffness", "aero_terms"]
 
@@ -60,13 +61,14 @@ def thrust_stiffness(layout: Layout, vehicle: Vehicle, ts: TimeSlice) -> np.ndar
             f"{sorted(names)}"
         )
     k_mat = np.zeros((layout.n, layout.n))
-    k_gimballed = 0
+    steering = [e.name for e in steering_engines(vehicle, ts)]
     for eng in vehicle.engines:
-        thrust = float(ts.thrust.get(eng.name, 0.0))
+        if eng.name not in ts.thrust:
+            continue  # not firing at this slice: structure only
+        thrust = float(ts.thrust[eng.name])
         j_beta = np.zeros((3, layout.n))
-        if eng.gimballed:
-            j_beta = layout.engine_rotation(k_gimballed)
-            k_gimballed += 1
+        if eng.name in steering:
+            j_beta = layout.engine_rotation(steering.index(eng.name))
         if thrust == 0.0:
             continue
         p, ju, jr, phi, _ = layout.point(eng.station, eng.position, what=f"engine {eng.name!r}")

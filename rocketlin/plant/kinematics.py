@@ -7,14 +7,14 @@ vehicle (positions relative to the whole-vehicle c.g., body frame, m):
     r(p) = J_r(p) q      small rotation, J_r = J_θ + Σ(p)                    (3 × n)
 
 with ``J_t``, ``J_θ`` the rigid translation and rotation of the body frame per coordinate, and
-``Φ(p)``, ``Σ(p)`` the mass-normalised translation and rotation mode shapes at ``p`` placed in the
-mode columns. Velocities are the same maps applied to q̇ (first order).
+``Φ(p)``, ``Σ(p)`` the mass-normalised translation (1/√kg) and rotation (rad/(m·√kg)) mode
+shapes at ``p`` placed in the mode columns (modal coordinates in √kg·m). Velocities are the same maps applied to q̇ (first order).
 
 Mode shapes are given at named stations. At a point ``p`` near its station ``s`` (a gimbal, tank
 or sensor attached to that node) the node is taken to move rigidly: ``Φ(p) = Φ(s) + Σ(s) × (p −
 s)``, ``Σ(p) = Σ(s)``. Where no station is named (the centre of pressure) the shapes are
 interpolated linearly in x between the bracketing stations, and transferred rigidly from the end
-station outside their range.
+station outside their range (a lumped approximation, used only for aerodynamic forcing of modes).
 
 Planar models use the components of the plane only (pitch: tx, tz, ry; yaw: tx, ty, rz); the
 axial component is kept because rotations of off-axis points produce it (x̂ · (θ × p)).
@@ -122,7 +122,9 @@ class ShapeSampler:
         shape = self._modes.shape(station)[:, self._idx] * self._mask
         return np.asarray(self._pos[station], dtype=float), shape
 
-    def at(self, station: str, point: np.ndarray, *, what: str = "") -> tuple[np.ndarray, np.ndarray]:
+    def at(
+        self, station: str, point: np.ndarray, *, what: str = ""
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Translation and rotation shapes (3, k) at ``point`` (m) attached to ``station``."""
         if self.count == 0:
             return np.zeros((3, 0)), np.zeros((3, 0))
@@ -132,23 +134,27 @@ class ShapeSampler:
         return phi - cross_matrix(offset) @ sigma, sigma.copy()
 
     def along_axis(self, x: float, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Shapes (3, k) at ``point`` by linear interpolation in x between mode stations."""
+        """Shapes (3, k) at ``point`` on the axis at station ``x`` (m).
+
+        Linear interpolation in x of the shapes at the two mode stations that bracket ``x``;
+        outside their range, rigid transfer from the end station.
+        """
         if self.count == 0:
             return np.zeros((3, 0)), np.zeros((3, 0))
         names = [s for s in self._modes.stations if s in self._pos]
         if not names:
             raise ModelError("no mode station has a position in Vehicle.stations")
         xs = np.array([float(self._pos[s][0]) for s in names])
-        order = np.argsort(xs)
+        order = np.argsort(xs, kind="stable")
         names, xs = [names[i] for i in order], xs[order]
-        if x <= xs[0] or x >= xs[-1] or len(xs) == 1:
-            end = names[0] if x <= xs[0] else names[-1]
-            return self.at(end, point)
+        if x <= xs[0] or x >= xs[-1]:
+            return self.at(names[0] if x <= xs[0] else names[-1], point)
         k = int(np.searchsorted(xs, x))
         w = (x - xs[k - 1]) / (xs[k] - xs[k - 1])
-        lo = self.at(names[k - 1], point)
-        hi = self.at(names[k], point)
-        return (1 - w) * lo[0] + w * hi[0], (1 - w) * lo[1] + w * hi[1]
+        lo = self._station(names[k - 1], "interpolation")[1]
+        hi = self._station(names[k], "interpolation")[1]
+        shape = (1 - w) * lo + w * hi
+        return shape[:3], shape[3:]
 
 
 def point_jacobians(

@@ -14,8 +14,9 @@ Coordinates, in this order (planar models keep those of their plane only):
   slosh mass relative to the tank along the plane's lateral direction, m) or
   ``slosh.{tank}.{plane}.angle`` (pendulum angle relative to the tank, about the plane's rotation
   axis, rad);
-- engines: ``tvc.{plane}.delta`` (planar: all gimballed engines deflect by the mixing column of
-  the axis) or ``tvc.{engine}.{plane}.delta`` (three-axis), rad. The nozzle rotation vector is
+- engines: ``tvc.{plane}.delta`` (planar: the steering engines — gimballed and firing at the
+  slice — deflect by the mixing column of the axis) or ``tvc.{engine}.{plane}.delta``
+  (three-axis), rad. The nozzle rotation vector is
   ``β = −(0, δ_p, δ_y)`` so that ``δ_p > 0`` gives the nose-up moment ``+T l δ_p`` (domain.md §2).
   With prescribed engine motion these coordinates are not states: they are moved to the inputs.
 """
@@ -30,7 +31,7 @@ import numpy as np
 from ..errors import ModelError
 from ..vehicle.model import TimeSlice, Vehicle
 from .kinematics import LATERAL, ROTATION_AXIS, ShapeSampler, plane_mask, point_jacobians
-from .mixing import MIXING_AXES, engine_mixing
+from .mixing import MIXING_AXES, engine_mixing, steering_engines
 from .options import PlantOptions
 
 __all__ = ["Layout", "make_layout"]
@@ -86,7 +87,7 @@ class Layout:
         return p, ju, jr, phi, sigma
 
     def engine_rotation(self, k: int) -> np.ndarray:
-        """Nozzle rotation Jacobian (3, n) of gimballed engine ``k`` relative to the body."""
+        """Nozzle rotation Jacobian (3, n) of steering engine ``k`` relative to the body."""
         out = np.zeros((3, self.n))
         for col, g in zip(self.engine_cols, self.engine_dirs, strict=True):
             out[1, col] = -g[2 * k]
@@ -156,7 +157,7 @@ def make_layout(vehicle: Vehicle, ts: TimeSlice, options: PlantOptions) -> Layou
                 for axis in options.lateral_axes
             }
 
-    gimballed = [e for e in vehicle.engines if e.gimballed]
+    gimballed = steering_engines(vehicle, ts)
     mixing = engine_mixing(vehicle, ts)
     rows = tuple(f"{e.name}.{p}" for e in gimballed for p in ("pitch", "yaw"))
     engine_cols, engine_dirs = [], []
@@ -172,7 +173,9 @@ def make_layout(vehicle: Vehicle, ts: TimeSlice, options: PlantOptions) -> Layou
                 engine_dirs.append(col)
 
     prescribed = np.array([k == "engine" and options.engine == "prescribed" for k in kinds])
-    positions = {name: np.asarray(st.position, dtype=float) for name, st in vehicle.stations.items()}
+    positions = {
+        name: np.asarray(st.position, dtype=float) for name, st in vehicle.stations.items()
+    }
     shapes = ShapeSampler(ts.modes, indices, positions, plane_mask(options.plane))
     n = len(names)
     return Layout(

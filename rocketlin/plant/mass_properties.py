@@ -38,7 +38,9 @@ def _s(r: np.ndarray) -> np.ndarray:
     return float(r @ r) * np.eye(3) - np.outer(r, r)
 
 
-def remove_parts(whole: RigidPart, parts: list[RigidPart] | tuple[RigidPart, ...], *, where: str) -> RigidPart:
+def remove_parts(
+    whole: RigidPart, parts: list[RigidPart] | tuple[RigidPart, ...], *, where: str
+) -> RigidPart:
     """Rigid properties of ``whole`` without ``parts``; raises ModelError if unphysical."""
     m = whole.mass - sum(p.mass for p in parts)
     if not parts:

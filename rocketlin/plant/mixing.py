@@ -12,8 +12,9 @@ asks each axis command to produce the moment of a single equivalent engine:
 (``l_k`` the gimbal distance aft of the c.g., ``ρ_k`` its radial offset; a unit roll command turns
 every engine tangentially by one radian), solved in the least-squares minimum-norm sense
 ``X = E⁺ D``. Axes no engine can serve (roll with all engines on the axis) get a zero column.
-When any gimballed engine has no thrust at the slice unit thrust is used, so the matrix is
-geometric. ``ControllerSpec.mixing`` overrides the derivation.
+When any steering engine has no thrust at the slice unit thrust is used, so the matrix is
+geometric. ``ControllerSpec.mixing`` overrides the derivation. Only *steering* engines take
+part: gimballed and listed in the slice's thrust table (vehicles/README.md).
 
 :func:`with_axis_inputs` turns a three-axis plant with per-engine inputs
 ``tvc.{engine}.{plane}.…`` into one with axis inputs ``tvc.{axis}.…`` through this matrix, so
@@ -30,7 +31,7 @@ from ..errors import ModelError
 from ..vehicle.model import Engine, TimeSlice, Vehicle
 from .model import PlantModel
 
-__all__ = ["MIXING_AXES", "engine_mixing", "with_axis_inputs"]
+__all__ = ["MIXING_AXES", "steering_engines", "engine_mixing", "with_axis_inputs"]
 
 MIXING_AXES = ("pitch", "yaw", "roll")
 """Column order of every mixing matrix."""
@@ -50,16 +51,26 @@ def _effectiveness(engines: list[Engine], thrusts: np.ndarray, cg: np.ndarray) -
     return e
 
 
-def engine_mixing(vehicle: Vehicle, time_slice: TimeSlice) -> np.ndarray:
-    """Mixing matrix (2·n_gimballed, 3) of ``vehicle`` at ``time_slice``.
+def steering_engines(vehicle: Vehicle, time_slice: TimeSlice) -> list[Engine]:
+    """The engines that steer at ``time_slice``: gimballed and listed in its thrust table.
 
-    Rows are (δ_p, δ_y) of each gimballed engine in vehicle order; columns (pitch, yaw, roll)
-    axis commands, rad per rad. ``vehicle.controller.mixing`` is used when given: shape
-    (2·n_gimballed or 2·n_engines, 2 or 3); rows of fixed engines and a missing roll column are
-    dropped and zero-filled.
+    Fixed engines and engines that do not fire at the slice (an upper-stage engine before
+    ignition) are structure: they neither deflect nor move relative to the body.
     """
-    gimballed = [e for e in vehicle.engines if e.gimballed]
-    n = len(gimballed)
+    return [e for e in vehicle.engines if e.gimballed and e.name in time_slice.thrust]
+
+
+def engine_mixing(vehicle: Vehicle, time_slice: TimeSlice) -> np.ndarray:
+    """Mixing matrix (2·n_steering, 3) of ``vehicle`` at ``time_slice``.
+
+    Rows are (δ_p, δ_y) of each steering engine (:func:`steering_engines`) in vehicle order;
+    columns (pitch, yaw, roll) axis commands, rad per rad. ``vehicle.controller.mixing`` is used
+    when given, with 2 rows per engine of the vehicle, per gimballed engine or per steering
+    engine, and 2 or 3 columns; the rows of the steering engines are taken and a missing roll
+    column is zero.
+    """
+    steering = steering_engines(vehicle, time_slice)
+    n = len(steering)
     given = vehicle.controller.mixing
     if given is not None:
         mix = np.asarray(given, dtype=float)
@@ -68,26 +79,29 @@ def engine_mixing(vehicle: Vehicle, time_slice: TimeSlice) -> np.ndarray:
                 f"{vehicle.source}: controller.mixing must have shape (2·n_engines, 2 or 3) with "
                 f"columns (pitch, yaw[, roll]); got {mix.shape}"
             )
-        if mix.shape[0] == 2 * len(vehicle.engines) and len(vehicle.engines) != n:
-            keep = [r for k, e in enumerate(vehicle.engines) if e.gimballed for r in (2 * k, 2 * k + 1)]
-            mix = mix[keep]
-        if mix.shape[0] != 2 * n:
+        for group in (list(vehicle.engines), [e for e in vehicle.engines if e.gimballed], steering):
+            if mix.shape[0] == 2 * len(group):
+                rows = [r for k, e in enumerate(group) if e in steering for r in (2 * k, 2 * k + 1)]
+                mix = mix[rows]
+                break
+        else:
             raise ModelError(
                 f"{vehicle.source}: controller.mixing has {mix.shape[0]} rows; expected 2 per "
-                f"gimballed engine ({2 * n}: δ_p, δ_y of {[e.name for e in gimballed]})"
+                f"engine ({2 * len(vehicle.engines)}), per gimballed engine or per steering "
+                f"engine at slice {time_slice.name!r} ({2 * n}: {[e.name for e in steering]})"
             )
         if mix.shape[1] == 2:
             mix = np.hstack([mix, np.zeros((2 * n, 1))])
         return mix
     if n == 0:
         return np.zeros((0, 3))
-    thrusts = np.array([float(time_slice.thrust.get(e.name, 0.0)) for e in gimballed])
+    thrusts = np.array([float(time_slice.thrust[e.name]) for e in steering])
     if not np.all(thrusts > 0):
         thrusts = np.ones(n)
     cg = np.asarray(time_slice.mass.cg, dtype=float)
-    e = _effectiveness(gimballed, thrusts, cg)
-    arms = np.array([-(np.asarray(g.position) - cg)[0] for g in gimballed])
-    radii = np.array([np.hypot(*(np.asarray(g.position) - cg)[1:]) for g in gimballed])
+    e = _effectiveness(steering, thrusts, cg)
+    arms = np.array([-(np.asarray(g.position) - cg)[0] for g in steering])
+    radii = np.array([np.hypot(*(np.asarray(g.position) - cg)[1:]) for g in steering])
     target = np.diag([thrusts @ arms, thrusts @ arms, thrusts @ radii])
     mix = np.linalg.pinv(e, rcond=1e-10) @ target
     mix[np.abs(mix) < 1e-12 * max(1.0, np.max(np.abs(mix)))] = 0.0
@@ -106,41 +120,36 @@ def with_axis_inputs(plant: PlantModel) -> PlantModel:
     if plant.axis_level:
         return plant
     mix = np.asarray(plant.mixing)
-    axes = [a for j, a in enumerate(MIXING_AXES) if np.any(mix[:, j] != 0.0)]
-    cols = [MIXING_AXES.index(a) for a in axes]
-    kinds = ("torque",) if plant.formulation.get("engine") == "torque" else (
-        "delta", "delta_dot", "delta_ddot")
+    cols = [j for j in range(len(MIXING_AXES)) if np.any(mix[:, j] != 0.0)]
+    torque = plant.formulation.get("engine") == "torque"
+    kinds = ("torque",) if torque else ("delta", "delta_dot", "delta_ddot")
     engine_inputs = {f"tvc.{row}.{kind}" for row in plant.mixing_rows for kind in kinds}
     keep = [i for i, name in enumerate(plant.inputs) if name not in engine_inputs]
-    new_b, new_d, names = [], [], []
+    b_cols, d_cols, names = [], [], []
     for kind in kinds:
         idx = [plant.inputs.index(f"tvc.{row}.{kind}") for row in plant.mixing_rows]
-        for a, j in zip(axes, cols, strict=True):
-            new_b.append(plant.B[:, idx] @ mix[:, j])
-            new_d.append(plant.D[:, idx] @ mix[:, j])
-            names.append(f"tvc.{a}.{kind}")
-    b = np.column_stack(new_b + [plant.B[:, i] for i in keep]) if names or keep else plant.B
-    d = np.column_stack(new_d + [plant.D[:, i] for i in keep]) if names or keep else plant.D
-    inputs = tuple(names) + tuple(plant.inputs[i] for i in keep)
-    cq, cv, ca, outputs = plant.Cq, plant.Cv, plant.Ca, plant.outputs
-    if kinds == ("torque",):
-        pinv = np.linalg.pinv(mix[:, cols])
-        rows_q, rows_v, extra = [], [], []
-        for a, w in zip(axes, pinv, strict=True):
-            for suffix, target in (("delta", rows_q), ("delta_dot", rows_v)):
-                row = np.zeros(len(plant.coordinates))
-                for r, wr in zip(plant.mixing_rows, w, strict=True):
-                    row[plant.coordinate_index(f"tvc.{r}.delta")] += wr
-                target.append((len(extra), row))
-                extra.append(f"tvc.{a}.{suffix}")
-        z = np.zeros((len(extra), len(plant.coordinates)))
-        q_add, v_add = z.copy(), z.copy()
-        for i, row in rows_q:
-            q_add[i] = row
-        for i, row in rows_v:
-            v_add[i] = row
-        cq, cv, ca = np.vstack([cq, q_add]), np.vstack([cv, v_add]), np.vstack([ca, z])
-        d = np.vstack([d, np.zeros((len(extra), d.shape[1]))])
-        outputs = outputs + tuple(extra)
-    return replace(plant, B=b, D=d, inputs=inputs, Cq=cq, Cv=cv, Ca=ca, outputs=outputs,
-                   axis_level=True)
+        for j in cols:
+            b_cols.append(plant.B[:, idx] @ mix[:, j])
+            d_cols.append(plant.D[:, idx] @ mix[:, j])
+            names.append(f"tvc.{MIXING_AXES[j]}.{kind}")
+    b = np.column_stack(b_cols + [plant.B[:, i] for i in keep]).reshape(plant.B.shape[0], -1)
+    d = np.column_stack(d_cols + [plant.D[:, i] for i in keep]).reshape(plant.D.shape[0], -1)
+    changes = dict(B=b, D=d, inputs=tuple(names) + tuple(plant.inputs[i] for i in keep))
+    if torque:
+        # axis angles δ_axis = X⁺ δ_engine (and rates), appended to the outputs
+        n = len(plant.coordinates)
+        engine_cols = [plant.coordinate_index(f"tvc.{row}.delta") for row in plant.mixing_rows]
+        to_axis = np.zeros((len(cols), n))
+        to_axis[:, engine_cols] = np.linalg.pinv(mix[:, cols])
+        zero = np.zeros_like(to_axis)
+        extra = [
+            f"tvc.{MIXING_AXES[j]}.{suffix}" for suffix in ("delta", "delta_dot") for j in cols
+        ]
+        changes.update(
+            Cq=np.vstack([plant.Cq, to_axis, zero]),
+            Cv=np.vstack([plant.Cv, zero, to_axis]),
+            Ca=np.vstack([plant.Ca, zero, zero]),
+            D=np.vstack([d, np.zeros((2 * len(cols), d.shape[1]))]),
+            outputs=plant.outputs + tuple(extra),
+        )
+    return replace(plant, axis_level=True, **changes)

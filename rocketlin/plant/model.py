@@ -113,8 +113,16 @@ class PlantModel:
             object.__setattr__(self, attr, tuple(getattr(self, attr)))
         if len(self.kinds) != n:
             raise ModelError(f"plant {self.name!r}: {len(self.kinds)} kinds for {n} coordinates")
-        shapes = {"M": (n, n), "C": (n, n), "K": (n, n), "B": (n, m), "Cq": (p, n),
-                  "Cv": (p, n), "Ca": (p, n), "D": (p, m)}
+        shapes = {
+            "M": (n, n),
+            "C": (n, n),
+            "K": (n, n),
+            "B": (n, m),
+            "Cq": (p, n),
+            "Cv": (p, n),
+            "Ca": (p, n),
+            "D": (p, m),
+        }
         for attr, shape in shapes.items():
             arr = np.asarray(getattr(self, attr), dtype=float).reshape(shape)
             object.__setattr__(self, attr, frozen_array(arr))

@@ -9,14 +9,17 @@ apply, then invert).
 - **Truncation** deletes the other mode coordinates (their rows and columns in M, C, K, B and the
   output maps). ``T`` is a selection, ``R = 0``.
 - **Static residualisation** (mode acceleration) keeps the removed modes' static response. With
-  ``k`` kept and ``r`` removed coordinates, neglecting the inertia and damping forces of ``r``,
+  ``k`` kept and ``r`` removed coordinates, neglecting the inertia and damping forces of ``r``
+  itself (but keeping the velocity coupling of ``k`` into ``r``, e.g. the aerodynamic ``ż/V``),
 
-      q_r = K_rr⁻¹ (B_r u − K_rk q_k)
-      K' = K_kk − K_kr K_rr⁻¹ K_rk,   B' = B_k − K_kr K_rr⁻¹ B_r
-      C_x' = C_x,k − C_x,r K_rr⁻¹ K_rk (x = q, v, a),   D' = D + C_q,r K_rr⁻¹ B_r
+      q_r = K_rr⁻¹ (B_r u − K_rk q_k − C_rk q̇_k)
+      K' = K_kk − K_kr X,  C' = C_kk − K_kr Z,  B' = B_k − K_kr Y
+      C_q' = C_q,k − C_q,r X,  C_v' = C_v,k − C_v,r X − C_q,r Z,  C_a' = C_a,k − C_a,r X,
+      D' = D + C_q,r Y            (X = K_rr⁻¹ K_rk, Z = K_rr⁻¹ C_rk, Y = K_rr⁻¹ B_r)
 
-  At s = 0 the reduced model solves the same static equations ``K q = B u`` as the full one, so
-  the DC gain is kept exactly (tested).
+  At steady state (q̈ = 0, q̇ zero except for cyclic coordinates such as the drift velocity)
+  the reduced model solves exactly the equations of the full one, so the DC gain is kept
+  exactly (tested). The map back is ``q_r = −X q_k − Z q̇_k + Y u``, ``q̇_r = −X q̇_k``.
 """
 
 from __future__ import annotations
@@ -96,7 +99,14 @@ def _reduced_plant(plant: PlantModel, keep, *, M, C, K, B, Cq, Cv, Ca, D) -> Pla
         plant,
         coordinates=coords,
         kinds=tuple(plant.kinds[i] for i in keep),
-        M=M, C=C, K=K, B=B, Cq=Cq, Cv=Cv, Ca=Ca, D=D,
+        M=M,
+        C=C,
+        K=K,
+        B=B,
+        Cq=Cq,
+        Cv=Cv,
+        Ca=Ca,
+        D=D,
         mode_frequencies={c: f for c, f in plant.mode_frequencies.items() if c in coords},
     )
 
@@ -119,13 +129,27 @@ def truncate_modes(
     keep, rem = _split(plant, count, max_frequency)
     ix = np.ix_(keep, keep)
     model = _reduced_plant(
-        plant, keep, M=plant.M[ix], C=plant.C[ix], K=plant.K[ix], B=plant.B[keep],
-        Cq=plant.Cq[:, keep], Cv=plant.Cv[:, keep], Ca=plant.Ca[:, keep], D=plant.D,
+        plant,
+        keep,
+        M=plant.M[ix],
+        C=plant.C[ix],
+        K=plant.K[ix],
+        B=plant.B[keep],
+        Cq=plant.Cq[:, keep],
+        Cv=plant.Cv[:, keep],
+        Ca=plant.Ca[:, keep],
+        D=plant.D,
     )
     n = len(plant.coordinates)
     t = _state_map(n, keep, rem, np.zeros((rem.size, keep.size)))
-    return Reduction(model, plant.states, t, np.zeros((2 * n, len(plant.inputs))),
-                     tuple(plant.coordinates[i] for i in rem), "truncation")
+    return Reduction(
+        model,
+        plant.states,
+        t,
+        np.zeros((2 * n, len(plant.inputs))),
+        tuple(plant.coordinates[i] for i in rem),
+        "truncation",
+    )
 
 
 def residualize_modes(
@@ -136,25 +160,37 @@ def residualize_modes(
     k_, r_ = keep, rem
     k_rr = plant.K[np.ix_(r_, r_)]
     try:
-        x = np.linalg.solve(k_rr, plant.K[np.ix_(r_, k_)]) if r_.size else np.zeros((0, k_.size))
-        y = np.linalg.solve(k_rr, plant.B[r_]) if r_.size else np.zeros((0, plant.B.shape[1]))
+        solve = (
+            (lambda rhs: np.linalg.solve(k_rr, rhs))
+            if r_.size
+            else (lambda rhs: np.zeros((0,) + rhs.shape[1:]))
+        )
+        x = solve(plant.K[np.ix_(r_, k_)])
+        z = solve(plant.C[np.ix_(r_, k_)])
+        y = solve(plant.B[r_])
     except np.linalg.LinAlgError:
         raise ModelError(
             f"plant {plant.name!r}: the stiffness of the residualised modes is singular"
         ) from None
     k_kr = plant.K[np.ix_(k_, r_)]
     model = _reduced_plant(
-        plant, keep,
-        M=plant.M[np.ix_(k_, k_)], C=plant.C[np.ix_(k_, k_)],
-        K=plant.K[np.ix_(k_, k_)] - k_kr @ x, B=plant.B[k_] - k_kr @ y,
+        plant,
+        keep,
+        M=plant.M[np.ix_(k_, k_)],
+        C=plant.C[np.ix_(k_, k_)] - k_kr @ z,
+        K=plant.K[np.ix_(k_, k_)] - k_kr @ x,
+        B=plant.B[k_] - k_kr @ y,
         Cq=plant.Cq[:, k_] - plant.Cq[:, r_] @ x,
-        Cv=plant.Cv[:, k_] - plant.Cv[:, r_] @ x,
+        Cv=plant.Cv[:, k_] - plant.Cv[:, r_] @ x - plant.Cq[:, r_] @ z,
         Ca=plant.Ca[:, k_] - plant.Ca[:, r_] @ x,
         D=plant.D + plant.Cq[:, r_] @ y,
     )
     n = len(plant.coordinates)
     t = _state_map(n, keep, rem, x)
+    if rem.size:
+        t[np.ix_(rem, keep.size + np.arange(keep.size))] = -z
     r_map = np.zeros((2 * n, len(plant.inputs)))
     r_map[rem] = y
-    return Reduction(model, plant.states, t, r_map, tuple(plant.coordinates[i] for i in rem),
-                     "residualisation")
+    return Reduction(
+        model, plant.states, t, r_map, tuple(plant.coordinates[i] for i in rem), "residualisation"
+    )

@@ -49,8 +49,9 @@ class OutputRow:
 
 def _row(layout: Layout, name, cq=None, cv=None, ca=None, du=None) -> OutputRow:
     z = np.zeros(layout.n)
-    return OutputRow(name, z if cq is None else cq, z if cv is None else cv,
-                     z if ca is None else ca, du or {})
+    return OutputRow(
+        name, z if cq is None else cq, z if cv is None else cv, z if ca is None else ca, du or {}
+    )
 
 
 def plant_outputs(layout: Layout, vehicle: Vehicle, ts: TimeSlice) -> list[OutputRow]:
@@ -72,8 +73,9 @@ def plant_outputs(layout: Layout, vehicle: Vehicle, ts: TimeSlice) -> list[Outpu
         elif s.kind == "accelerometer":
             for a in lateral:
                 e = LATERAL[a]
-                rows.append(_row(layout, f"{s.name}.{a}.accel", ca=e @ ju,
-                                 cq=a_x * np.cross(e, X_HAT) @ jr))
+                rows.append(
+                    _row(layout, f"{s.name}.{a}.accel", ca=e @ ju, cq=a_x * np.cross(e, X_HAT) @ jr)
+                )
         else:
             raise ModelError(
                 f"{vehicle.source}: sensor {s.name!r} has kind {s.kind!r}; expected "
@@ -102,8 +104,15 @@ def plant_outputs(layout: Layout, vehicle: Vehicle, ts: TimeSlice) -> list[Outpu
     speed = float(ts.velocity)
     for a in lateral:
         cv = -(LATERAL[a] @ layout.j_t) / speed if speed > 0 else None
-        rows.append(_row(layout, f"{a}.alpha", cq=ROTATION_AXIS[a] @ layout.j_th, cv=cv,
-                         du={f"wind.{a}.alpha": 1.0}))
+        rows.append(
+            _row(
+                layout,
+                f"{a}.alpha",
+                cq=ROTATION_AXIS[a] @ layout.j_th,
+                cv=cv,
+                du={f"wind.{a}.alpha": 1.0},
+            )
+        )
     if layout.options.engine == "torque":
         for col in layout.engine_cols:
             unit = np.zeros(layout.n)

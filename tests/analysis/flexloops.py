@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rocketlin import LinearSystem
+
 
 def flex_loop(
     *,
@@ -96,3 +98,28 @@ def closed_loop_unstable_count(A, B, C, D, *, dt=None) -> int:
     if dt is None:
         return int(np.sum(lam.real > 0))
     return int(np.sum(np.abs(lam) > 1))
+
+
+def brute_force_crossings(A, B, C, D, *, dt=None, delay=0.0, omega, floor=0.0):
+    """Independent reference: dense solves on the grid ``omega`` (rad/s), sign changes, brentq.
+
+    Returns (gain crossover frequencies, phase crossover frequencies with Re L < 0, |L| ≥ floor).
+    """
+    from scipy.optimize import brentq
+
+    sys = LinearSystem.from_arrays(A, B, C, D, dt=dt)
+
+    def resp(w):
+        w = np.atleast_1d(w)
+        return sys.frequency_response(w)[:, 0, 0] * np.exp(-1j * w * delay)
+
+    lw = resp(omega)
+    out = []
+    for f, fun, want in (
+        (np.abs(lw) - 1, lambda x: abs(resp(x)[0]) - 1, lambda v: True),
+        (lw.imag, lambda x: resp(x)[0].imag, lambda v: v.real < 0 and abs(v) >= floor),
+    ):
+        idx = np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)
+        roots = [brentq(fun, omega[i], omega[i + 1], xtol=1e-15, rtol=1e-15) for i in idx]
+        out.append(np.array([r for r in roots if want(resp(r)[0])]))
+    return out[0], out[1]

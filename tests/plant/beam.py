@@ -19,12 +19,18 @@ def beam_stiffness(xs: np.ndarray, ei: float) -> np.ndarray:
     k = np.zeros((2 * n, 2 * n))
     for e in range(n - 1):
         h = xs[e + 1] - xs[e]
-        ke = ei / h**3 * np.array([
-            [12, 6 * h, -12, 6 * h],
-            [6 * h, 4 * h * h, -6 * h, 2 * h * h],
-            [-12, -6 * h, 12, -6 * h],
-            [6 * h, 2 * h * h, -6 * h, 4 * h * h],
-        ])
+        ke = (
+            ei
+            / h**3
+            * np.array(
+                [
+                    [12, 6 * h, -12, 6 * h],
+                    [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                    [-12, -6 * h, 12, -6 * h],
+                    [6 * h, 2 * h * h, -6 * h, 4 * h * h],
+                ]
+            )
+        )
         idx = np.arange(2 * e, 2 * e + 4)
         k[np.ix_(idx, idx)] += ke
     return k

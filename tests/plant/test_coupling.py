@@ -25,11 +25,13 @@ def test_uncoupled_modes_and_slosh_sit_at_declared_frequencies(plane):
     """Mode shapes zero at every gimbal, tank and sensor station (non-zero only at an unused
     station) decouple the modes exactly: poles −ζω ± jω√(1 − ζ²). A slosh mass 10⁻⁹ of the
     vehicle mass couples only in proportion to its mass: its pole tends to the tank frequency."""
-    modes = mode_set([
-        ("bend1", 14.0, 0.01, _only_at_nose("pitch")),
-        ("bend2", 33.0, 0.02, _only_at_nose("pitch")),
-        ("bend1y", 15.0, 0.01, _only_at_nose("yaw")),
-    ])
+    modes = mode_set(
+        [
+            ("bend1", 14.0, 0.01, _only_at_nose("pitch")),
+            ("bend2", 33.0, 0.02, _only_at_nose("pitch")),
+            ("bend1y", 15.0, 0.01, _only_at_nose("yaw")),
+        ]
+    )
     m_s, w_s, z_s = 1e-4, 3.3, 0.02
     v0 = make_vehicle()
     a_x = v0.slices[0].axial_acceleration
@@ -63,9 +65,15 @@ def test_slosh_on_a_free_body_raises_the_frequency():
     slosh = (SloshState("lox", m_s, np.array([x_s, 0, 0]), w_s, 0.0, 1.0),)
     for body in (FEMBody(False, False), FEMBody(True, False)):
         v = make_vehicle(
-            mass=m, cg=(c, 0, 0), inertia=np.diag([1e5, big_i, big_i]), slosh=slosh,
-            engines=(Engine("e1", "gimbal", np.zeros(3), 0.0, 0.0, 0.0),), thrust={"e1": 0.0},
-            drag=0.0, n_alpha=0.0, fem_body=body,
+            mass=m,
+            cg=(c, 0, 0),
+            inertia=np.diag([1e5, big_i, big_i]),
+            slosh=slosh,
+            engines=(Engine("e1", "gimbal", np.zeros(3), 0.0, 0.0, 0.0),),
+            thrust={"e1": 0.0},
+            drag=0.0,
+            n_alpha=0.0,
+            fem_body=body,
         )
         poles = build_plant(v, v.slices[0]).poles()
         top = np.max(np.abs(poles.imag))
@@ -84,8 +92,16 @@ def test_added_engine_mass_lowers_the_bending_frequency():
     """
     m0, x0, i0, m_e, om = 9.5e4, 15.5, 1.45e7, 5000.0, 20.0
     phi = 3e-3 * np.cos(np.pi * XS / 40.0)
-    modes = mode_set([("bend1", om, 0.0, planar_columns(phi, -3e-3 * np.pi / 40 * np.sin(
-        np.pi * XS / 40.0), "pitch"))])
+    modes = mode_set(
+        [
+            (
+                "bend1",
+                om,
+                0.0,
+                planar_columns(phi, -3e-3 * np.pi / 40 * np.sin(np.pi * XS / 40.0), "pitch"),
+            )
+        ]
+    )
     m = m0 + m_e
     c = m0 * x0 / m
     big_i = i0 + m0 * (x0 - c) ** 2 + m_e * c**2
@@ -93,9 +109,16 @@ def test_added_engine_mass_lowers_the_bending_frequency():
     s = 1 / m0 + x_g**2 / i0
     expected = om / np.sqrt(1 + m_e * phi[0] ** 2 / (1 + m_e * s))
     v = make_vehicle(
-        mass=m, cg=(c, 0, 0), inertia=np.diag([1e5, big_i, big_i]), modes=modes, slosh=(),
-        tanks=(), engines=(Engine("e1", "gimbal", np.zeros(3), m_e, 0.0, 0.0),),
-        thrust={"e1": 0.0}, drag=0.0, n_alpha=0.0,
+        mass=m,
+        cg=(c, 0, 0),
+        inertia=np.diag([1e5, big_i, big_i]),
+        modes=modes,
+        slosh=(),
+        tanks=(),
+        engines=(Engine("e1", "gimbal", np.zeros(3), m_e, 0.0, 0.0),),
+        thrust={"e1": 0.0},
+        drag=0.0,
+        n_alpha=0.0,
     )
     top = np.max(np.abs(build_plant(v, v.slices[0]).poles().imag))
     assert top == pytest.approx(expected, rel=1e-10)
@@ -112,14 +135,18 @@ def test_spring_and_pendulum_slosh_give_the_same_poles(plane, engine):
     tank is zero the tank does not turn, and the identity holds with flexibility too."""
     w = 1e-3 * (1 - ((XS - 20.0) / 20.0) ** 2)
     dw = -2e-3 * (XS - 20.0) / 400.0
-    modes = mode_set([
-        ("bend1", 14.0, 0.01, planar_columns(w, dw, "pitch")),
-        ("bend1y", 14.5, 0.01, planar_columns(w, dw, "yaw")),
-    ])
+    modes = mode_set(
+        [
+            ("bend1", 14.0, 0.01, planar_columns(w, dw, "pitch")),
+            ("bend1y", 14.5, 0.01, planar_columns(w, dw, "yaw")),
+        ]
+    )
     v = make_vehicle(modes=modes)
-    spring = build_plant(v, v.slices[0], options=PlantOptions(plane=plane, engine=engine,
-                                                              slosh="spring"))
-    pend = build_plant(v, v.slices[0], options=PlantOptions(plane=plane, engine=engine,
-                                                            slosh="pendulum"))
+    spring = build_plant(
+        v, v.slices[0], options=PlantOptions(plane=plane, engine=engine, slosh="spring")
+    )
+    pend = build_plant(
+        v, v.slices[0], options=PlantOptions(plane=plane, engine=engine, slosh="pendulum")
+    )
     assert any(c.endswith(".angle") for c in pend.coordinates)
     assert_same_poles(spring.poles(), pend.poles(), rtol=1e-9)

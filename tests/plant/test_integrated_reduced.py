@@ -17,7 +17,13 @@ from rocketlin.errors import MassMatrixError
 from rocketlin.plant import MassMatrixWarning, PlantOptions, build_plant
 from rocketlin.vehicle.model import Engine, FEMBody, ModeSet, Sensor, SloshState, SloshTank
 
-from .beam import add_rigid_offset_body, beam_stiffness, free_free_modes, lumped_mass, rigid_properties
+from .beam import (
+    add_rigid_offset_body,
+    beam_stiffness,
+    free_free_modes,
+    lumped_mass,
+    rigid_properties,
+)
 from .test_rigid import assert_same_poles
 from .vehicles import make_vehicle
 
@@ -49,8 +55,9 @@ def _modes(k, m, body, n=None):
     shapes = np.zeros((11, 6, w.size))
     shapes[:, 2, :] = -vec[0::2]  # tz = −w
     shapes[:, 4, :] = vec[1::2]  # ry = dw/dx
-    return ModeSet(w, np.zeros(w.size), NAMES, shapes, tuple(f"b{i + 1}" for i in range(w.size)),
-                   body)
+    return ModeSet(
+        w, np.zeros(w.size), NAMES, shapes, tuple(f"b{i + 1}" for i in range(w.size)), body
+    )
 
 
 def _vehicle(modes, whole, *, thrust=0.0, drag=0.0, n_alpha=0.0):
@@ -58,14 +65,20 @@ def _vehicle(modes, whole, *, thrust=0.0, drag=0.0, n_alpha=0.0):
     a_x = (thrust - drag) / mass
     length = a_x / 9.0 if a_x > 0 else 1.0
     return make_vehicle(
-        mass=mass, cg=(cg, 0, 0), inertia=np.diag([1e5, i_yy, i_yy]),
+        mass=mass,
+        cg=(cg, 0, 0),
+        inertia=np.diag([1e5, i_yy, i_yy]),
         engines=(Engine("e1", "n0", np.zeros(3), M_E, L_E, I_EC + M_E * L_E**2),),
-        thrust={"e1": thrust}, drag=drag, n_alpha=n_alpha,
+        thrust={"e1": thrust},
+        drag=drag,
+        n_alpha=n_alpha,
         tanks=(SloshTank("lox", f"n{TANK_NODE}", np.array([XS[TANK_NODE], 0, 0])),),
         slosh=(SloshState("lox", M_S, np.array([XS[TANK_NODE], 0, 0]), 3.0, 0.0, length),),
-        sensors=(Sensor("gyro", "rate_gyro", "n3", np.array([XS[3], 0, 0])),), rate_blend={},
-        modes=modes, fem_body=modes.body, stations={n: (x, 0, 0) for n, x in zip(NAMES, XS,
-                                                                                strict=True)},
+        sensors=(Sensor("gyro", "rate_gyro", "n3", np.array([XS[3], 0, 0])),),
+        rate_blend={},
+        modes=modes,
+        fem_body=modes.body,
+        stations={n: (x, 0, 0) for n, x in zip(NAMES, XS, strict=True)},
     )
 
 
@@ -126,13 +139,17 @@ def test_loaded_vehicle_agrees_within_model_error(beam, engine, slosh):
     (≈ T·σ²-sized terms, here below 10⁻³ relative), not to round-off."""
     vi, vr = _pair(beam, thrust=2.0e6, drag=1.0e5, n_alpha=2.0e6)
     opts = PlantOptions(engine=engine, slosh=slosh)
-    assert_same_poles(build_plant(vi, vi.slices[0], options=opts).poles(),
-                      build_plant(vr, vr.slices[0], options=opts).poles(), rtol=1e-3)
+    assert_same_poles(
+        build_plant(vi, vi.slices[0], options=opts).poles(),
+        build_plant(vr, vr.slices[0], options=opts).poles(),
+        rtol=1e-3,
+    )
 
 
 def test_truncated_models_converge_to_the_full_one(beam):
     """Truncation error: the slosh and first two bending poles of both formulations approach
     the all-mode poles as modes are added."""
+
     def low_poles(v):
         p = build_plant(v, v.slices[0]).poles()
         return np.sort(p.imag[p.imag > 1e-6])[:3]
@@ -172,7 +189,9 @@ def test_integrated_formulation_with_too_many_modes_is_not_positive_definite():
     ok = _vehicle(_modes(k, m_int, INTEGRATED, n_star - 1), whole)
     build_plant(ok, ok.slices[0])
     bad = _vehicle(_modes(k, m_int, INTEGRATED, n_star), whole)
-    with pytest.raises(MassMatrixError, match=rf"slice 'test' \(t = 60 s\).*{n_star} bending modes"):
+    with pytest.raises(
+        MassMatrixError, match=rf"slice 'test' \(t = 60 s\).*{n_star} bending modes"
+    ):
         build_plant(bad, bad.slices[0])
     with pytest.warns(MassMatrixWarning, match=f"{n_star} bending modes"):
         plant = build_plant(bad, bad.slices[0], options=PlantOptions(mass_matrix_check="warn"))

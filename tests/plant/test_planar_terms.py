@@ -77,20 +77,24 @@ def test_generalised_matrices_match_hand_derivation(case):
     n_a, l_a, speed = ts.aero.n_alpha, ts.aero.x_cp - cg, ts.velocity
     om, zeta = ts.modes.frequencies[0], ts.modes.damping[0]
 
-    m_ref = np.array([
-        [m, 0.0, m_s * phi_s + m_e * psi_g, m_s],
-        [0.0, big_i, m_s * x_s * phi_s + m_e * x_e * psi_g + i_ec * sig_g, m_s * x_s],
-        [0.0, 0.0, 1 + m_s * phi_s**2 + m_e * psi_g**2 + i_ec * sig_g**2, m_s * phi_s],
-        [0.0, 0.0, 0.0, m_s],
-    ])
+    m_ref = np.array(
+        [
+            [m, 0.0, m_s * phi_s + m_e * psi_g, m_s],
+            [0.0, big_i, m_s * x_s * phi_s + m_e * x_e * psi_g + i_ec * sig_g, m_s * x_s],
+            [0.0, 0.0, 1 + m_s * phi_s**2 + m_e * psi_g**2 + i_ec * sig_g**2, m_s * phi_s],
+            [0.0, 0.0, 0.0, m_s],
+        ]
+    )
     m_ref = np.triu(m_ref) + np.triu(m_ref, 1).T
     g = -a_x * (m_s * phi_s + m_e * psi_g)
-    k_ref = np.array([
-        [0.0, -(thrust - drag) - n_a, -thrust * sig_g, 0.0],
-        [0.0, -n_a * l_a, thrust * (phi_g + l_c * sig_g) + g, -a_x * m_s],
-        [0.0, g, om**2 - thrust * phi_g * sig_g + a_x * s_e * sig_g**2, -a_x * m_s * sig_s],
-        [0.0, -a_x * m_s, -a_x * m_s * sig_s, m_s * w_s**2],
-    ])
+    k_ref = np.array(
+        [
+            [0.0, -(thrust - drag) - n_a, -thrust * sig_g, 0.0],
+            [0.0, -n_a * l_a, thrust * (phi_g + l_c * sig_g) + g, -a_x * m_s],
+            [0.0, g, om**2 - thrust * phi_g * sig_g + a_x * s_e * sig_g**2, -a_x * m_s * sig_s],
+            [0.0, -a_x * m_s, -a_x * m_s * sig_s, m_s * w_s**2],
+        ]
+    )
     c_ref = np.zeros((4, 4))
     c_ref[0, 0], c_ref[1, 0] = n_a / speed, n_a * l_a / speed
     c_ref[2, 2], c_ref[3, 3] = 2 * zeta * om, 2 * z_s * m_s * w_s
@@ -127,3 +131,53 @@ def test_sensor_rows_match_domain_formulas(case):
     np.testing.assert_allclose(plant.Cq[out["pitch.alpha"]], [0, 1, 0, 0])
     np.testing.assert_allclose(plant.Cv[out["pitch.alpha"]], [-1 / ts.velocity, 0, 0, 0])
     assert plant.D[out["pitch.alpha"], plant.inputs.index("wind.pitch.alpha")] == 1.0
+
+
+def test_switches_and_optional_terms(case):
+    """follower_thrust=False drops T σ_g from the thrust direction; aero_on_modes adds the
+    generalised force φ(x_cp) N α (φ interpolated linearly in x between the tank at 20 m and the
+    IMU at 28 m); deflection outputs read Σ φ q; include_slosh=False locks the slosh mass."""
+    v, w, dw = case
+    ts = v.slices[0]
+    base = build_plant(v, ts)
+    thrust, n_a = ts.total_thrust, ts.aero.n_alpha
+    no_follow = build_plant(v, ts, options=PlantOptions(follower_thrust=False))
+    dk = no_follow.K - base.K
+    assert dk[0, 2] == pytest.approx(thrust * dw["gimbal"], rel=1e-12)  # K_zη: −T σ_g removed
+    aero = build_plant(
+        v, ts, options=PlantOptions(aero_on_modes=True, deflection_stations=("nose",))
+    )
+    frac = (ts.aero.x_cp - 20.0) / 8.0
+    phi_cp = (1 - frac) * w["tank"] + frac * w["imu"]
+    wind = aero.B[:, aero.inputs.index("wind.pitch.alpha")]
+    assert wind[2] == pytest.approx(n_a * phi_cp, rel=1e-12)
+    assert (aero.K - base.K)[2, 1] == pytest.approx(-n_a * phi_cp, rel=1e-12)
+    row = aero.Cq[aero.outputs.index("nose.pitch.deflection")]
+    np.testing.assert_allclose(row, [0, 0, w["nose"], 0])
+    locked = build_plant(v, ts, options=PlantOptions(include_slosh=False))
+    assert locked.coordinates == base.coordinates[:3]
+    assert locked.M[1, 1] == pytest.approx(ts.mass.inertia[1, 1], rel=1e-12)
+
+
+def test_fixed_and_idle_engines_are_structure():
+    """A fixed engine thrusts along the turned axis (it adds to F in (F − D) θ) but has no
+    deflection; an engine absent from the slice's thrust table (not firing) does nothing and
+    needs no mode shapes at its station."""
+    from rocketlin.vehicle.model import Engine
+
+    engines = (
+        Engine("steer", "gimbal", np.zeros(3), 0.0, 0.0, 0.0),
+        Engine("fixed", "gimbal", np.zeros(3), 0.0, 0.0, 0.0, gimballed=False),
+        Engine("upper", "nowhere", np.array([30.0, 0, 0]), 500.0, 0.5, 200.0),
+    )
+    v = make_vehicle(engines=engines, thrust={"steer": 1.5e6, "fixed": 0.5e6}, slosh=(), tanks=())
+    ts = v.slices[0]
+    plant = build_plant(v, ts, options=PlantOptions(plane="three_axis"))
+    assert [i for i in plant.inputs if i.endswith(".delta")] == [
+        "tvc.steer.pitch.delta",
+        "tvc.steer.yaw.delta",
+    ]
+    assert plant.mixing_rows == ("steer.pitch", "steer.yaw")
+    pitch = build_plant(v, ts)
+    k_ztheta = -(2.0e6 - ts.drag) - ts.aero.n_alpha
+    assert pitch.K[0, 1] == pytest.approx(k_ztheta, rel=1e-12)

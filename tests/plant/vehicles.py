@@ -56,12 +56,17 @@ def mode_set(specs, *, body=None, station_names=None) -> ModeSet:
     station_names = tuple(station_names or STATIONS)
     body = body or FEMBody(includes_slosh=False, includes_engines=False)
     if not specs:
-        return ModeSet(np.zeros(0), np.zeros(0), station_names,
-                       np.zeros((len(station_names), 6, 0)), (), body)
+        return ModeSet(
+            np.zeros(0), np.zeros(0), station_names, np.zeros((len(station_names), 6, 0)), (), body
+        )
     shapes = np.stack([s[3] for s in specs], axis=-1)
     return ModeSet(
-        np.array([s[1] for s in specs]), np.array([s[2] for s in specs]), station_names,
-        shapes, tuple(s[0] for s in specs), body,
+        np.array([s[1] for s in specs]),
+        np.array([s[2] for s in specs]),
+        station_names,
+        shapes,
+        tuple(s[0] for s in specs),
+        body,
     )
 
 
@@ -111,20 +116,35 @@ def make_vehicle(
     if modes.body != fem_body:
         modes = replace(modes, body=fem_body)
     ts = TimeSlice(
-        t=60.0, mach=1.5, qbar=3.0e4, velocity=velocity,
+        t=60.0,
+        mach=1.5,
+        qbar=3.0e4,
+        velocity=velocity,
         mass=MassProperties(mass, np.array(cg, dtype=float), inertia),
-        thrust=thrust, drag=drag,
+        thrust=thrust,
+        drag=drag,
         aero=Aero(n_alpha, x_cp, n_alpha if n_beta is None else n_beta),
-        slosh=tuple(slosh), modes=modes, label=label,
+        slosh=tuple(slosh),
+        modes=modes,
+        label=label,
     )
     controller = ControllerSpec(
         rate_blend={"gyro_aft": 0.5, "gyro_fwd": 0.5} if rate_blend is None else rate_blend,
-        attitude_sensor="imu", mixing=mixing,
+        attitude_sensor="imu",
+        mixing=mixing,
     )
     return Vehicle(
-        name="testvehicle", description="", stations=st, engines=tuple(engines),
-        tanks=tuple(tanks), sensors=tuple(sensors), actuator=ActuatorSpec(),
-        controller=controller, criteria=Criteria(), fem_body=fem_body, slices=(ts,),
+        name="testvehicle",
+        description="",
+        stations=st,
+        engines=tuple(engines),
+        tanks=tuple(tanks),
+        sensors=tuple(sensors),
+        actuator=ActuatorSpec(),
+        controller=controller,
+        criteria=Criteria(),
+        fem_body=fem_body,
+        slices=(ts,),
         source="<test>",
     )
 

@@ -1,0 +1,158 @@
+"""The standard TVC loop of a vehicle at a time slice, assembled from its specs and broken open.
+
+Blocks (all named, wired by signal name, see :mod:`rocketlin.loops.connect`)::
+
+    cmd.{axis} ─▶ [delay + ZOH] ─▶ actuator ─▶ tvc.{axis}.delta… ─▶ plant ─▶ sensors
+        ▲                                                                      │
+        └──────────── control law (gains at t, filters, gyro blend) ◀──────────┘
+
+- plant: :func:`rocketlin.plant.build_plant` for the axis plane (prescribed engine motion by
+  default; a hydraulic actuator selects the torque-driven formulation, as domain.md §5 requires
+  when TWD, load resonance and bending are close);
+- actuator: :func:`rocketlin.blocks.actuator` from :attr:`Vehicle.actuator`;
+- sensors: :func:`rocketlin.blocks.sensor_dynamics` for each sensor the law uses;
+- control law: :func:`rocketlin.blocks.control_law` with gains scheduled at the slice time;
+- transport delay ``controller.delay`` plus, for a sampled controller at rate f_s, the
+  zero-order hold's average delay T/2 (T = 1/f_s). The hold's sinc magnitude droop is neglected:
+  |sinc(ωT/2)| ≥ 0.99 (−0.09 dB) for ωT ≤ 0.49, i.e. below 3.9 Hz at 50 Hz sampling —
+  documented in the loop's ``delay_model``.
+
+The loop is broken at ``cmd.{axis}`` with the 1 + L = 0 convention; the wind input is held at
+zero. References: domain.md §§5–7; Greensite (NASA CR-820 series) for the loop structure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from ..blocks import ExactDelay, actuator, control_law, gains_at, sensor_dynamics
+from ..errors import ModelError
+from ..plant import PlantModel, PlantOptions, build_plant
+from ..vehicle.model import AxisGains, TimeSlice, Vehicle
+from .breaking import OpenLoop, break_loop
+
+__all__ = ["LoopOptions", "TVCLoop", "tvc_loop"]
+
+_PLANAR_AXES = ("pitch", "yaw")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LoopOptions:
+    """Options of :func:`tvc_loop`.
+
+    Parameters
+    ----------
+    plant : PlantOptions
+        Plant formulation (its ``plane`` is set from the axis).
+    sensor_dynamics : bool
+        Include the sensors' second-order dynamics where the vehicle gives a bandwidth.
+    sampling : bool
+        Add the zero-order hold's T/2 to the delay for a sampled controller.
+    gains : AxisGains or None
+        Gains to use instead of the vehicle's (design iterations, dispersions).
+    """
+
+    plant: PlantOptions = field(default_factory=PlantOptions)
+    sensor_dynamics: bool = True
+    sampling: bool = True
+    gains: AxisGains | None = None
+
+
+@dataclass(frozen=True)
+class TVCLoop:
+    """An assembled and broken TVC loop.
+
+    Attributes
+    ----------
+    axis : str
+    slice_name : str
+    t : float
+        Flight time, s.
+    plant : PlantModel
+    open_loop : OpenLoop
+        L from ``cmd.{axis}`` back to itself, delay excluded (see ``delay``).
+    delay : float
+        Total pure delay in series with L, s (transport + T/2 of the hold).
+    gains : AxisGains
+        The gains in the loop.
+    delay_model : str
+        How the delay was built (for reports).
+    """
+
+    axis: str
+    slice_name: str
+    t: float
+    plant: PlantModel
+    open_loop: OpenLoop
+    delay: float
+    gains: AxisGains
+    delay_model: str
+
+    @property
+    def system(self):
+        """The delay-free open loop L as a :class:`~rocketlin.linsys.LinearSystem`."""
+        return self.open_loop.system
+
+
+def tvc_loop(
+    vehicle: Vehicle,
+    time_slice: TimeSlice,
+    *,
+    axis: str = "pitch",
+    options: LoopOptions | None = None,
+) -> TVCLoop:
+    """Assemble the TVC loop of ``axis`` at ``time_slice`` and break it at ``cmd.{axis}``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    time_slice : TimeSlice
+    axis : {"pitch", "yaw"}
+        Planar loop (the three-axis loop-at-a-time analysis uses :func:`rocketlin.loops.loop_at_a_time`).
+    options : LoopOptions, optional
+
+    Raises
+    ------
+    ModelError
+        Unknown axis or inconsistent data; AssemblyError for wiring problems.
+    """
+    if axis not in _PLANAR_AXES:
+        raise ModelError(f"tvc_loop: axis must be one of {_PLANAR_AXES}, got {axis!r}")
+    options = options or LoopOptions()
+    engine = "torque" if vehicle.actuator.model == "hydraulic" else options.plant.engine
+    plant_options = replace(options.plant, plane=axis, engine=engine)
+    plant = build_plant(vehicle, time_slice, options=plant_options)
+    ctl = vehicle.controller
+    gains = options.gains or gains_at(ctl, axis, t=time_slice.t, outside="hold")
+    law = control_law(ctl, axis, t=time_slice.t, gains=gains)
+    blocks = [plant.system, actuator(vehicle.actuator, channel=axis), law]
+    used = set(ctl.rate_blend) | ({ctl.attitude_sensor} if ctl.attitude_sensor else set())
+    if ctl.accelerometer and gains.ka:
+        used.add(ctl.accelerometer)
+    if options.sensor_dynamics:
+        for sensor in vehicle.sensors:
+            if sensor.name in used and sensor.bandwidth is not None:
+                blocks.append(sensor_dynamics(sensor, axis=axis))
+    hold = 0.5 / ctl.sample_rate if (options.sampling and ctl.sample_rate) else 0.0
+    delay = float(ctl.delay + hold)
+    model = f"transport {ctl.delay * 1e3:.1f} ms" + (
+        f" + ZOH T/2 = {hold * 1e3:.1f} ms at {ctl.sample_rate:g} Hz" if hold else ""
+    )
+    command = f"cmd.{axis}"
+    blocks.append(ExactDelay(tau=delay, input=command, output=command))
+    zero = [name for name in plant.system.inputs if name.startswith("wind.")]
+    ol = break_loop(blocks, at=command, zero_inputs=zero, name=f"L.{axis}")
+    if ol.delay is None or abs(ol.delay - delay) > 1e-12:
+        raise ModelError(
+            f"tvc_loop: the delay did not factor out of L (got {ol.delay!r}, expected {delay})"
+        )
+    return TVCLoop(
+        axis=axis,
+        slice_name=time_slice.name,
+        t=time_slice.t,
+        plant=plant,
+        open_loop=ol,
+        delay=delay,
+        gains=gains,
+        delay_model=model,
+    )
