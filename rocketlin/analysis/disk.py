@@ -35,6 +35,7 @@ __all__ = ["DiskMargin", "disk_margin", "disk_from_alpha"]
 
 _RTOL = 1e-5
 _MAX_LEVELS = 60
+_MAX_INTERVALS = 20_000
 
 
 @dataclass(frozen=True)
@@ -115,7 +116,7 @@ def disk_from_scan(pl: PreparedLoop, scan: Scan, *, skew: float = 0.0) -> DiskMa
         best, best_w = inf_val, np.inf
     certified = pl.path == "modal" and scan.certified
     if certified and scan.cells is not None:
-        best, best_w = _branch_and_bound(pl, scan, c, best, best_w)
+        best, best_w, certified = _branch_and_bound(pl, scan, c, best, best_w)
     else:
         best, best_w = _local_maxima(pl, w, vals, c, best, best_w)
     alpha = 1.0 / best if best > 0 else np.inf
@@ -135,6 +136,7 @@ def _branch_and_bound(pl: PreparedLoop, scan: Scan, c: float, best: float, best_
     absr = np.abs(pl.residues)
     mk = markov_data(pl, absr)
     a, b, lm, m1, rho = scan.cells
+    proven = True
     for _ in range(_MAX_LEVELS):
         if a.size == 0:
             break
@@ -152,12 +154,17 @@ def _branch_and_bound(pl: PreparedLoop, scan: Scan, c: float, best: float, best_
             upper = np.where(fmin > 0, vm + m1 * h / fmin**2, np.inf)
         split = (upper > best * (1 + _RTOL)) & (h > 1e-13 * m)
         idx = np.flatnonzero(split)
+        if 2 * idx.size > _MAX_INTERVALS:  # a flat peak (e.g. all-pass S − T): bound not closed
+            proven = False
+            break
         a = np.concatenate([a[idx], m[idx]])
         b = np.concatenate([m[idx], b[idx]])
         lm = None
+    else:
+        proven = a.size == 0
     if np.isfinite(best_w) and best_w > 0:
         best, best_w = _polish(pl, c, best, best_w)
-    return best, best_w
+    return best, best_w, proven
 
 
 def _local_maxima(pl, w, vals, c, best, best_w):

@@ -18,20 +18,28 @@ Blocks (all named, wired by signal name, see :mod:`rocketlin.loops.connect`)::
   documented in the loop's ``delay_model``.
 
 The loop is broken at ``cmd.{axis}`` with the 1 + L = 0 convention; the wind input is held at
-zero. References: domain.md §§5–7; Greensite (NASA CR-820 series) for the loop structure.
+zero. States that no state derivative and no output reads (the lateral position ``{axis}.z``
+of the rigid body: a cyclic coordinate, whose pole at s = 0 is unobservable from the loop) are
+removed from L; this is exact (L(s) is unchanged) and keeps the closed-loop certificate about the
+loop's own dynamics (:func:`drop_unread_states`).
+
+References: domain.md §§5–7; Greensite (NASA CR-820 series) for the loop structure.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from ..blocks import ExactDelay, actuator, control_law, gains_at, sensor_dynamics
 from ..errors import ModelError
+from ..linsys import LinearSystem
 from ..plant import PlantModel, PlantOptions, build_plant
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from .breaking import OpenLoop, break_loop
 
-__all__ = ["LoopOptions", "TVCLoop", "tvc_loop"]
+__all__ = ["LoopOptions", "TVCLoop", "tvc_loop", "drop_unread_states"]
 
 _PLANAR_AXES = ("pitch", "yaw")
 
@@ -146,6 +154,7 @@ def tvc_loop(
         raise ModelError(
             f"tvc_loop: the delay did not factor out of L (got {ol.delay!r}, expected {delay})"
         )
+    ol = replace(ol, system=drop_unread_states(ol.system))
     return TVCLoop(
         axis=axis,
         slice_name=time_slice.name,
@@ -155,4 +164,35 @@ def tvc_loop(
         delay=delay,
         gains=gains,
         delay_model=model,
+    )
+
+
+def drop_unread_states(sys: LinearSystem) -> LinearSystem:
+    """Remove states that neither another state's derivative nor any output depends on.
+
+    Such a state j has ``A[i, j] = 0`` for every i ≠ j and ``C[:, j] = 0``: it is unobservable,
+    so removing it leaves the transfer matrix unchanged exactly. Repeated until none is left.
+    """
+    keep = np.ones(sys.nstates, dtype=bool)
+    while True:
+        idx = np.flatnonzero(keep)
+        a = sys.A[np.ix_(idx, idx)]
+        off = a - np.diag(np.diag(a))
+        read = np.any(off != 0.0, axis=0) | np.any(sys.C[:, idx] != 0.0, axis=0)
+        if read.all():
+            break
+        keep[idx[~read]] = False
+    if keep.all():
+        return sys
+    idx = np.flatnonzero(keep)
+    return LinearSystem(
+        sys.A[np.ix_(idx, idx)],
+        sys.B[idx],
+        sys.C[:, idx],
+        sys.D,
+        tuple(sys.states[i] for i in idx),
+        sys.inputs,
+        sys.outputs,
+        dt=sys.dt,
+        name=sys.name,
     )

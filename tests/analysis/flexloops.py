@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from rocketlin import LinearSystem
-
 
 def flex_loop(
     *,
@@ -107,11 +105,9 @@ def brute_force_crossings(A, B, C, D, *, dt=None, delay=0.0, omega, floor=0.0):
     """
     from scipy.optimize import brentq
 
-    sys = LinearSystem.from_arrays(A, B, C, D, dt=dt)
-
     def resp(w):
         w = np.atleast_1d(w)
-        return sys.frequency_response(w)[:, 0, 0] * np.exp(-1j * w * delay)
+        return dense_response(A, B, C, D, w, dt=dt) * np.exp(-1j * w * delay)
 
     lw = resp(omega)
     out = []
@@ -123,3 +119,21 @@ def brute_force_crossings(A, B, C, D, *, dt=None, delay=0.0, omega, floor=0.0):
         roots = [brentq(fun, omega[i], omega[i + 1], xtol=1e-15, rtol=1e-15) for i in idx]
         out.append(np.array([r for r in roots if want(resp(r)[0])]))
     return out[0], out[1]
+
+
+def dense_response(A, B, C, D, omega, *, dt=None):
+    """C (xI − A)⁻¹ B + D by batched dense LU solves (one per frequency), x = jω or e^{jωΔt}."""
+    A, B, C = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (A, B, C))
+    d = float(np.asarray(D, dtype=float).ravel()[0])
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    x = np.exp(1j * omega * dt) if dt is not None else 1j * omega
+    n = A.shape[0]
+    out = np.empty(x.size, dtype=complex)
+    eye = np.eye(n)
+    step = max(1, 2_000_000 // max(n * n, 1))
+    for lo in range(0, x.size, step):
+        xs = x[lo : lo + step]
+        M = xs[:, None, None] * eye - A
+        y = np.linalg.solve(M, np.broadcast_to(B.astype(complex), (xs.size, n, 1)))
+        out[lo : lo + step] = (C @ y)[:, 0, 0] + d
+    return out

@@ -1,0 +1,129 @@
+"""Margins of a vehicle's TVC loops, slice by slice and axis by axis.
+
+For each slice and axis: assemble the standard loop (:func:`rocketlin.loops.tvc_loop`), give the
+classifier the loop's bending modes (those with shape content in the axis plane: t_z, r_y for
+pitch; t_y, r_z for yaw) and slosh modes (the slice's tanks), and run
+:func:`rocketlin.analysis.stability_margins` against the vehicle's criteria. A slice that fails
+(bad data, an unbuildable model) is recorded with its error; the others are still computed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import RocketlinError
+from ..loops import LoopOptions, tvc_loop
+from ..vehicle.model import AxisGains, TimeSlice, Vehicle
+from ._results import ToDict
+from .classify import LoopMode, LoopModes
+from .margins import MarginReport, stability_margins
+
+__all__ = ["SliceMargins", "loop_modes", "slice_margins", "vehicle_margins"]
+
+_PLANE_DOFS = {"pitch": (2, 4), "yaw": (1, 5)}
+
+
+@dataclass(frozen=True)
+class SliceMargins(ToDict):
+    """Margins of one axis at one slice.
+
+    Attributes
+    ----------
+    vehicle, slice_name, axis : str
+    t : float
+        Flight time, s.
+    report : MarginReport or None
+        None when the loop could not be built or analysed (see ``error``).
+    error : str or None
+        The rocketlin error message for a failed slice.
+    n_states : int
+        States of the delay-free open loop.
+    delay : float
+        Pure delay in the loop, s.
+    gains : AxisGains or None
+    """
+
+    vehicle: str
+    slice_name: str
+    t: float
+    axis: str
+    report: MarginReport | None
+    error: str | None
+    n_states: int = 0
+    delay: float = 0.0
+    gains: AxisGains | None = None
+
+    @property
+    def passed(self) -> bool:
+        """True when the loop was analysed, is stable and meets every criterion."""
+        return self.report is not None and self.report.passed
+
+
+def loop_modes(time_slice: TimeSlice, axis: str, *, drift_frequency: float = 0.0) -> LoopModes:
+    """Bending modes with content in the ``axis`` plane plus the slice's slosh modes."""
+    dofs = _PLANE_DOFS[axis]
+    shapes = time_slice.modes.shapes
+    in_plane = (
+        np.abs(shapes[:, dofs, :]).max(axis=(0, 1)) > 0.0 if shapes.size else np.zeros(0, bool)
+    )
+    modes = time_slice.modes.select(np.flatnonzero(in_plane))
+    slosh = tuple(
+        LoopMode(f"slosh.{s.tank}", "slosh", s.frequency, s.damping) for s in time_slice.slosh
+    )
+    return LoopModes.from_mode_set(modes, slosh=slosh, drift_frequency=drift_frequency)
+
+
+def slice_margins(
+    vehicle: Vehicle,
+    time_slice: TimeSlice,
+    *,
+    axis: str = "pitch",
+    options: LoopOptions | None = None,
+    dispersed: bool = False,
+    drift_frequency: float = 0.0,
+) -> SliceMargins:
+    """Margins of ``axis`` at ``time_slice``; a rocketlin error is recorded, not raised."""
+    try:
+        loop = tvc_loop(vehicle, time_slice, axis=axis, options=options)
+        report = stability_margins(
+            loop.system,
+            delay=loop.delay,
+            modes=loop_modes(time_slice, axis, drift_frequency=drift_frequency),
+            criteria=vehicle.criteria,
+            dispersed=dispersed,
+        )
+    except RocketlinError as exc:
+        return SliceMargins(vehicle.name, time_slice.name, time_slice.t, axis, None, str(exc))
+    return SliceMargins(
+        vehicle.name,
+        time_slice.name,
+        time_slice.t,
+        axis,
+        report,
+        None,
+        n_states=loop.system.nstates,
+        delay=loop.delay,
+        gains=loop.gains,
+    )
+
+
+def vehicle_margins(
+    vehicle: Vehicle,
+    *,
+    axes: Sequence[str] = ("pitch", "yaw"),
+    slices: Iterable[TimeSlice] | None = None,
+    options: LoopOptions | None = None,
+    progress: Callable[[SliceMargins], None] | None = None,
+) -> tuple[SliceMargins, ...]:
+    """Margins of every (slice, axis), slices in flight order; ``progress`` is called after each."""
+    out = []
+    for s in vehicle.slices if slices is None else slices:
+        for axis in axes:
+            result = slice_margins(vehicle, s, axis=axis, options=options)
+            out.append(result)
+            if progress is not None:
+                progress(result)
+    return tuple(out)

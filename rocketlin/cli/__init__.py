@@ -1,0 +1,47 @@
+"""The ``rocketlin`` command.
+
+Each sub-command lives in its own module of :mod:`rocketlin.cli.commands` and defines
+``register(subparsers)``, which adds its parser and sets ``func`` (returning an exit code).
+Exit codes: 0 success (all criteria met), 1 criteria violated, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+from collections.abc import Sequence
+
+from .. import __version__
+from ..errors import RocketlinError
+from . import commands
+from ._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
+
+__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_CRITERIA", "EXIT_BAD_INPUT"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``rocketlin`` command, with every sub-command registered."""
+    parser = argparse.ArgumentParser(
+        prog="rocketlin",
+        description="Linear stability analysis and TVC design of flexible launch vehicles.",
+        epilog="Exit codes: 0 success / criteria met, 1 criteria violated, 2 bad input.",
+    )
+    parser.add_argument("--version", action="version", version=f"rocketlin {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
+        if not info.name.startswith("_"):
+            importlib.import_module(f"{commands.__name__}.{info.name}").register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except RocketlinError as exc:
+        sys.stderr.write(f"rocketlin: error: {exc}\n")
+        return EXIT_BAD_INPUT

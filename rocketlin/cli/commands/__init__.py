@@ -1,0 +1,1 @@
+"""Sub-commands of ``rocketlin``: one module each, each with ``register(subparsers)``."""

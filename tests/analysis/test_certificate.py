@@ -1,0 +1,110 @@
+"""Stability certificate: Nyquist count against independent closed-loop eigenvalues."""
+
+import control
+import numpy as np
+import pytest
+
+from rocketlin import AnalysisError
+from rocketlin.analysis import nyquist_certificate, prepare_loop
+from rocketlin.analysis.certificate import certify
+from rocketlin.analysis.crossings import crossings_and_scan
+
+from .flexloops import closed_loop_unstable_count, flex_loop, random_flex_loop
+
+
+def test_aero_unstable_pd_loop_is_stable_with_one_counterclockwise_encirclement():
+    mu_a, mu_c = 2.0, 3.0
+    cert = nyquist_certificate(flex_loop(mu_alpha=mu_a, mu_c=mu_c, kp=2 * mu_a / mu_c,
+                                         kd=np.sqrt(mu_a) / mu_c, actuator=None))  # fmt: skip
+    assert cert.open_loop_unstable == 1  # the pole at +√μ_α
+    assert cert.encirclements == -1
+    assert cert.nyquist_unstable == 0 == cert.eigen_unstable
+    assert cert.stable and cert.certified
+    # closed loop s² + √μ_α s + μ_α (domain.md §7)
+    np.testing.assert_allclose(np.sort_complex(cert.closed_loop_poles),
+                               np.sort_complex(np.roots([1, np.sqrt(mu_a), mu_a])), rtol=1e-10)  # fmt: skip
+
+
+def test_closed_loop_unstable_case_is_reported_unstable():
+    mu_a, mu_c = 2.0, 3.0
+    # K_P below μ_α/μ_c: the aero instability is not overcome
+    cert = nyquist_certificate(flex_loop(mu_alpha=mu_a, mu_c=mu_c, kp=0.5 * mu_a / mu_c, kd=0.5,
+                                         actuator=None))  # fmt: skip
+    assert not cert.stable
+    assert cert.eigen_unstable == cert.nyquist_unstable == 1
+    assert cert.encirclements == 0
+
+
+def test_certificate_agrees_with_eigenvalues_on_200_random_flexible_loops():
+    rng = np.random.default_rng(2024)
+    stable = unstable = 0
+    for _ in range(200):
+        A, B, C, D = random_flex_loop(rng)
+        z_ref = closed_loop_unstable_count(A, B, C, D)
+        cert = nyquist_certificate((A, B, C, D))
+        assert cert.certified
+        assert cert.nyquist_unstable == z_ref == cert.eigen_unstable
+        assert cert.stable == (z_ref == 0)
+        stable += cert.stable
+        unstable += not cert.stable
+    assert stable > 40 and unstable > 20  # both kinds were exercised
+
+
+def test_certificate_agrees_on_random_discrete_loops():
+    rng = np.random.default_rng(99)
+    seen = set()
+    for _ in range(30):
+        A, B, C, D = random_flex_loop(rng, max_modes=3)
+        dt = rng.choice([0.002, 0.01, 0.02])
+        dsys = control.c2d(control.ss(A, B, C, D), dt)
+        Ad, Bd, Cd, Dd = (np.asarray(m) for m in (dsys.A, dsys.B, dsys.C, dsys.D))
+        z_ref = closed_loop_unstable_count(Ad, Bd, Cd, Dd, dt=dt)
+        cert = nyquist_certificate(dsys)
+        assert cert.nyquist_unstable == z_ref == cert.eigen_unstable
+        seen.add(cert.stable)
+    assert seen == {True, False}
+
+
+def test_discrete_delay_is_a_shift_register():
+    A, B, C, D = flex_loop(mu_alpha=1.0, mu_c=2.0, kp=1.5, kd=0.9)
+    dt, k = 0.01, 3
+    dsys = control.c2d(control.ss(A, B, C, D), dt)
+    # reference: the same loop with k explicit unit delays z⁻¹ in series
+    delay = control.ss(np.eye(k, k, -1), np.eye(k, 1), np.eye(1, k, k - 1), 0, dt)
+    ref = control.series(delay, dsys)
+    Ar, Br, Cr, Dr = (np.asarray(m) for m in (ref.A, ref.B, ref.C, ref.D))
+    cert = nyquist_certificate(dsys, delay=k * dt)
+    assert cert.nyquist_unstable == closed_loop_unstable_count(Ar, Br, Cr, Dr, dt=dt)
+    assert cert.closed_loop_poles.size == A.shape[0] + k
+
+
+def test_open_loop_integrator_is_indented():
+    # L = k(s + a)/(s(s + b)) with positive gains: stable closed loop s² + (b + k)s + ka
+    cert = nyquist_certificate(control.tf([4.0, 2.0], [1.0, 2.0, 0.0]))
+    assert cert.stable and cert.open_loop_unstable == 0 and cert.encirclements == 0
+
+
+def test_double_integrator_defective_loop():
+    cert = nyquist_certificate(flex_loop(mu_alpha=0.0, mu_c=2.0, kp=1.0, kd=0.8, actuator=None))
+    assert cert.stable and not cert.certified  # Schur path: sampled, not proven
+    cert = nyquist_certificate(flex_loop(mu_alpha=0.0, mu_c=2.0, kp=-1.0, kd=0.8, actuator=None))
+    assert not cert.stable and cert.eigen_unstable == 1
+
+
+@pytest.mark.parametrize("tau", [0.01, 0.08])
+def test_delay_certificate_uses_pade_and_agrees(tau):
+    rng = np.random.default_rng(int(tau * 1000))
+    for _ in range(10):
+        loop = random_flex_loop(rng, max_modes=3)
+        cert = nyquist_certificate(loop, delay=tau)  # raises if the two counts disagree
+        assert cert.pade_order > 0
+        assert cert.closed_loop_poles.size == loop[0].shape[0] + cert.pade_order
+
+
+def test_disagreement_raises():
+    loop = random_flex_loop(np.random.default_rng(5))
+    pl = prepare_loop(loop)
+    crossings, scan = crossings_and_scan(pl)
+    forged = type(scan)(**{**scan.__dict__, "winding_half": scan.winding_half + 2 * np.pi})
+    with pytest.raises(AnalysisError, match="disagrees"):
+        certify(pl, crossings, forged)

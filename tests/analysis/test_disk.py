@@ -1,0 +1,59 @@
+"""Disk margins against closed forms and python-control's disk_margins."""
+
+import control
+import numpy as np
+import pytest
+
+from rocketlin.analysis import disk_from_alpha, disk_margin, frequency_grid, prepare_loop
+
+from .flexloops import flex_loop, random_flex_loop
+
+
+def test_integrator_loop_closed_form():
+    # L = k/s: S − T = (s − k)/(s + k) is all-pass, |S − T| = 1 ⇒ α = 2, γ ∈ (0, ∞), 90°
+    dm = disk_margin(control.tf([3.0], [1.0, 0.0]))
+    assert dm.alpha == pytest.approx(2.0, rel=1e-9)
+    assert dm.gain_margin_db > 100 and dm.phase_margin_deg == pytest.approx(90.0)
+
+
+def test_balanced_disk_formulas():
+    # σ = 0: γ_max = (2 + α)/(2 − α), disk phase margin 2·atan(α/2) (Seiler et al. 2020)
+    for alpha in (0.3, 0.8, 1.5):
+        gm, (gmin, gmax), pm = disk_from_alpha(alpha, 0.0)
+        assert gmax == pytest.approx((2 + alpha) / (2 - alpha))
+        assert gmin == pytest.approx(1 / gmax)
+        assert gm == pytest.approx(20 * np.log10(gmax))
+        assert pm == pytest.approx(np.degrees(2 * np.arctan(alpha / 2)))
+
+
+@pytest.mark.parametrize("skew", [0.0, 1.0, -1.0, 0.4])
+@pytest.mark.parametrize("seed", range(4))
+def test_matches_python_control_on_small_stable_loops(seed, skew):
+    rng = np.random.default_rng(300 + seed)
+    while True:  # draw until stable (disk margins assume a stable closed loop)
+        A, B, C, D = random_flex_loop(rng, max_modes=2)
+        if np.all(np.linalg.eigvals(A - B @ C).real < 0):
+            break
+    ours = disk_margin((A, B, C, D), skew=skew)
+    assert ours.certified
+    # python-control evaluates on a grid: give it a very fine pole-aware grid around our peak too
+    w = frequency_grid(prepare_loop((A, B, C, D)), points_per_decade=400,
+                       cluster_offsets=np.linspace(0, 40, 401), extra=[ours.frequency])  # fmt: skip
+    w = w[np.isfinite(w)]
+    dm, dgm, dpm = control.disk_margins(control.ss(A, B, C, D), w, skew=skew)
+    assert ours.alpha <= dm * (1 + 1e-9)  # the supremum is at least the grid maximum
+    assert ours.alpha == pytest.approx(dm, rel=1e-6)
+    assert ours.gain_margin_db == pytest.approx(dgm, rel=1e-5)
+    assert ours.phase_margin_deg == pytest.approx(dpm, rel=1e-5)
+
+
+def test_narrow_peak_between_grid_points_is_found():
+    # lightly damped mode close to instability: S peaks sharply near the mode
+    loop = flex_loop(mu_alpha=1.0, mu_c=2.0, kp=1.5, kd=0.8, actuator=None,
+                     modes=[(23.1, 0.002, 0.9)])  # fmt: skip
+    ours = disk_margin(loop)
+    coarse = np.logspace(-2, 3, 2000)
+    dm_coarse, _, _ = control.disk_margins(control.ss(*loop), coarse)
+    assert ours.alpha < dm_coarse  # the coarse grid overestimates the margin
+    lv = prepare_loop(loop).response([ours.frequency])[0]
+    assert 1 / abs(1 / (1 + lv) - 0.5) == pytest.approx(ours.alpha, rel=1e-12)
