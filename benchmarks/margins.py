@@ -12,9 +12,11 @@ For each N it times (best of ``--repeat`` runs, one BLAS thread by default for b
 
 * rocketlin: ``prepare_loop`` + response at 2000 log-spaced points; the complete analysis
   ``stability_margins`` (all crossings, certificate, delay and disk margins, classification
-  against the modes, criteria verdicts);
+  against the modes, criteria verdicts), without and with an exact 20 ms delay;
 * python-control 0.10.2: ``frequency_response`` at the same 2000 points, ``stability_margins``
-  on the state space (polynomial route) and on an FRD of those 2000 points (failures caught);
+  on the state space (polynomial route) and on an FRD of those 2000 points plus ω = 0 (failures
+  caught). "pc grid" crossings are what a user gets from the 2000-point response: sign
+  changes, log-linear interpolation, and a look at L(0);
 
 and compares the crossing frequencies of each against a dense reference: the response
 C (jωI − A)⁻¹ B by a unitary Schur reduction and one triangular solve per frequency (checked
@@ -204,6 +206,7 @@ def _bisect(ref, grid, f, fun, iters=60):
 def grid_crossings(omega, lw, l0):
     """Crossings a user gets from a sampled response: sign changes, interpolated in log ω, plus
     an explicit look at L(0) (the aero gain margin of an aero-unstable loop sits at ω = 0)."""
+
     def interp(f):
         idx = np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)
         t = f[idx] / (f[idx] - f[idx + 1])
@@ -264,62 +267,76 @@ def fmt_acc(m):
 
 
 def main(args) -> None:
-    import control
-
     rows = []
     for n in args.sizes:
-        (A, B, C, D), modes = pitch_loop(n)
-        loop = (A, B, C, D)
-        pc_sys = control.ss(A, B, C, D)
-        t_rl_fr, _ = best_of(lambda: prepare_loop(loop).response(OMEGA_2000), args.repeat)
-        t_rl, rep = best_of(lambda: stability_margins(loop, modes=modes, criteria=Criteria()),
-                            args.repeat)  # fmt: skip
-        t_pc_fr, resp = best_of(lambda: control.frequency_response(pc_sys, OMEGA_2000),
-                                max(1, min(args.repeat, 3)))  # fmt: skip
-        lw_pc = np.asarray(resp.complex).ravel()
-        t_poly, poly, poly_err = python_control_margins(pc_sys)
-        t_frd, frd, frd_err = python_control_margins(pc_sys, frd=True)
-        row = dict(n=n, states=A.shape[0], t_rl_fr=t_rl_fr, t_rl=t_rl, t_pc_fr=t_pc_fr,
-                   t_poly=t_poly, poly_err=poly_err, t_frd=t_frd, frd_err=frd_err,
-                   stable=rep.stable, certified=rep.crossings.certified and rep.certificate.certified,
-                   n_gain=len(rep.crossings.gain), n_phase=len(rep.crossings.phase))  # fmt: skip
-        if not args.no_reference:
-            ref = Reference(A, B, C, D)
-            row["ref_check"] = ref.check_against_dense_solves(np.random.default_rng(n))
-            grid = reference_grid(A)
-            t = time.perf_counter()
-            rg, rp = reference_crossings(ref, grid)
-            row.update(ref_points=grid.size, ref_time=time.perf_counter() - t,
-                       ref_n=(rg.size, rp.size))  # fmt: skip
-            ours = (rep.crossings.gain_frequencies, rep.crossings.phase_frequencies)
-            l0 = complex(np.asarray(control.frequency_response(pc_sys, [0.0]).complex).ravel()[0])
-            pcg = grid_crossings(OMEGA_2000, lw_pc, l0)
-            for key, got in (("acc_rl", ours), ("acc_grid", pcg), ("acc_poly", poly),
-                             ("acc_frd", frd)):  # fmt: skip
-                if got is None:
-                    row[key] = None
-                    continue
-                gg, gp = got
-                if key in ("acc_poly", "acc_frd") and gp.size:  # apply the same |L| floor
-                    gp = gp[np.abs(ref(gp)) >= FLOOR]
-                mg, mp = match(rg, gg), match(rp, gp)
-                row[key] = (mg[0] + mp[0], mg[1] + mp[1], max(mg[2], mp[2]))
-        rows.append(row)
+        rows.append(measure(n, args))
         print(f"  N = {n} done", file=sys.stderr, flush=True)
     report(rows, args)
 
 
+def measure(n: int, args) -> dict:
+    """Timings and crossing accuracy for the loop with n bending modes."""
+    import control
+
+    (A, B, C, D), modes = pitch_loop(n)
+    loop = (A, B, C, D)
+    pc_sys = control.ss(A, B, C, D)
+    t_rl_fr, _ = best_of(lambda: prepare_loop(loop).response(OMEGA_2000), args.repeat)
+    t_rl, rep = best_of(lambda: stability_margins(loop, modes=modes, criteria=Criteria()),
+                        args.repeat)  # fmt: skip
+    t_rl_delay, _ = best_of(
+        lambda: stability_margins(loop, delay=0.02, modes=modes, criteria=Criteria()),
+        args.repeat,
+    )
+    t_pc_fr, resp = best_of(lambda: control.frequency_response(pc_sys, OMEGA_2000),
+                            max(1, min(args.repeat, 3)))  # fmt: skip
+    lw_pc = np.asarray(resp.complex).ravel()
+    t_poly, poly, poly_err = python_control_margins(pc_sys)
+    t_frd, frd, frd_err = python_control_margins(pc_sys, frd=True)
+    row = dict(n=n, states=A.shape[0], t_rl_fr=t_rl_fr, t_rl=t_rl, t_rl_delay=t_rl_delay,
+               t_pc_fr=t_pc_fr,
+               t_poly=t_poly, poly_err=poly_err, t_frd=t_frd, frd_err=frd_err,
+               stable=rep.stable, certified=rep.crossings.certified and rep.certificate.certified,
+               n_gain=len(rep.crossings.gain), n_phase=len(rep.crossings.phase))  # fmt: skip
+    if not args.no_reference:
+        ref = Reference(A, B, C, D)
+        row["ref_check"] = ref.check_against_dense_solves(np.random.default_rng(n))
+        grid = reference_grid(A)
+        t = time.perf_counter()
+        rg, rp = reference_crossings(ref, grid)
+        row.update(ref_points=grid.size, ref_time=time.perf_counter() - t,
+                   ref_n=(rg.size, rp.size))  # fmt: skip
+        ours = (rep.crossings.gain_frequencies, rep.crossings.phase_frequencies)
+        l0 = complex(np.asarray(control.frequency_response(pc_sys, [0.0]).complex).ravel()[0])
+        pcg = grid_crossings(OMEGA_2000, lw_pc, l0)
+        for key, got in (("acc_rl", ours), ("acc_grid", pcg), ("acc_poly", poly),
+                         ("acc_frd", frd)):  # fmt: skip
+            if got is None:
+                row[key] = None
+                continue
+            gg, gp = got
+            if key in ("acc_poly", "acc_frd") and gp.size:  # apply the same |L| floor
+                gp = gp[np.abs(ref(gp)) >= FLOOR]
+            mg, mp = match(rg, gg), match(rp, gp)
+            row[key] = (mg[0] + mp[0], mg[1] + mp[1], max(mg[2], mp[2]))
+    return row
+
+
 def report(rows, args) -> None:
     print(f"BLAS threads: {args.threads}; times are best of {args.repeat} (python-control FR best"
-          f" of {max(1, min(args.repeat, 3))}), seconds")  # fmt: skip
-    head = (f"{'N':>4} {'states':>6} | {'rl FR2000':>9} {'rl full':>8} | {'pc FR2000':>9}"
-            f" {'ratio':>6} | {'pc margins (poly)':>18} {'pc margins (FRD)':>17} | cross.  cert")
+          f" of {max(1, min(args.repeat, 3))}), seconds; ratio = pc FR2000 / rl full")  # fmt: skip
+    head = (
+        f"{'N':>4} {'states':>6} | {'rl FR2000':>9} {'rl full':>8} {'+20 ms':>7} |"
+        f" {'pc FR2000':>9} {'ratio':>6} | {'pc margins (poly)':>18} {'pc margins (FRD)':>17}"
+        " | cross.  cert"
+    )
     print(head)
     print("-" * len(head))
     for r in rows:
         poly = r["poly_err"] or f"{r['t_poly']:.3f}"
         frd = r["frd_err"] or f"{r['t_frd']:.3f}"
-        print(f"{r['n']:>4} {r['states']:>6} | {r['t_rl_fr']:>9.4f} {r['t_rl']:>8.4f} |"
+        print(f"{r['n']:>4} {r['states']:>6} | {r['t_rl_fr']:>9.4f} {r['t_rl']:>8.4f}"
+              f" {r['t_rl_delay']:>7.4f} |"
               f" {r['t_pc_fr']:>9.3f} {r['t_pc_fr'] / r['t_rl']:>5.0f}x | {poly:>18} {frd:>17} |"
               f" {r['n_gain']:>2}+{r['n_phase']:<3} {'yes' if r['certified'] else 'no'}")  # fmt: skip
     if len(rows) > 1:
@@ -330,8 +347,10 @@ def report(rows, args) -> None:
         return
     print()
     print("Crossings against the dense reference: missed/spurious/max relative frequency error")
-    head = (f"{'N':>4} {'ref pts':>8} {'ref s':>6} {'ref chk':>8} {'gain+phase':>10} |"
-            f" {'rocketlin':>14} {'pc grid 2000':>14} {'pc poly':>14} {'pc FRD':>14}")
+    head = (
+        f"{'N':>4} {'ref pts':>8} {'ref s':>6} {'ref chk':>8} {'gain+phase':>10} |"
+        f" {'rocketlin':>14} {'pc grid 2000':>14} {'pc poly':>14} {'pc FRD':>14}"
+    )
     print(head)
     print("-" * len(head))
     for r in rows:

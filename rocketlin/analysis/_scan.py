@@ -70,6 +70,8 @@ class Scan:
     certified: bool
     unresolved: tuple[tuple[float, float], ...]
     notes: tuple[str, ...]
+    nyquist_resolved: bool = True  # no interval's share of the Nyquist winding is in doubt
+    proven: bool = False  # True for the certified scan (bounds), False for the sampled one
     # final partition of the certified scan: a, b, L(m), bound on |dL/dω|, disk radius ρ
     cells: tuple[np.ndarray, ...] | None = None
 
@@ -272,14 +274,14 @@ def certified_scan(
     mk = markov_data(pl, absr)
     notes: list[str] = []
     wmax = _default_omega_max(pl) if omega_max is None else float(omega_max)
-    tail_ok, wmax, tail_winding = (True, wmax, 0.0)
+    tail_ok, tail_nyq, wmax, tail_winding = (True, True, wmax, 0.0)
     if pl.dt is None:
-        tail_ok, wmax, tail_winding, tail_note = _tail(pl, absr, mk, wmax, floor, nyquist)
+        tail_ok, tail_nyq, wmax, tail_winding, tail_note = _tail(pl, absr, mk, wmax, floor, nyquist)
         if tail_note:
             notes.append(tail_note)
     radius = _modal_radius(pl, absr, wmax)
     segments, arcs, gaps = _segments(pl, wmax, radius)
-    init = frequency_grid(pl, omega_max=wmax, points_per_decade=10, cluster_offsets=(0, 1, 3, 10))
+    init = frequency_grid(pl, omega_max=wmax, points_per_decade=10, cluster_offsets=(0, 3))
     if initial is not None:
         init = np.union1d(init, np.asarray(initial, dtype=float))
     edges = []
@@ -299,6 +301,7 @@ def certified_scan(
     pend[2] &= nyquist
     samples_w, samples_l = [pts], [lp]
     gain_br, phase_br, unresolved, cells = [], [], [], []
+    nyq_ok = True
     winding = 0.0
     tol = max(_EVAL_TOL, 100.0 * pl.representation_error)
     for _level in range(_MAX_LEVELS):
@@ -349,6 +352,7 @@ def certified_scan(
             tiny = split
             notes.append(f"interval budget {_MAX_INTERVALS} exhausted at refinement level {_level}")
         unresolved.extend(zip(a[tiny].tolist(), b[tiny].tolist(), strict=True))
+        nyq_ok &= not np.any(pend[2] & tiny)
         split &= ~tiny
         idx = np.flatnonzero(split)
         a = np.concatenate([a[idx], m[idx]])
@@ -357,6 +361,7 @@ def certified_scan(
         pend = np.concatenate([pend[:, idx], pend[:, idx]], axis=1)
     else:
         unresolved.extend(zip(a.tolist(), b.tolist(), strict=True))
+        nyq_ok &= not np.any(pend[2])
     unresolved = _merge(unresolved)
     for w, eps, part in arcs:
         winding += _arc_winding(pl, w, eps, part)
@@ -367,7 +372,10 @@ def certified_scan(
     w_all, l_all = w_all[order], l_all[order]
     keep = np.concatenate([[True], np.diff(w_all) > 0]) if w_all.size else np.zeros(0, bool)
     if unresolved:
-        notes.append(f"{len(unresolved)} interval(s) could not be resolved (tangency or a root of 1+L)")
+        notes.append(
+            f"{len(unresolved)} frequency range(s) not resolved (a tangency, L real on a whole"
+            " interval, or a root of 1 + L on the axis)"
+        )
     return Scan(
         omega=w_all[keep],
         values=l_all[keep],
@@ -379,6 +387,8 @@ def certified_scan(
         certified=tail_ok and not unresolved,
         unresolved=tuple(unresolved),
         notes=tuple(notes),
+        nyquist_resolved=bool(nyq_ok and tail_nyq),
+        proven=True,
         cells=tuple(np.concatenate([c[k] for c in cells]) for k in range(5)) if cells else None,
     )
 
@@ -422,7 +432,7 @@ def _tail(pl: PreparedLoop, absr: np.ndarray, mk, wmax: float, floor: float, nyq
         f_top = 1.0 + pl.response(np.array([wmax]))[0]
         f_end = 1.0 if pl.delay else 1.0 + pl.d
         winding = float(np.angle(f_end / f_top))
-    return gain_ok and nyq_ok, wmax, winding, note
+    return gain_ok and nyq_ok, nyq_ok, wmax, winding, note
 
 
 def _merge(intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
@@ -454,7 +464,9 @@ def sampled_scan(
     points_per_decade: float = 200.0,
 ) -> Scan:
     """Dense pole-aware sampling with sign-change and extremum tests (module docstring)."""
-    notes = ["sampled scan (Schur path): crossings bracketed on a dense pole-aware grid, not proven"]
+    notes = [
+        "sampled scan (Schur path): crossings bracketed on a dense pole-aware grid, not proven"
+    ]
     wmax = _default_omega_max(pl) if omega_max is None else float(omega_max)
     if pl.dt is None:
         for _ in range(_TAIL_EXTENSIONS):
@@ -562,7 +574,9 @@ def _brackets(w, f, band, fun, *, candidate=None, strict=False):
         local = same & (af[k] < af[k - 1]) & (af[k] < af[k + 1]) & (af[k] < 0.5)
         if candidate is not None:
             local &= candidate[k]
-        inband = np.any((w[k][:, None] >= band[None, :, 0]) & (w[k][:, None] <= band[None, :, 1]), 1)
+        inband = np.any(
+            (w[k][:, None] >= band[None, :, 0]) & (w[k][:, None] <= band[None, :, 1]), 1
+        )
         for i in k[local & inband]:
             sgn = 1.0 if f[i] > 0 else -1.0
             res = minimize_scalar(

@@ -145,7 +145,7 @@ def certify(
     P = pl.n_unstable_poles
     raw = -scan.winding_half / np.pi
     N = int(np.round(raw))
-    resolved = abs(raw - N) < 0.05 and not scan.unresolved
+    resolved = abs(raw - N) < 0.05 and scan.nyquist_resolved
     omega_top = float(max(crossings.gain_frequencies, default=0.0))
     Acl, extra = closed_loop_matrix(pl, omega_top=omega_top, pade_tol_deg=pade_tol_deg)
     lam = np.linalg.eigvals(Acl).astype(complex) if Acl.size else np.zeros(0, complex)
@@ -173,8 +173,7 @@ def certify(
         raise AnalysisError(
             f"loop {pl.name!r}: stability certificate disagrees: Nyquist gives Z = N + P ="
             f" {N} + {P} = {z_nyq} unstable closed-loop poles, eigenvalues give {z_eig}"
-            f" (+{marginal} on the boundary)"
-            + (f"; Padé order {extra}" if extra else "")
+            f" (+{marginal} on the boundary)" + (f"; Padé order {extra}" if extra else "")
         )
     stable = z_eig == 0 and marginal == 0 and (z_nyq == 0 or not resolved)
     return StabilityCertificate(
@@ -187,6 +186,6 @@ def certify(
         closed_loop_poles=frozen_array(lam, dtype=complex),
         pade_order=extra,
         winding=float(raw),
-        certified=bool(scan.certified and resolved),
+        certified=bool(scan.proven and resolved),
         notes=tuple(notes),
     )

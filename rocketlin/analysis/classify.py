@@ -28,7 +28,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ..errors import AnalysisError
 from ..vehicle.model import Criteria, ModeSet
@@ -68,9 +67,13 @@ class LoopMode(ToDict):
 
     def __post_init__(self) -> None:
         if self.kind not in ("bending", "slosh"):
-            raise AnalysisError(f"mode {self.name!r}: kind must be 'bending' or 'slosh'; got {self.kind!r}")
+            raise AnalysisError(
+                f"mode {self.name!r}: kind must be 'bending' or 'slosh'; got {self.kind!r}"
+            )
         if not (np.isfinite(self.frequency) and self.frequency > 0):
-            raise AnalysisError(f"mode {self.name!r}: frequency must be > 0 rad/s; got {self.frequency}")
+            raise AnalysisError(
+                f"mode {self.name!r}: frequency must be > 0 rad/s; got {self.frequency}"
+            )
         if not (np.isfinite(self.damping) and self.damping >= 0):
             raise AnalysisError(f"mode {self.name!r}: damping must be ≥ 0; got {self.damping}")
 
@@ -114,7 +117,9 @@ class LoopModes(ToDict):
         """Bending modes from a vehicle :class:`~rocketlin.vehicle.model.ModeSet`, plus slosh."""
         bend = tuple(
             LoopMode(label, "bending", float(w), float(z))
-            for label, w, z in zip(mode_set.labels, mode_set.frequencies, mode_set.damping, strict=True)
+            for label, w, z in zip(
+                mode_set.labels, mode_set.frequencies, mode_set.damping, strict=True
+            )
         )
         return cls(bend + tuple(slosh), drift_frequency=drift_frequency, band=band)
 
@@ -216,48 +221,90 @@ def _phase_distance(lv: np.ndarray) -> np.ndarray:
     return np.abs((ph + 180.0 + 180.0) % 360.0 - 180.0)
 
 
-def _mode_margin(pl, mode, lo, hi, w, lw, gains: list[Crossing], phases: list[Crossing]):
-    sel = (w >= lo) & (w <= hi)
-    ws = np.concatenate([w[sel], [lo, hi], [c.frequency for c in gains + phases]])
-    order = np.argsort(ws)
-    ws = ws[order]
-    ls = pl.response(ws)
+def _golden_min(fun, lo: np.ndarray, hi: np.ndarray, iters: int = 32):
+    """Vectorised golden-section minimisation of ``fun`` on each [lo, hi]; returns (x, f(x))."""
+    g = (np.sqrt(5.0) - 1.0) / 2.0
+    a, b = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = fun(c), fun(d)
+    for _ in range(iters):
+        left = fc < fd  # the minimum lies in [a, d]
+        a, b = np.where(left, a, c), np.where(left, d, b)
+        c_new = np.where(left, b - g * (b - a), d)
+        d_new = np.where(left, c, a + g * (b - a))
+        fnew = fun(np.where(left, c_new, d_new))
+        fc, fd = np.where(left, fnew, fd), np.where(left, fc, fnew)
+        c, d = c_new, d_new
+    return np.where(fc < fd, c, d), np.minimum(fc, fd)
+
+
+def _mode_margins(pl, bands, w, lw, crossings: Crossings) -> list[ModeMargin]:
+    """Peak and stabilisation margin of every mode band, refinements vectorised over modes."""
+    if not bands:
+        return []
+    cross_w = np.array([c.frequency for c in crossings.all])
+    lo_hi = np.array([[lo, hi] for _, lo, hi in bands])
+    extra = np.unique(np.concatenate([lo_hi.ravel(), cross_w]))
+    extra = extra[~np.isin(extra, w)]
+    w_all = np.concatenate([w, extra])
+    l_all = np.concatenate([lw, pl.response(extra)])
+    order = np.argsort(w_all, kind="stable")
+    w_all, l_all = w_all[order], l_all[order]
+    parts, owner = [], []
+    for i, (lo, hi) in enumerate(lo_hi):
+        i0, i1 = np.searchsorted(w_all, lo, "left"), np.searchsorted(w_all, hi, "right")
+        parts.append(np.arange(i0, i1))
+        owner.append(np.full(i1 - i0, i))
+    sel = np.concatenate(parts)
+    own = np.concatenate(owner)
+    ws, ls = w_all[sel], l_all[sel]
     mag = np.abs(ls)
-    i = int(np.argmax(mag))
-    peak_w, peak = float(ws[i]), float(mag[i])
-    lo_i, hi_i = max(i - 1, 0), min(i + 1, ws.size - 1)
-    if hi_i > lo_i:
-        res = minimize_scalar(
-            lambda x: -float(np.abs(pl.response(np.array([x]))[0])),
-            bounds=(ws[lo_i], ws[hi_i]),
-            method="bounded",
-            options={"xatol": 1e-12 * ws[i]},
-        )
-        if -res.fun > peak:
-            peak, peak_w = float(-res.fun), float(res.x)
-    peak_db = float(20 * np.log10(peak)) if peak > 0 else -np.inf
-    if peak < 1.0:
-        return ModeMargin(mode.name, mode.kind, mode.frequency, (lo, hi), peak_db, peak_w, "gain",
-                          -peak_db, peak_w)  # fmt: skip
-    dist = _phase_distance(ls)
-    dist = np.where(mag >= 1.0, dist, np.inf)
-    for c in phases:
+    k = len(bands)
+    bounds = np.empty((k, 2))
+    peak, peak_w = np.empty(k), np.empty(k)
+    for i in range(k):
+        idx = np.flatnonzero(own == i)
+        j = idx[int(np.argmax(mag[idx]))]
+        peak[i], peak_w[i] = mag[j], ws[j]
+        bounds[i] = ws[max(j - 1, idx[0])], ws[min(j + 1, idx[-1])]
+    x, f = _golden_min(lambda x: -np.abs(pl.response(x)), bounds[:, 0], bounds[:, 1])
+    better = -f > peak
+    peak, peak_w = np.where(better, -f, peak), np.where(better, x, peak_w)
+    dist = np.where(mag >= 1.0, _phase_distance(ls), np.inf)
+    for c in crossings.phase:  # a phase crossover with |L| ≥ 1 is at the critical phase
         if c.magnitude_db >= 0:
-            dist = np.where(ws == c.frequency, 0.0, dist)
-    j = int(np.argmin(dist))
-    best, best_w = float(dist[j]), float(ws[j])
-    if 0 < j < ws.size - 1 and np.isfinite(best) and best > 0:
+            dist[ws == c.frequency] = 0.0
+    best, best_w = np.full(k, np.inf), np.full(k, np.nan)
+    bounds = np.full((k, 2), np.nan)
+    for i in range(k):
+        idx = np.flatnonzero(own == i)
+        j = idx[int(np.argmin(dist[idx]))]
+        best[i], best_w[i] = dist[j], ws[j]
+        if idx[0] < j < idx[-1]:
+            bounds[i] = ws[j - 1], ws[j + 1]
+    phase_modes = np.flatnonzero(
+        (peak >= 1.0) & np.isfinite(best) & (best > 0) & np.isfinite(bounds[:, 0])
+    )
+    if phase_modes.size:
 
-        def fun(x):
-            v = pl.response(np.array([x]))[0]
-            return float(_phase_distance(np.array([v]))[0]) if abs(v) >= 1.0 else np.inf
+        def distance(x):
+            v = pl.response(x)
+            return np.where(np.abs(v) >= 1.0, _phase_distance(v), np.inf)
 
-        res = minimize_scalar(fun, bounds=(ws[j - 1], ws[j + 1]), method="bounded",
-                              options={"xatol": 1e-12 * ws[j]})  # fmt: skip
-        if np.isfinite(res.fun) and res.fun < best:
-            best, best_w = float(res.fun), float(res.x)
-    return ModeMargin(mode.name, mode.kind, mode.frequency, (lo, hi), peak_db, peak_w, "phase",
-                      best, best_w)  # fmt: skip
+        x, f = _golden_min(distance, bounds[phase_modes, 0], bounds[phase_modes, 1])
+        better = f < best[phase_modes]
+        best[phase_modes] = np.where(better, f, best[phase_modes])
+        best_w[phase_modes] = np.where(better, x, best_w[phase_modes])
+    out = []
+    for i, (m, lo, hi) in enumerate(bands):
+        peak_db = float(20 * np.log10(peak[i])) if peak[i] > 0 else -np.inf
+        if peak[i] < 1.0:
+            out.append(ModeMargin(m.name, m.kind, m.frequency, (lo, hi), peak_db, float(peak_w[i]),
+                                  "gain", -peak_db, float(peak_w[i])))  # fmt: skip
+        else:
+            out.append(ModeMargin(m.name, m.kind, m.frequency, (lo, hi), peak_db, float(peak_w[i]),
+                                  "phase", float(best[i]), float(best_w[i])))  # fmt: skip
+    return out
 
 
 def classify_margins(
@@ -328,11 +375,7 @@ def classify_margins(
         elif w_c is not None and c.frequency > w_c and c.magnitude_db < 0 and gm is None:
             gm, gm_w = -c.magnitude_db, c.frequency
             cat[i] = "rigid_gm"
-    mode_margins = []
-    for m, lo, hi in bands:
-        g_in = [c for c in crossings.gain if lo <= c.frequency <= hi]
-        p_in = [c for c in crossings.phase if lo <= c.frequency <= hi]
-        mode_margins.append(_mode_margin(pl, m, lo, hi, w, lw, g_in, p_in))
+    mode_margins = _mode_margins(pl, bands, w, lw, crossings)
     return ClassifiedMargins(
         rigid_crossover=rigid_x,
         rigid_phase_margin_deg=None if rigid_pm is None else float(rigid_pm),
@@ -383,7 +426,9 @@ def evaluate_criteria(
         for m in classified.modes:
             bend = m.kind == "bending"
             if m.stabilisation == "gain":
-                req = gm_req or (criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db)
+                req = gm_req or (
+                    criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db
+                )
                 items.append((f"{m.name}.gain_stabilised", m.margin, req, "dB", ""))
             else:
                 req = pm_req or (

@@ -65,12 +65,20 @@ def frequency_grid(
         raise AnalysisError("poles given to frequency_grid must be finite")
     mag = np.abs(p)
     nz = mag[mag > 0]
-    lo = omega_min if omega_min is not None else min(1e-3, 1e-3 * float(nz.min())) if nz.size else 1e-3
+    lo = (
+        omega_min
+        if omega_min is not None
+        else min(1e-3, 1e-3 * float(nz.min()))
+        if nz.size
+        else 1e-3
+    )
     hi = omega_max if omega_max is not None else max(10.0, 10.0 * float(mag.max(initial=0.0)))
     if dt is not None:
         hi = min(hi, np.pi / dt)
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
-        raise AnalysisError(f"frequency range must satisfy 0 < omega_min < omega_max; got [{lo}, {hi}]")
+        raise AnalysisError(
+            f"frequency range must satisfy 0 < omega_min < omega_max; got [{lo}, {hi}]"
+        )
     if points_per_decade <= 0:
         raise AnalysisError(f"points_per_decade must be > 0; got {points_per_decade}")
     count = max(2, int(np.ceil(np.log10(hi / lo) * points_per_decade)) + 1)

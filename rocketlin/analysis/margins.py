@@ -139,9 +139,7 @@ def stability_margins(
     if modes is not None and not isinstance(modes, LoopModes):
         raise AnalysisError(f"modes must be a LoopModes; got {type(modes).__name__}")
     pl = prepare_loop(loop, delay=delay)
-    crossings, scan = crossings_and_scan(
-        pl, method=method, omega=omega, phase_floor=phase_floor
-    )
+    crossings, scan = crossings_and_scan(pl, method=method, omega=omega, phase_floor=phase_floor)
     cert = certify(pl, crossings, scan)
     stable = cert.stable
     dm, dm_w = delay_margin(crossings) if stable else (np.nan, np.nan)

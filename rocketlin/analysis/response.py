@@ -16,6 +16,9 @@ A is transformed once, when the loop is *prepared*; each frequency then costs O(
   path is taken only when the LAPACK estimate of κ₁(V) is at most ``1e8`` and, for κ above 1e4
   (where the a-priori bound n·ε·κ is no longer negligible), the residue sum matches a dense solve
   of ``(xI − A) y = b`` beside the most lightly damped pole to a relative 1e-8.
+  When A is reducible (block triangular after a permutation, as open loops broken at the
+  actuator usually are: each bending mode is its own 2×2 block), the eigendecomposition is built
+  block by block in O(n²) (:mod:`rocketlin.analysis._blocks`); otherwise by dense LAPACK.
 * **Schur path** (fallback: defective or nearly defective A, e.g. a rigid double integrator).
   The complex Schur form ``A = Z T Zᴴ`` (unitary, backward stable) turns each frequency into one
   triangular solve ``(xI − T) y = Zᴴ b``, O(n²), done by back substitution vectorised over all
@@ -38,6 +41,7 @@ import scipy.linalg as sla
 from .._frozen import frozen_array
 from ..errors import AnalysisError
 from ._adapt import siso_arrays
+from ._blocks import block_eig, block_order
 
 __all__ = ["PreparedLoop", "prepare_loop"]
 
@@ -98,6 +102,7 @@ class PreparedLoop:
     _T: np.ndarray = field(repr=False)
     _bt: np.ndarray = field(repr=False)
     _ct: np.ndarray = field(repr=False)
+    _pairs: tuple | None = field(default=None, repr=False)
 
     # ----------------------------------------------------------------- sizes and pole sets
     @property
@@ -214,8 +219,10 @@ class PreparedLoop:
         step = max(1, _CHUNK // n)
         for lo in range(0, x.size, step):
             sl = slice(lo, lo + step)
-            if self.path == "modal":
-                inv = 1.0 / (x[sl, None] - self.poles[None, :])
+            if self.path == "modal" and self._pairs is not None:
+                _add_pair_form(self._pairs, x[sl], g[sl], None if dg is None else dg[sl])
+            elif self.path == "modal":
+                inv = np.reciprocal(x[sl, None] - self.poles[None, :])
                 g[sl] += inv @ self.residues
                 if derivative:
                     dg[sl] = -(inv * inv) @ self.residues
@@ -278,7 +285,9 @@ def prepare_loop(
         b, c = arr.b / scale, arr.c * scale
     else:
         A, b, c = arr.A, arr.b, arr.c
-    common = dict(name=arr.name, dt=arr.dt, delay=arr.delay, delay_samples=arr.delay_samples, d=arr.d)
+    common = dict(
+        name=arr.name, dt=arr.dt, delay=arr.delay, delay_samples=arr.delay_samples, d=arr.d
+    )
     modal = None if path == "schur" else _modal(A, b, c, arr.d)
     if modal is not None:
         lam, res, kappa, err = modal
@@ -288,7 +297,8 @@ def prepare_loop(
                 A=frozen_array(A), b=frozen_array(b), c=frozen_array(c), path="modal",
                 poles=frozen_array(lam, dtype=complex), residues=frozen_array(res, dtype=complex),
                 eigvec_condition=kappa, representation_error=err,
-                _T=frozen_array(np.zeros((0, 0)), dtype=complex), _bt=empty, _ct=empty, **common,
+                _T=frozen_array(np.zeros((0, 0)), dtype=complex), _bt=empty, _ct=empty,
+                _pairs=_conjugate_pairs(lam, res), **common,
             )  # fmt: skip
         if path == "modal":
             raise AnalysisError(
@@ -321,17 +331,21 @@ def _modal(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float):
     n = A.shape[0]
     if n == 0:
         return np.zeros(0, complex), np.zeros(0, complex), 1.0, 0.0
-    lam, V = np.linalg.eig(A)
-    lam = lam.astype(complex)
-    V = V.astype(complex)
-    lu, piv, info = sla.lapack.zgetrf(V)
-    if info != 0:
-        return lam, np.zeros(n, complex), np.inf, np.inf
-    anorm = float(np.abs(V).sum(axis=0).max())
-    rcond, _ = sla.lapack.zgecon(lu, anorm, norm="1")
-    kappa = np.inf if rcond <= 0 else float(1.0 / rcond)
-    bt = sla.lu_solve((lu, piv), b.astype(complex), check_finite=False)
-    res = (c @ V) * bt
+    found = _block_modal(A, b, c)
+    if found is not None:
+        lam, res, kappa = found
+    else:
+        lam, V = np.linalg.eig(A)
+        lam = lam.astype(complex)
+        V = V.astype(complex)
+        lu, piv, info = sla.lapack.zgetrf(V)
+        if info != 0:
+            return lam, np.zeros(n, complex), np.inf, np.inf
+        anorm = float(np.abs(V).sum(axis=0).max())
+        rcond, _ = sla.lapack.zgecon(lu, anorm, norm="1")
+        kappa = np.inf if rcond <= 0 else float(1.0 / rcond)
+        bt = sla.lu_solve((lu, piv), b.astype(complex), check_finite=False)
+        res = (c @ V) * bt
     if kappa > _KAPPA_MAX or not np.all(np.isfinite(res)):
         return lam, res, kappa, np.inf
     if kappa <= _KAPPA_TRUST:
@@ -346,6 +360,23 @@ def _modal(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float):
     return lam, res, kappa, float(err)
 
 
+def _block_modal(A: np.ndarray, b: np.ndarray, c: np.ndarray):
+    """(poles, residues, κ₁(V)) by the block-triangular path, or None (see ``_blocks``)."""
+    blocks = block_order(A)
+    if blocks is None:
+        return None
+    with np.errstate(all="ignore"):
+        lam, V, W = block_eig(A, blocks)
+        kappa = float(np.abs(V).sum(axis=0).max() * np.abs(W).sum(axis=0).max())
+        probe = np.cos(np.arange(A.shape[0]) + 0.5)
+        inverse_ok = np.linalg.norm(W @ (V @ probe) - probe) <= 1e-10 * kappa * np.linalg.norm(
+            probe
+        )
+    if not (np.isfinite(kappa) and kappa <= _KAPPA_MAX and inverse_ok):
+        return None
+    return lam, (c @ V) * (W @ b), kappa
+
+
 def _test_points(lam: np.ndarray) -> list[complex]:
     """One point off the poles: beside the most lightly damped pole (where the residue sum is
     most sensitive), else at the geometric mean pole magnitude."""
@@ -356,6 +387,50 @@ def _test_points(lam: np.ndarray) -> list[complex]:
     mag = np.abs(lam)
     ref = float(np.exp(np.mean(np.log(mag[mag > 0])))) if np.any(mag > 0) else 1.0
     return [complex(0.3 * ref, ref)]
+
+
+def _conjugate_pairs(lam: np.ndarray, res: np.ndarray):
+    """Real poles and conjugate pairs of a real loop, for the pair form of the residue sum.
+
+    A pair (λ, λ̄) with residues (r, r̄) contributes (αx − β)/((x − λ)(x − λ̄)) with α = 2 Re r,
+    β = 2 Re(r λ̄): one complex reciprocal instead of two. Residues of a pair are symmetrised
+    (r + conj r')/2, which makes L(−jω) = conj L(jω) exact. None when the poles do not pair up
+    exactly (then the plain sum is used).
+    """
+    up = np.flatnonzero(lam.imag > 0)
+    lo = np.flatnonzero(lam.imag < 0)
+    single = np.flatnonzero(lam.imag == 0)
+    if up.size != lo.size:
+        return None
+    ou = up[np.lexsort((lam[up].imag, lam[up].real))]
+    ol = lo[np.lexsort((-lam[lo].imag, lam[lo].real))]
+    if not np.array_equal(lam[ou], np.conj(lam[ol])):
+        return None
+    lu = lam[ou]
+    r = 0.5 * (res[ou] + np.conj(res[ol]))
+    alpha = 2.0 * r.real
+    beta = 2.0 * (r * np.conj(lu)).real
+    p = 2.0 * lu.real
+    return tuple(frozen_array(v, dtype=complex if np.iscomplexobj(v) else float)
+                 for v in (lam[single], res[single], lu, alpha, beta, p))  # fmt: skip
+
+
+def _add_pair_form(pairs, x: np.ndarray, g: np.ndarray, dg: np.ndarray | None) -> None:
+    """Add the residue sum (and its x-derivative) in pair form to g (and dg), in place."""
+    ls, rs, lu, alpha, beta, p = pairs
+    if ls.size:
+        inv = np.reciprocal(x[:, None] - ls[None, :])
+        g += inv @ rs
+        if dg is not None:
+            dg -= (inv * inv) @ rs
+    if lu.size:
+        iq = np.reciprocal((x[:, None] - lu[None, :]) * (x[:, None] - np.conj(lu)[None, :]))
+        g += x * (iq @ alpha) - iq @ beta
+        if dg is not None:
+            iq2 = iq * iq
+            # d/dx (αx − β)/Q = α/Q − (2αx² − (αp + 2β)x + pβ)/Q²
+            dg += iq @ alpha - (2 * x * x * (iq2 @ alpha) - x * (iq2 @ (alpha * p + 2 * beta))
+                                + iq2 @ (p * beta))  # fmt: skip
 
 
 def _back_substitute(T: np.ndarray, x: np.ndarray, rhs: np.ndarray) -> np.ndarray:

@@ -17,6 +17,7 @@ tied by ω_s² = a_x/L_p with a_x = (F − D)/m of the slice (Abramson, NASA SP-
 from __future__ import annotations
 
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -469,6 +470,15 @@ class _Loader:
         used_stations |= {self.tanks[s.tank].station for s in slosh}
         used_stations |= {s.station for s in self.sensors.values()}
         modes = self._modes(tab.table("modes"), sorted(used_stations))
+        both = sorted(set(modes.hydroelastic) & {s.tank for s in slosh})
+        if both:
+            raise tab.error(
+                "modes.hydroelastic",
+                f"tank(s) {both} are represented both by hydroelastic FEM modes "
+                f"{[list(modes.hydroelastic[k]) for k in both]} and by [slices.slosh.<tank>] "
+                "entries: that counts their sloshing propellant twice; give one representation "
+                "per tank (drop the slosh entry, or the tank from modes.hydroelastic)",
+            )
         mach = tab.number("mach", "dimensionless", nonnegative=True)
         tab.finish()
         return TimeSlice(
@@ -629,8 +639,9 @@ class _Loader:
             not isinstance(labels, list) or not all(isinstance(x, str) for x in labels)
         ):
             raise tab.error("labels", f"expected a list of mode names (strings), got {labels!r}")
+        hydro = tab.raw("hydroelastic", None)
         tab.finish()
-        return to_mode_set(
+        modes = to_mode_set(
             raw,
             units=units,
             frame=frame,
@@ -643,3 +654,50 @@ class _Loader:
             labels=tuple(labels) if labels is not None else None,
             source_key=f"{self.source}: {tab.path}",
         )
+        if hydro is None:
+            return modes
+        return replace(modes, kinds=self._hydroelastic_kinds(tab, hydro, modes))
+
+    def _hydroelastic_kinds(self, tab: TableReader, hydro: Any, modes: ModeSet) -> tuple:
+        """Mode kinds from ``hydroelastic = { <tank> = [mode labels or 1-based numbers] }``."""
+        key = "hydroelastic"
+        if not isinstance(hydro, dict):
+            raise tab.error(
+                key,
+                f"expected a table tank name → list of mode labels or 1-based mode numbers, got {hydro!r}",
+            )
+        kinds = list(modes.kinds)
+        owner: dict[int, str] = {}
+        for tank, entries in hydro.items():
+            if tank not in self.tanks:
+                raise tab.error(
+                    f"{key}.{tank}",
+                    f"no tank called {tank!r}; declared tanks: {sorted(self.tanks)}",
+                )
+            if not isinstance(entries, list) or not entries:
+                raise tab.error(
+                    f"{key}.{tank}",
+                    f"expected a non-empty list of mode labels or 1-based numbers, got {entries!r}",
+                )
+            for entry in entries:
+                if isinstance(entry, str) and entry in modes.labels:
+                    i = modes.labels.index(entry)
+                elif (
+                    isinstance(entry, int)
+                    and not isinstance(entry, bool)
+                    and 1 <= entry <= modes.count
+                ):
+                    i = entry - 1
+                else:
+                    raise tab.error(
+                        f"{key}.{tank}",
+                        f"{entry!r} is neither a mode label {list(modes.labels)} nor a mode number 1…{modes.count}",
+                    )
+                if i in owner and owner[i] != tank:
+                    raise tab.error(
+                        f"{key}.{tank}",
+                        f"mode {modes.labels[i]!r} is already declared hydroelastic for tank {owner[i]!r}",
+                    )
+                owner[i] = tank
+                kinds[i] = f"slosh:{tank}"
+        return tuple(kinds)

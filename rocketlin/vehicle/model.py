@@ -418,6 +418,12 @@ class ModeSet:
         Which masses the FEM that produced the modes contains.
     source : str
         File the modes came from (for messages).
+    kinds : tuple of str, length n_modes, optional
+        What each mode is: ``'bending'`` (structural) or ``'slosh:<tank>'`` for a
+        *hydroelastic* FEM mode whose motion is dominated by the propellant of tank ``<tank>``
+        (a "hydrodynamic model in the FEM", Barrows & Orr 2021): such a mode *is* that tank's
+        slosh representation, so the slice must not also carry a separate
+        :class:`SloshState` for the tank. Empty (the default) means every mode is ``'bending'``.
     """
 
     frequencies: np.ndarray
@@ -427,6 +433,7 @@ class ModeSet:
     labels: tuple[str, ...]
     body: FEMBody
     source: str = ""
+    kinds: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "frequencies", frozen_array(self.frequencies))
@@ -449,6 +456,13 @@ class ModeSet:
             raise VehicleDataError(
                 f"{self.source}: need {n} distinct mode labels, got {self.labels}"
             )
+        kinds = tuple(str(k) for k in self.kinds) or ("bending",) * n
+        if len(kinds) != n or any(not _valid_mode_kind(k) for k in kinds):
+            raise VehicleDataError(
+                f"{self.source}: mode kinds must be {n} entries, each 'bending' or"
+                f" 'slosh:<tank>'; got {self.kinds!r}"
+            )
+        object.__setattr__(self, "kinds", kinds)
 
     @property
     def count(self) -> int:
@@ -476,7 +490,17 @@ class ModeSet:
             labels=tuple(self.labels[i] for i in idx),
             body=self.body,
             source=self.source,
+            kinds=tuple(self.kinds[i] for i in idx),
         )
+
+    @property
+    def hydroelastic(self) -> Mapping[str, tuple[str, ...]]:
+        """Tank name → labels of the hydroelastic (``'slosh:<tank>'``) modes of that tank."""
+        out: dict[str, list[str]] = {}
+        for label, kind in zip(self.labels, self.kinds, strict=True):
+            if kind.startswith("slosh:"):
+                out.setdefault(kind.removeprefix("slosh:"), []).append(label)
+        return frozen_mapping({k: tuple(v) for k, v in out.items()})
 
 
 @dataclass(frozen=True)
@@ -589,6 +613,10 @@ class Vehicle:
     def times(self) -> np.ndarray:
         """Flight times of the slices, s, shape (n_slices,)."""
         return frozen_array([s.t for s in self.slices])
+
+
+def _valid_mode_kind(kind: str) -> bool:
+    return kind == "bending" or (kind.startswith("slosh:") and len(kind) > len("slosh:"))
 
 
 def _by_name(items, name, what, source):

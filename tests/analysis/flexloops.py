@@ -37,7 +37,7 @@ def flex_loop(
     if actuator:
         wa, za = actuator
         A[0, 1] = 1.0
-        A[1, 0] = -wa**2
+        A[1, 0] = -(wa**2)
         A[1, 1] = -2 * za * wa
         B[1, 0] = wa**2
         d_row[0] = 1.0

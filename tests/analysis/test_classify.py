@@ -111,7 +111,9 @@ def test_loop_modes_from_vehicle_mode_set():
     ms = ModeSet(frequencies=np.array([15.0, 48.0]), damping=np.array([0.005, 0.004]),
                  stations=("gimbal",), shapes=np.zeros((1, 6, 2)), labels=("b1", "b2"),
                  body=FEMBody(includes_slosh=False, includes_engines=False))  # fmt: skip
-    lm = LoopModes.from_mode_set(ms, slosh=(LoopMode("s1", "slosh", 4.5, 0.01),), drift_frequency=0.1)
+    lm = LoopModes.from_mode_set(
+        ms, slosh=(LoopMode("s1", "slosh", 4.5, 0.01),), drift_frequency=0.1
+    )
     assert [m.name for m in lm.modes] == ["b1", "b2", "s1"]
     assert lm.modes[1].damping == 0.004 and lm.drift_frequency == 0.1
 

@@ -127,7 +127,7 @@ def test_narrow_pair_near_bending_mode_is_found_and_a_2000_point_grid_misses_it(
     assert ref.size == 2
     sep = (ref[1] - ref[0]) / ref[0]
     assert 5e-4 < sep < 2e-3  # the pair is about 0.1 % apart
-    for method in ("certified", "pencil"):
+    for method in ("certified", "pencil", "sampled"):
         cr = find_crossings(loop, method=method)
         near = cr.gain_frequencies[np.abs(cr.gain_frequencies - wb) < 0.01 * wb]
         np.testing.assert_allclose(near, ref, rtol=1e-10)
@@ -146,7 +146,7 @@ def test_integrator_is_reported_and_excluded():
     assert list(cr.axis_poles) == [0.0]
     assert cr.certified
     # |L(jω)| = 1 ⇔ ω⁴ + (b² − k²) ω² − k² a² = 0
-    q = np.roots([1, b * b - k * k, -(k * a) ** 2])
+    q = np.roots([1, b * b - k * k, -((k * a) ** 2)])
     w_ref = np.sqrt(q[q > 0].real)
     np.testing.assert_allclose(cr.gain_frequencies, w_ref, rtol=1e-10)
     assert len(cr.phase) == 0
@@ -236,3 +236,21 @@ def test_crossing_records_are_consistent():
         lv = pl.response([c.frequency])[0]
         assert lv.real < 0 and abs(lv.imag) <= 1e-9 * abs(lv)
         assert c.margin == pytest.approx(-20 * np.log10(abs(lv)))
+
+
+def test_defective_loop_with_delay_uses_the_sampled_scan():
+    # θ̈ = μ_c δ (Jordan block at 0) with a delay: no residue form and no pencil
+    mu_c, kp, kd, tau = 2.0, 1.0, 0.8, 0.05
+    loop = flex_loop(mu_alpha=0.0, mu_c=mu_c, kp=kp, kd=kd, actuator=None)
+    cr = find_crossings(loop, delay=tau)
+    assert cr.method == "sampled" and not cr.certified
+    w2 = (mu_c**2 * kd**2 + np.sqrt(mu_c**4 * kd**4 + 4 * mu_c**2 * kp**2)) / 2
+    np.testing.assert_allclose(cr.gain_frequencies, [np.sqrt(w2)], rtol=1e-10)
+    pm = np.degrees(np.arctan2(kd * np.sqrt(w2), kp) - np.sqrt(w2) * tau)
+    assert cr.gain[0].margin == pytest.approx(pm, abs=1e-8)
+    for c in cr.phase:  # L(jω) = μ_c (k_p + j k_d ω) e^{−jωτ} / (−ω²) real negative there
+        lv = prepare_loop(loop, delay=tau).response([c.frequency])[0]
+        assert lv.real < 0 and abs(lv.imag) < 1e-9 * abs(lv)
+    # the first phase crossover: arctan(k_d ω/k_p) = ωτ (mod π)
+    w1 = brentq(lambda w: np.arctan2(kd * w, kp) - w * tau, 1.0, np.pi / tau)
+    assert cr.phase[0].frequency == pytest.approx(w1, rel=1e-10)

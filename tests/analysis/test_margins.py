@@ -107,3 +107,16 @@ def test_random_loops_run_clean():
         rep = stability_margins(random_flex_loop(rng), delay=float(rng.choice([0.0, 0.02])))
         assert rep.certificate.certified
         json.dumps(rep.to_dict())
+
+
+def test_static_gain_loops():
+    empty = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)))
+    rep = stability_margins((*empty, [[0.5]]))
+    assert rep.stable and rep.crossings.all == ()
+    assert rep.disk.alpha == pytest.approx(6.0)  # |S − T| = (1 − 0.5)/(1 + 0.5) = 1/3
+    # L = −0.5: real negative at every frequency (degenerate); the closed loop 1 + L = 0.5 is fine
+    rep = stability_margins((*empty, [[-0.5]]))
+    assert rep.stable and rep.certificate.certified
+    assert rep.crossings.phase[0].frequency == 0.0
+    assert rep.crossings.phase[0].margin == pytest.approx(20 * np.log10(2))
+    assert not rep.crossings.certified

@@ -131,3 +131,19 @@ def test_grid_clusters_points_around_lightly_damped_poles():
     assert np.any(g == 123.0)
     with pytest.raises(AnalysisError):
         frequency_grid(np.array([p]), omega_min=10.0, omega_max=1.0)
+
+
+def test_block_triangular_eigendecomposition():
+    from rocketlin.analysis._blocks import block_eig, block_order
+
+    rng = np.random.default_rng(8)
+    A, B, C, D = random_flex_loop(rng, max_modes=5)
+    A = A + 0.0
+    levels = block_order(A)
+    assert levels is not None and len(levels) >= 2  # actuator → plant (and modes) → filter
+    lam, V, W = block_eig(A, levels)
+    np.testing.assert_allclose(A @ V, V * lam[None, :], atol=1e-9 * np.abs(A).max())
+    np.testing.assert_allclose(W @ V, np.eye(A.shape[0]), atol=1e-10)
+    np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(np.linalg.eigvals(A)),
+                               rtol=1e-9)  # fmt: skip
+    assert block_order(np.ones((10, 10))) is None  # irreducible: dense path

@@ -1,0 +1,308 @@
+"""Fast, approximate margins of a candidate law on the channels' grid, for optimisers.
+
+The design loops evaluate hundreds of candidate laws per slice. This module gives each one in
+about a millisecond, from L(jω) on the channels' pole-aware grid (:mod:`rocketlin.design.law`):
+
+* **crossings** from sign changes of log|L| (gain) and of Im L with Re L < 0 (phase) between
+  grid points, interpolated linearly (log-frequency for gain crossings); ω = 0 is checked when
+  L(0) is finite;
+* **classification** by the margins engine's documented rule (:mod:`rocketlin.analysis.classify`:
+  mode bands, rigid region below the lowest band, aero gain margin below the rigid crossover,
+  rigid gain margin the first gain-increase phase crossover above it, gain- or
+  phase-stabilised modes);
+* **stability** from the closed-loop eigenvalues of the loop's state space with the delay
+  replaced by a diagonal Padé approximant whose phase error stays below 0.5° up to the highest
+  frequency where |L| ≥ 1 (Baker & Graves-Morris bound, :func:`rocketlin.blocks.pade_valid_frequency`).
+
+It is a surrogate: every design this package returns is verified by the margins engine
+(:func:`rocketlin.analysis.vehicle.slice_margins`); the surrogate only steers the search.
+
+Each criterion gets a normalised **slack** (value − required)/scale, with scale 6 dB for gain
+margins, 30° for phase margins and max(required, 10 ms) for the delay margin; the **merit** of a
+law is its smallest slack for a stable closed loop (squashed into (−1, −0.9] below −0.9) and
+−1 − 10·max(Re λ/|λ|) over the unstable closed-loop poles otherwise, so any stable law ranks
+above any unstable one and an optimiser sees progress on both sides.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis import disk_from_alpha
+from ..blocks import pade, pade_valid_frequency
+from ..vehicle.model import Criteria
+from ._bands import mode_bands
+from ._results import ToDict
+from .channels import LoopChannels
+from .law import DesignLaw, loop_response, loop_state_space, path_responses
+
+__all__ = ["GridVerdict", "GridMargins", "grid_margins", "slack_scale"]
+
+_PHASE_FLOOR = 1e-4
+_PADE_TOL = np.radians(0.5)
+
+
+def slack_scale(unit: str, required: float) -> float:
+    """Scale of the normalised slack for a criterion in ``unit`` (module docstring)."""
+    if unit == "dB":
+        return 6.0
+    if unit == "deg":
+        return 30.0
+    return max(float(required), 0.01)
+
+
+@dataclass(frozen=True)
+class GridVerdict(ToDict):
+    """One criterion on the grid: value, requirement (``unit``), pass flag, normalised slack."""
+
+    name: str
+    value: float
+    required: float
+    unit: str
+    passed: bool
+    slack: float
+
+
+@dataclass(frozen=True)
+class GridMargins(ToDict):
+    """Surrogate margins of one law on one slice (module docstring).
+
+    Attributes
+    ----------
+    stable : bool
+    growth : float
+        max Re λ/|λ| over unstable closed-loop poles (0 when stable).
+    rigid_crossover : float
+        rad/s (nan if none).
+    rigid_phase_margin_deg, aero_gain_margin_db, rigid_gain_margin_db : float
+        nan (PM) or inf (GMs) where the item does not exist.
+    modes : tuple of (name, stabilisation, margin, peak_db)
+    verdicts : tuple of GridVerdict
+    """
+
+    stable: bool
+    growth: float
+    rigid_crossover: float
+    rigid_phase_margin_deg: float
+    aero_gain_margin_db: float
+    rigid_gain_margin_db: float
+    modes: tuple[tuple[str, str, float, float], ...]
+    verdicts: tuple[GridVerdict, ...]
+
+    @property
+    def worst(self) -> GridVerdict | None:
+        """The verdict with the smallest slack (the binding criterion)."""
+        return min(self.verdicts, key=lambda v: v.slack, default=None)
+
+    @property
+    def passed(self) -> bool:
+        """Stable and every verdict passes."""
+        return self.stable and all(v.passed for v in self.verdicts)
+
+    @property
+    def merit(self) -> float:
+        """Scalar figure of merit (module docstring); ≥ 0 when every criterion is met."""
+        if not self.stable:
+            return -1.0 - 10.0 * self.growth
+        worst = self.worst
+        s = worst.slack if worst is not None else 1.0
+        if s > -0.9:
+            return float(s)
+        return float(-0.9 - 0.1 * (1.0 - np.exp(s + 0.9)))
+
+
+# ----------------------------------------------------------------------------- crossings
+def _crossings(w: np.ndarray, lv: np.ndarray, l0: complex | None):
+    """Gain and phase crossings on the grid: lists of (ω, |L|, phase deg)."""
+    mag = np.abs(lv)
+    logm = np.log(np.maximum(mag, 1e-300))
+    gains = []
+    idx = np.flatnonzero(np.sign(logm[:-1]) * np.sign(logm[1:]) < 0)
+    for i in idx:
+        f = logm[i] / (logm[i] - logm[i + 1])
+        wc = float(np.exp(np.log(w[i]) + f * (np.log(w[i + 1]) - np.log(w[i]))))
+        ph0 = np.angle(lv[i])
+        dph = np.angle(lv[i + 1] / lv[i])
+        gains.append((wc, 1.0, float(np.degrees(ph0 + f * dph))))
+    phases = []
+    im, re = lv.imag, lv.real
+    idx = np.flatnonzero(np.sign(im[:-1]) * np.sign(im[1:]) < 0)
+    for i in idx:
+        f = im[i] / (im[i] - im[i + 1])
+        r = re[i] + f * (re[i + 1] - re[i])
+        if r < 0 and -r >= _PHASE_FLOOR:
+            phases.append((float(w[i] + f * (w[i + 1] - w[i])), float(-r), -180.0))
+    if l0 is not None and np.isfinite(l0) and l0.real < 0 and -l0.real >= _PHASE_FLOOR:
+        phases.insert(0, (0.0, float(-l0.real), -180.0))
+    return gains, phases
+
+
+def _phase_distance(lv: np.ndarray) -> np.ndarray:
+    ph = np.degrees(np.angle(lv))
+    return np.abs((ph + 360.0) % 360.0 - 180.0)
+
+
+def _wrap(deg: float) -> float:
+    return float((deg + 180.0) % 360.0 - 180.0)
+
+
+# ----------------------------------------------------------------------------- stability
+def closed_loop_growth(channels: LoopChannels, law: DesignLaw, omega_top: float) -> float:
+    """max Re λ/|λ| over closed-loop poles with Re λ > 0 (0 when stable); Padé delay."""
+    A, b, c, d = loop_state_space(channels, law)
+    tau = channels.delay
+    if tau > 0:
+        order = 12
+        for n in range(2, 13):
+            if pade_valid_frequency(tau, n, phase_tolerance=_PADE_TOL) >= omega_top:
+                order = n
+                break
+        p = pade(tau, order)
+        pa, pb, pc, pd = (np.asarray(x) for x in (p.A, p.B, p.C, p.D))
+        n1, n2 = pa.shape[0], A.shape[0]
+        A = np.block([[pa, np.zeros((n1, n2))], [np.outer(b, pc[0]), A]])
+        b2 = np.concatenate([pb[:, 0], b * pd[0, 0]])
+        c = np.concatenate([d * pc[0], c])
+        d = d * pd[0, 0]
+        b = b2
+    acl = A - np.outer(b, c) / (1.0 + d)
+    lam = np.linalg.eigvals(acl)
+    scale = np.maximum(np.abs(lam), 1e-9)
+    rel = lam.real / scale
+    tol = 1e-9
+    bad = rel[lam.real > tol * np.maximum(scale, 1.0)]
+    return float(bad.max()) if bad.size else 0.0
+
+
+# ----------------------------------------------------------------------------- margins
+def grid_margins(
+    channels: LoopChannels,
+    law: DesignLaw,
+    criteria: Criteria,
+    *,
+    dispersed: bool = False,
+    response: np.ndarray | None = None,
+) -> GridMargins:
+    """Surrogate margins and criteria of ``law`` on ``channels`` (module docstring).
+
+    Parameters
+    ----------
+    channels : LoopChannels
+    law : DesignLaw
+    criteria : Criteria
+    dispersed : bool
+        Judge gain and phase margins against the dispersed requirements.
+    response : ndarray, optional
+        L(jω) on ``channels.omega`` when already computed.
+    """
+    w = np.asarray(channels.omega)
+    lv = loop_response(channels, law) if response is None else np.asarray(response)
+    l0 = None
+    if not law.gains.ki and np.all(np.isfinite(channels.H0)):
+        f0 = path_responses(law.filters, np.zeros(1), t=channels.t)
+        g = law.gains
+        l0 = complex(
+            f0["command"][0]
+            * (
+                g.kp * f0["attitude"][0] * channels.H0[0]
+                + g.kd * f0["rate"][0] * channels.H0[1]
+                + g.ka * f0["accel"][0] * channels.H0[2]
+            )
+        )
+    gains, phases = _crossings(w, lv, l0)
+    bands = mode_bands(channels.modes)
+    first_band = min((lo for _, lo, _ in bands), default=np.inf)
+
+    def in_band(f: float) -> bool:
+        return any(lo <= f <= hi for _, lo, hi in bands)
+
+    rigid_g = [c for c in gains if c[0] < first_band and not in_band(c[0])]
+    w_c = max((c[0] for c in rigid_g), default=np.nan)
+    pm = min((_wrap(180.0 + c[2]) for c in rigid_g), default=np.nan)
+    aero = np.inf
+    rgm = np.inf
+    for f, m, _ in phases:
+        if in_band(f) or not np.isfinite(w_c):
+            continue
+        db = 20.0 * np.log10(m)
+        if f < w_c and db > 0:
+            aero = min(aero, db)
+        elif f > w_c and db < 0 and not np.isfinite(rgm):
+            rgm = -db
+    modes = []
+    for mode, lo, hi in bands:
+        sel = (w >= lo) & (w <= hi)
+        lb, mb = lv[sel], np.abs(lv[sel])
+        if lb.size == 0:
+            continue
+        peak = float(mb.max())
+        peak_db = 20.0 * np.log10(max(peak, 1e-300))
+        if peak < 1.0:
+            modes.append((mode.name, mode.kind, "gain", -peak_db, peak_db))
+            continue
+        dist = np.where(mb >= 1.0, _phase_distance(lb), np.inf)
+        best = float(dist.min())
+        if any(lo <= f <= hi and m >= 1.0 for f, m, _ in phases):
+            best = 0.0
+        modes.append((mode.name, mode.kind, "phase", best, peak_db))
+
+    top = max([c[0] for c in gains] + [1.0])
+    growth = closed_loop_growth(channels, law, 1.2 * top)
+    stable = growth == 0.0
+    verdicts = _verdicts(
+        criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv, channels.delay
+    )
+    return GridMargins(
+        stable=stable,
+        growth=growth,
+        rigid_crossover=float(w_c),
+        rigid_phase_margin_deg=float(pm),
+        aero_gain_margin_db=float(aero),
+        rigid_gain_margin_db=float(rgm),
+        modes=tuple((n, s, float(m), float(p)) for n, _, s, m, p in modes),
+        verdicts=verdicts,
+    )
+
+
+def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv, tau):
+    gm_req = criteria.dispersed_gain_margin_db if dispersed else None
+    pm_req = criteria.dispersed_phase_margin_deg if dispersed else None
+    items = [
+        ("aero_gain_margin", aero, gm_req or criteria.aero_gain_margin_db, "dB"),
+        ("rigid_gain_margin", rgm, gm_req or criteria.rigid_gain_margin_db, "dB"),
+        ("rigid_phase_margin", pm, pm_req or criteria.phase_margin_deg, "deg"),
+    ]
+    for name, kind, stab, margin, _ in modes:
+        bend = kind == "bending"
+        if stab == "gain":
+            req = gm_req or (criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db)
+            items.append((f"{name}.gain_stabilised", margin, req, "dB"))
+        else:
+            req = pm_req or (
+                criteria.flex_phase_margin_deg if bend else criteria.slosh_phase_margin_deg
+            )
+            items.append((f"{name}.phase_stabilised", margin, req, "deg"))
+    if criteria.delay_margin_s > 0:
+        dm = min(
+            (np.radians(_wrap(180.0 + ph) % 360.0) / f for f, _, ph in gains if f > 0),
+            default=np.inf,
+        )
+        items.append(("delay_margin", dm, criteria.delay_margin_s, "s"))
+    if criteria.disk_margin_db > 0:
+        peak = float(np.max(np.abs(1.0 / (1.0 + lv) - 0.5))) if lv.size else 0.0
+        gm_disk = disk_from_alpha(1.0 / peak if peak > 0 else np.inf, 0.0)[0]
+        items.append(("disk_gain_margin", gm_disk, criteria.disk_margin_db, "dB"))
+    out = []
+    for name, value, req, unit in items:
+        value = float(value)
+        if np.isnan(value):
+            slack = -1.0
+        elif np.isinf(value):
+            slack = 2.0 if value > 0 else -2.0
+        else:
+            slack = min((value - req) / slack_scale(unit, req), 2.0)
+        ok = stable and bool(value >= req)
+        out.append(GridVerdict(name, value, float(req), unit, ok, float(slack)))
+    return tuple(out)

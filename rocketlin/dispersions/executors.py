@@ -1,0 +1,192 @@
+"""Where the batches run: in this process, in a local process pool, or on a Dask cluster.
+
+Every executor takes the same worker function, one shared payload (the slice task, wrapped in
+:class:`~rocketlin.dispersions._portable.Portable` so that frozen objects pickle) and a list of
+batches, and yields the batch results as they complete. Results carry their case indices, so the
+order of completion does not matter.
+
+* :class:`SerialExecutor`: one batch after the other, here.
+* :class:`ProcessExecutor` (the default): :class:`concurrent.futures.ProcessPoolExecutor` with
+  ``spawn`` workers, all cores by default. BLAS libraries start one thread per core in every
+  process, and k processes × k threads on k cores run several times slower (measured 5× on two
+  cores for the heavy launcher's loops): the workers are started with ``OMP_NUM_THREADS``,
+  ``OPENBLAS_NUM_THREADS``, ``MKL_NUM_THREADS`` (and their kin) set to 1 in their environment,
+  read by the BLAS when NumPy loads in the new process; the parent's environment is restored as
+  soon as the workers exist.
+* :class:`DaskExecutor`: Dask ``distributed`` — a scheduler address (``tcp://host:8786``), or a
+  ``Client`` the caller made (e.g. on a ``LocalCluster``). The payload is scattered to every
+  worker once; each batch is one task. Dask's nanny already sets one BLAS thread per worker
+  process (configuration ``distributed.nanny.pre-spawn-environ``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import RocketlinError
+
+__all__ = ["Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor", "available_cores"]
+
+_THREAD_VARS = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "BLIS_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+)
+
+
+def available_cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+@contextlib.contextmanager
+def _single_thread_environment():
+    saved = {k: os.environ.get(k) for k in _THREAD_VARS}
+    os.environ.update({k: "1" for k in _THREAD_VARS})
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+class Executor:
+    """Base of the executors: ``map_batches(fn, payload, batches)`` yields results."""
+
+    workers: int = 1
+
+    def map_batches(
+        self, fn: Callable[..., Any], payload: Any, batches: Sequence[tuple]
+    ) -> Iterator[Any]:  # pragma: no cover - interface
+        """Yield ``fn(payload, *batch)`` for every batch, in completion order."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class SerialExecutor(Executor):
+    """Run every batch in this process, in order."""
+
+    @property
+    def workers(self) -> int:  # type: ignore[override]
+        """1."""
+        return 1
+
+    def map_batches(self, fn, payload, batches):
+        """Yield ``fn(payload, *batch)`` in order."""
+        for batch in batches:
+            yield fn(payload, *batch)
+
+
+@dataclass(frozen=True)
+class ProcessExecutor(Executor):
+    """A local process pool.
+
+    Parameters
+    ----------
+    max_workers : int or None
+        Worker processes (default: all cores available to this process).
+    """
+
+    max_workers: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.max_workers is not None and not (
+            isinstance(self.max_workers, int) and self.max_workers >= 1
+        ):
+            raise RocketlinError(f"ProcessExecutor: max_workers must be ≥ 1; got {self.max_workers!r}")
+
+    @property
+    def workers(self) -> int:  # type: ignore[override]
+        """Number of worker processes."""
+        return self.max_workers or available_cores()
+
+    def map_batches(self, fn, payload, batches):
+        """Submit all batches to the pool; yield results as they complete."""
+        if not batches:
+            return
+        n = min(self.workers, len(batches))
+        ctx = multiprocessing.get_context("spawn")
+        with _single_thread_environment():
+            pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
+            futures = [pool.submit(fn, payload, *b) for b in batches]
+        try:
+            for fut in as_completed(futures):
+                yield fut.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+@dataclass(frozen=True)
+class DaskExecutor(Executor):
+    """Dask distributed: a scheduler ``address`` or an existing ``client``.
+
+    Parameters
+    ----------
+    address : str, optional
+        Scheduler address, e.g. ``'tcp://10.0.0.5:8786'``; a client is opened and closed per run.
+    client : distributed.Client, optional
+        A client the caller owns (left open).
+    """
+
+    address: str | None = None
+    client: Any = None
+
+    def __post_init__(self) -> None:
+        if (self.address is None) == (self.client is None):
+            raise RocketlinError("DaskExecutor: give exactly one of address= or client=")
+
+    @property
+    def workers(self) -> int:  # type: ignore[override]
+        """Threads over all workers of the cluster (at least 1)."""
+        if self.client is None:
+            return 1
+        info = self.client.scheduler_info()
+        return max(1, sum(w.get("nthreads", 1) for w in info.get("workers", {}).values()))
+
+    @contextlib.contextmanager
+    def _client(self):
+        if self.client is not None:
+            yield self.client
+            return
+        try:
+            from distributed import Client
+        except ImportError:  # pragma: no cover - optional dependency
+            raise RocketlinError(
+                "DaskExecutor needs dask.distributed: pip install 'rocketlin[dask]'"
+            ) from None
+        client = Client(self.address, set_as_default=False)
+        try:
+            yield client
+        finally:
+            client.close()
+
+    def map_batches(self, fn, payload, batches):
+        """Scatter the payload, submit one task per batch, yield results as they complete."""
+        if not batches:
+            return
+        from distributed import as_completed as dask_completed
+
+        with self._client() as client:
+            [shared] = client.scatter([payload], broadcast=True, hash=False)
+            futures = [client.submit(fn, shared, *b, pure=False) for b in batches]
+            try:
+                for fut in dask_completed(futures):
+                    yield fut.result()
+            finally:
+                client.cancel(futures)
+                client.cancel([shared])

@@ -1,0 +1,111 @@
+"""Bode plot of an open loop: magnitude (dB) and phase (deg) against frequency (rad/s).
+
+Gain crossovers are marked on the 0 dB line, phase crossovers on the critical phase lines
+−180° + k·360°; bending and slosh frequencies are drawn as labelled vertical lines. The phase is
+wrapped into the same window the Nichols chart uses (:mod:`rocketlin.plot.phase`), so the two
+charts of one loop read alike. A secondary axis gives the frequency in Hz.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._mpl import BENDING_COLOUR, SLOSH_COLOUR, ZONE_COLOUR, colour_cycle, new_figure
+from .nichols import _anchor
+from .phase import anchor_phase, choose_phase_offset, wrap_phase
+from .response import FrequencyResponse
+
+__all__ = ["bode_plot"]
+
+
+def bode_plot(
+    response: FrequencyResponse,
+    report=None,
+    *,
+    ax=None,
+    window: float = 720.0,
+    offset: float | None = None,
+    mark_modes: bool = True,
+    mark_crossings: bool = True,
+    colour: str | None = None,
+    min_db: float = -80.0,
+) -> dict:
+    """Draw the Bode plot of one loop.
+
+    Parameters
+    ----------
+    response : FrequencyResponse
+    report : MarginReport, optional
+        Marks its crossings (gain: circles on 0 dB; phase: squares on the critical phase).
+    ax : (Axes, Axes), optional
+        Magnitude and phase axes; a new two-row figure when omitted.
+    window, offset : float
+        Phase window width and start, degrees (offset chosen automatically when None).
+    mark_modes, mark_crossings : bool
+    colour : str, optional
+    min_db : float
+        Lower limit of the magnitude axis, dB (the data range when it is narrower).
+
+    Returns
+    -------
+    dict
+        ``magnitude``, ``phase`` (Line2D), ``crossings`` (markers), ``modes`` (lines and
+        texts), ``axes`` (the two Axes), ``offset`` (deg).
+    """
+    if ax is None:
+        fig = new_figure(figsize=(8.0, 6.0))
+        ax_m, ax_p = fig.subplots(2, 1, sharex=True)
+    else:
+        ax_m, ax_p = ax
+    colour = colour or colour_cycle(0)
+    w, mdb = response.omega, response.magnitude_db
+    ph = anchor_phase(w, response.phase_deg, _anchor(report))
+    if offset is None:
+        offset = choose_phase_offset([(ph, np.abs(response.values))], window=window)
+    wp = wrap_phase(w, ph, mdb, offset=offset, window=window)
+    (mline,) = ax_m.semilogx(w, mdb, color=colour, lw=1.2, label=response.label or None)
+    (pline,) = ax_p.semilogx(wp.omega, wp.phase_deg, color=colour, lw=1.2)
+    out: dict = {"magnitude": mline, "phase": pline, "crossings": [], "modes": [],
+                 "axes": (ax_m, ax_p), "offset": offset}  # fmt: skip
+    for a in (ax_m, ax_p):
+        a.grid(True, which="both", lw=0.3, alpha=0.6)
+    ax_m.axhline(0.0, color=ZONE_COLOUR, lw=0.8, alpha=0.7)
+    for c in -180.0 + 360.0 * np.arange(np.ceil((offset + 180.0) / 360.0),
+                                        np.floor((offset + window + 180.0) / 360.0) + 1):  # fmt: skip
+        ax_p.axhline(c, color=ZONE_COLOUR, lw=0.8, alpha=0.7)
+    if mark_crossings and report is not None:
+        for c in report.crossings.all:
+            if not w[0] <= c.frequency <= w[-1]:
+                continue
+            j = int(np.argmin(np.abs(np.log(w / c.frequency))))
+            if c.kind == "gain":
+                (mk,) = ax_m.plot(c.frequency, c.magnitude_db, "o", ms=5, mfc="white", mec=colour, zorder=5)
+            else:
+                (mk,) = ax_p.plot(c.frequency, wp.point_phase_deg[j], "s", ms=5, mfc="white", mec=colour,
+                                  zorder=5)  # fmt: skip
+            out["crossings"].append(mk)
+    if mark_modes:
+        for m in response.modes:
+            if not w[0] <= m.frequency <= w[-1]:
+                continue
+            mc = BENDING_COLOUR if m.kind == "bending" else SLOSH_COLOUR
+            for a in (ax_m, ax_p):
+                out["modes"].append(a.axvline(m.frequency, color=mc, lw=0.7, ls=":", alpha=0.9))
+            out["modes"].append(
+                ax_m.annotate(m.name, (m.frequency, 1.0), xycoords=("data", "axes fraction"),
+                              xytext=(2, -2), textcoords="offset points", rotation=90, va="top",
+                              fontsize=6, color=mc)  # fmt: skip
+            )
+    finite = mdb[np.isfinite(mdb)]
+    if finite.size:
+        ax_m.set_ylim(max(min_db, np.floor(finite.min() / 10.0) * 10.0 - 5.0), np.ceil(finite.max() / 10.0) * 10.0 + 5.0)
+    ax_p.set_ylim(offset, offset + window)
+    ax_p.set_yticks(np.arange(np.ceil(offset / 180.0) * 180.0, offset + window + 1e-9, 180.0))
+    ax_m.set_xlim(w[0], w[-1])
+    ax_m.set_ylabel("gain [dB]")
+    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_xlabel("frequency [rad/s]")
+    sec = ax_m.secondary_xaxis("top", functions=(lambda x: x / (2 * np.pi), lambda f: f * 2 * np.pi))
+    sec.set_xlabel("frequency [Hz]", fontsize=8)
+    sec.tick_params(labelsize=7)
+    return out

@@ -1,0 +1,162 @@
+"""Nichols chart: open-loop gain (dB) against open-loop phase (deg), one or several loops.
+
+Critical points of 1 + L = 0 sit at (−180° + k·360°, 0 dB). Around each one the exclusion zone
+of the criteria is drawn as a rhombus: up to +aero GM (a point of L above the critical point
+means the gain may fall that far), down to −rigid GM, and ±PM sideways (domain.md §6). The
+phase is wrapped as :mod:`rocketlin.plot.phase` describes, one common window for all curves.
+Mode frequencies and crossings are marked on the curves.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..vehicle.model import Criteria
+from ._mpl import BENDING_COLOUR, SLOSH_COLOUR, ZONE_COLOUR, axes_or_new, colour_cycle
+from .phase import anchor_phase, choose_phase_offset, wrap_phase
+from .response import FrequencyResponse
+
+__all__ = ["nichols_plot", "exclusion_zone"]
+
+
+def exclusion_zone(
+    criteria: Criteria, *, centre_deg: float = -180.0
+) -> np.ndarray:
+    """Vertices (phase deg, gain dB) of the rhombus around one critical point, shape (5, 2).
+
+    Up to +``aero_gain_margin_db``, down to −``rigid_gain_margin_db``, ±``phase_margin_deg``.
+    """
+    up, down, half = criteria.aero_gain_margin_db, criteria.rigid_gain_margin_db, criteria.phase_margin_deg
+    c = centre_deg
+    return np.array([[c - half, 0.0], [c, up], [c + half, 0.0], [c, -down], [c - half, 0.0]])
+
+
+def _anchor(report) -> float | None:
+    if report is None:
+        return None
+    cls = getattr(report, "classified", None)
+    if cls is not None and cls.rigid_crossover is not None:
+        return cls.rigid_crossover.frequency
+    gains = [c.frequency for c in report.crossings.gain if c.frequency > 0]
+    return gains[0] if gains else None
+
+
+def nichols_plot(
+    responses: FrequencyResponse | Sequence[FrequencyResponse],
+    reports=None,
+    *,
+    ax=None,
+    criteria: Criteria | None = None,
+    window: float = 720.0,
+    offset: float | None = None,
+    min_db: float = -50.0,
+    max_db: float = 60.0,
+    mark_modes: bool = True,
+    mark_crossings: bool = True,
+    colours: Sequence[str] | None = None,
+    legend: bool = True,
+) -> dict:
+    """Draw one or several open loops on a Nichols chart.
+
+    Parameters
+    ----------
+    responses : FrequencyResponse or sequence of them
+        Several responses are overlaid (slices, axes, dispersed cases).
+    reports : MarginReport or sequence of (MarginReport or None), optional
+        One per response: anchors the phase at the rigid crossover and marks the crossings.
+    ax : matplotlib Axes, optional
+        New figure when omitted.
+    criteria : Criteria, optional
+        Draws the exclusion zone around every critical point in view.
+    window : float
+        Width of the phase window, degrees (multiple of 360).
+    offset : float, optional
+        Start of the phase window, degrees; chosen automatically when omitted.
+    min_db, max_db : float
+        Gain range shown, dB (the data range when it is narrower).
+    mark_modes, mark_crossings : bool
+        Mark the responses' mode frequencies / the reports' crossings.
+    colours : sequence of str, optional
+    legend : bool
+
+    Returns
+    -------
+    dict
+        ``curves`` (Line2D per response), ``critical`` (markers), ``zones`` (patches),
+        ``modes`` and ``crossings`` (marker lines and texts), ``offset`` (deg, float),
+        ``legend``.
+    """
+    if isinstance(responses, FrequencyResponse):
+        responses = [responses]
+        reports = [reports]
+    responses = list(responses)
+    reports = list(reports) if reports is not None else [None] * len(responses)
+    if len(reports) != len(responses):
+        from ..errors import AnalysisError
+
+        raise AnalysisError(
+            f"nichols_plot: {len(reports)} reports for {len(responses)} responses (one each, or None)"
+        )
+    ax = axes_or_new(ax, figsize=(7.5, 6.0))
+    phases = [anchor_phase(r.omega, r.phase_deg, _anchor(rep)) for r, rep in zip(responses, reports, strict=True)]
+    if offset is None:
+        offset = choose_phase_offset(
+            [(p, np.abs(r.values)) for p, r in zip(phases, responses, strict=True)], window=window
+        )
+    out: dict = {"curves": [], "critical": [], "zones": [], "modes": [], "crossings": [], "offset": offset}
+    lo_db, hi_db = np.inf, -np.inf
+    for i, (resp, rep, ph) in enumerate(zip(responses, reports, phases, strict=True)):
+        colour = colours[i] if colours is not None else colour_cycle(i)
+        mdb = resp.magnitude_db
+        wp = wrap_phase(resp.omega, ph, mdb, offset=offset, window=window)
+        (line,) = ax.plot(wp.phase_deg, wp.magnitude_db, color=colour, lw=1.3, label=resp.label or None)
+        out["curves"].append(line)
+        finite = mdb[np.isfinite(mdb)]
+        if finite.size:
+            lo_db, hi_db = min(lo_db, finite.min()), max(hi_db, finite.max())
+        if mark_modes:
+            for m in resp.modes:
+                if not resp.omega[0] <= m.frequency <= resp.omega[-1]:
+                    continue
+                j = int(np.argmin(np.abs(np.log(resp.omega / m.frequency))))
+                if not (min_db <= mdb[j] <= max_db):
+                    continue
+                mc = BENDING_COLOUR if m.kind == "bending" else SLOSH_COLOUR
+                (mk,) = ax.plot(wp.point_phase_deg[j], mdb[j], marker="D", ms=5, color=mc, ls="none",
+                                zorder=4)  # fmt: skip
+                tx = ax.annotate(m.name, (wp.point_phase_deg[j], mdb[j]), xytext=(4, 4),
+                                 textcoords="offset points", fontsize=7, color=mc)  # fmt: skip
+                out["modes"] += [mk, tx]
+        if mark_crossings and rep is not None:
+            for c in rep.crossings.all:
+                if not resp.omega[0] <= c.frequency <= resp.omega[-1] or c.magnitude_db < min_db:
+                    continue
+                j = int(np.argmin(np.abs(np.log(resp.omega / max(c.frequency, resp.omega[0])))))
+                (mk,) = ax.plot(wp.point_phase_deg[j], mdb[j], ls="none", zorder=5,
+                                marker="o" if c.kind == "gain" else "s", ms=4, mfc="white", mec=colour)  # fmt: skip
+                out["crossings"].append(mk)
+    lo = max(min_db, np.floor((lo_db - 3.0) / 10.0) * 10.0) if np.isfinite(lo_db) else min_db
+    hi = min(max_db, np.ceil((hi_db + 3.0) / 10.0) * 10.0) if np.isfinite(hi_db) else max_db
+    hi = max(hi, 10.0 + (criteria.aero_gain_margin_db if criteria is not None else 0.0))
+    lo = min(lo, -10.0 - (criteria.rigid_gain_margin_db if criteria is not None else 0.0))
+    ax.set_xlim(offset, offset + window)
+    ax.set_ylim(lo, hi)
+    centres = -180.0 + 360.0 * np.arange(np.ceil((offset + 180.0) / 360.0),
+                                         np.floor((offset + window + 180.0) / 360.0) + 1)  # fmt: skip
+    for c in centres:
+        if criteria is not None:
+            z = exclusion_zone(criteria, centre_deg=float(c))
+            (patch,) = ax.fill(z[:, 0], z[:, 1], color=ZONE_COLOUR, alpha=0.15, lw=0.8, zorder=1)
+            out["zones"].append(patch)
+        (mk,) = ax.plot(c, 0.0, marker="+", ms=12, mew=2, color=ZONE_COLOUR, ls="none", zorder=6)
+        out["critical"].append(mk)
+    ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
+    ax.set_xticks(np.arange(np.ceil(offset / 90.0) * 90.0, offset + window + 1e-9, 90.0))
+    ax.grid(True, lw=0.4, alpha=0.6)
+    ax.set_xlabel("open-loop phase [deg]")
+    ax.set_ylabel("open-loop gain [dB]")
+    if legend and any(r.label for r in responses):
+        out["legend"] = ax.legend(loc="upper right", fontsize=8)
+    return out

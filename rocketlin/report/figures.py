@@ -1,0 +1,187 @@
+"""The figures of a margin report, built from :mod:`rocketlin.plot` (matplotlib, Agg, no pyplot).
+
+Each function returns a new :class:`matplotlib.figure.Figure`; the HTML writer embeds it as a
+PNG and the PDF writer adds it as a page, so both carry the same charts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..errors import RocketlinError
+from ..plot import (
+    GAIN_UNITS,
+    bode_plot,
+    gain_schedule_plot,
+    margin_history_plot,
+    nichols_plot,
+    nyquist_plot,
+    pole_map_plot,
+)
+from ..plot._mpl import AXIS_COLOURS, FAIL_COLOUR, PASS_COLOUR, new_figure
+from ..vehicle.model import Criteria, Vehicle
+from .tables import SUMMARY_COLUMNS, status_of, summary_cells
+
+__all__ = [
+    "bode_figure",
+    "nichols_figure",
+    "nyquist_figure",
+    "history_figure",
+    "schedule_figure",
+    "overlay_figure",
+    "summary_figure",
+    "text_figure",
+]
+
+HISTORY_PANELS: tuple[str, ...] = (
+    "aero_gain_margin",
+    "rigid_gain_margin",
+    "rigid_phase_margin",
+    "delay_margin",
+    "flex_gain_margin",
+    "flex_phase_margin",
+    "disk_gain_margin",
+    "unstable_poles",
+)
+
+
+def _title(view) -> str:
+    r = view.result
+    return f"{r.vehicle} · {r.slice_name} (t = {r.t:g} s) · {r.axis}"
+
+
+def bode_figure(view):
+    """Bode plot of one loop view, crossings and modes marked."""
+    fig = new_figure(figsize=(9.0, 6.5))
+    ax_m, ax_p = fig.subplots(2, 1, sharex=True)
+    bode_plot(view.response, view.result.report, ax=(ax_m, ax_p),
+              colour=AXIS_COLOURS.get(view.result.axis))  # fmt: skip
+    fig.suptitle(f"Bode — {_title(view)}", fontsize=10)
+    return fig
+
+
+def nichols_figure(view, criteria: Criteria):
+    """Nichols chart of one loop view with the criteria's exclusion zones."""
+    fig = new_figure(figsize=(9.0, 6.5))
+    ax = fig.add_subplot()
+    nichols_plot([view.response], [view.result.report], ax=ax, criteria=criteria,
+                 colours=[AXIS_COLOURS.get(view.result.axis, "C0")])  # fmt: skip
+    fig.suptitle(f"Nichols — {_title(view)}", fontsize=10)
+    return fig
+
+
+def nyquist_figure(view):
+    """Nyquist plot and closed-loop pole map of one loop view, side by side."""
+    fig = new_figure(figsize=(11.0, 5.0))
+    ax_n, ax_p = fig.subplots(1, 2, width_ratios=[1.0, 1.2])
+    colour = AXIS_COLOURS.get(view.result.axis)
+    nyquist_plot(view.response, view.result.report, ax=ax_n, colour=colour)
+    ax_n.set_title("Nyquist", fontsize=9)
+    rep = view.result.report
+    if rep is not None:
+        pole_map_plot(rep, ax=ax_p)
+        pade = rep.certificate.pade_order
+        ax_p.set_title("closed-loop poles" + (f" (incl. {pade} Padé states of the delay)" if pade else ""),
+                       fontsize=9)  # fmt: skip
+    else:
+        ax_p.set_axis_off()
+    fig.suptitle(f"Nyquist and closed-loop poles — {_title(view)}", fontsize=10)
+    return fig
+
+
+def history_figure(results: Sequence, criteria: Criteria):
+    """Every margin against flight time, one panel per quantity, requirement lines dashed."""
+    fig = new_figure(figsize=(11.0, 12.0))
+    axs = fig.subplots(4, 2).ravel()
+    for i, (ax, name) in enumerate(zip(axs, HISTORY_PANELS, strict=True)):
+        margin_history_plot(results, name, ax=ax, criteria=criteria, legend=(i == 0 or name == "unstable_poles"))
+    fig.suptitle("Margins against flight time (hollow: closed loop unstable; red ×: criterion violated;"
+                 " ▼: analysis failed)", fontsize=9)  # fmt: skip
+    return fig
+
+
+def schedule_figure(vehicle: Vehicle, axes: Sequence[str]):
+    """The controller gains of ``axes`` against flight time (only gains that are not all zero)."""
+    from ..blocks import gains_at
+
+    times = [float(t) for t in vehicle.times]
+    shown = []
+    for gain in GAIN_UNITS:
+        vals = []
+        for axis in axes:
+            try:
+                vals += [getattr(gains_at(vehicle.controller, axis, t=t, outside="hold"), gain) for t in times]
+            except RocketlinError:  # an axis without gains is simply not drawn
+                continue
+        if any(v != 0 for v in vals):
+            shown.append(gain)
+    shown = shown or ["kp"]
+    fig = new_figure(figsize=(10.0, 2.6 * len(shown)))
+    axs = fig.subplots(len(shown), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, gain in zip(axs, shown, strict=True):
+        for axis in axes:
+            try:
+                gain_schedule_plot(vehicle.controller, axis=axis, gain=gain, ax=ax, slice_times=times)
+            except RocketlinError:
+                continue
+        ax.legend(fontsize=7, loc="best")
+    sched = vehicle.controller.schedule
+    how = f"schedule ({sched.interpolation}, {len(sched.times)} breakpoints)" if sched is not None else "fixed gains"
+    fig.suptitle(f"Gain schedule — {vehicle.name}: {how}; | marks the slices", fontsize=10)
+    return fig
+
+
+def overlay_figure(views: Sequence, criteria: Criteria, axis: str):
+    """All slices of one axis on one Nichols chart."""
+    vs = [v for v in views if v.result.axis == axis and v.response is not None]
+    fig = new_figure(figsize=(9.0, 6.5))
+    ax = fig.add_subplot()
+    if vs:
+        from matplotlib import colormaps
+
+        cmap = colormaps["viridis"]
+        colours = [cmap(i / max(len(vs) - 1, 1)) for i in range(len(vs))]
+        nichols_plot([v.response for v in vs], [v.result.report for v in vs], ax=ax, criteria=criteria,
+                     colours=colours, mark_modes=False, mark_crossings=False)  # fmt: skip
+    fig.suptitle(f"Nichols overlay — all slices, {axis}", fontsize=10)
+    return fig
+
+
+def summary_figure(vehicle: Vehicle, results: Sequence):
+    """The summary table as a figure (the PDF's first page), cells coloured pass/fail."""
+    rows = [(r.slice_name, f"{r.t:g}", r.axis, *(c.text for c in summary_cells(r))) for r in results]
+    colours = []
+    for r in results:
+        cs = ["white", "white", "white"]
+        for c in summary_cells(r):
+            cs.append("#c8e6c9" if c.passed else "#ffcdd2" if c.passed is False else "white")
+        colours.append(cs)
+    height = 2.0 + 0.28 * max(len(rows), 1)
+    fig = new_figure(figsize=(11.7, max(height, 4.0)))
+    ax = fig.add_subplot()
+    ax.set_axis_off()
+    n_pass = sum(status_of(r) == "pass" for r in results)
+    ax.set_title(f"{vehicle.name}: stability margins — {n_pass} of {len(results)} loops meet every criterion",
+                 fontsize=11)  # fmt: skip
+    if rows:
+        table = ax.table(cellText=rows, cellColours=colours, colLabels=("slice", "t [s]", "axis", *SUMMARY_COLUMNS),
+                         loc="upper center", cellLoc="center")  # fmt: skip
+        table.auto_set_font_size(False)
+        table.set_fontsize(7)
+        table.scale(1.0, 1.25)
+    errors = [r for r in results if r.report is None]
+    if errors:
+        ax.text(0.0, 0.0, "\n".join(f"{r.slice_name} {r.axis}: {r.error}" for r in errors),
+                transform=ax.transAxes, fontsize=7, color=FAIL_COLOUR, va="top", wrap=True)  # fmt: skip
+    ax.text(1.0, -0.02, "green: criterion met; red: violated", transform=ax.transAxes, ha="right",
+            fontsize=7, color=PASS_COLOUR)  # fmt: skip
+    return fig
+
+
+def text_figure(title: str, text: str, *, fontsize: float = 6.5):
+    """A page of monospaced text (A4 landscape), for the PDF."""
+    lines = text.splitlines() or [""]
+    fig = new_figure(figsize=(11.7, max(8.3, 0.13 * len(lines) + 1.0)))
+    fig.text(0.02, 0.98, title, fontsize=10, va="top", weight="bold")
+    fig.text(0.02, 0.95, "\n".join(lines), family="monospace", fontsize=fontsize, va="top")
+    return fig

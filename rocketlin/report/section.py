@@ -1,0 +1,43 @@
+"""The extension point of the margin report: extra sections supplied by other tools.
+
+A :class:`ReportSection` is a titled HTML body fragment for ``index.html`` plus the matplotlib
+figures that carry the same content in ``report.pdf``. :func:`rocketlin.report.write_report`
+appends every section it is given (``extra_sections=``) after the built-in content, e.g. the
+dispersion analysis's section.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .errors import ReportError
+
+__all__ = ["ReportSection"]
+
+
+@dataclass(frozen=True)
+class ReportSection:
+    """An extra section of a margin report.
+
+    Attributes
+    ----------
+    title : str
+        Section heading (plain text; escaped when written).
+    html : str
+        HTML body fragment (no ``<html>``/``<body>``), self-contained: images as ``data:`` URIs
+        or inline SVG, no scripts fetching anything.
+    figures : tuple of matplotlib Figure
+        Pages for the PDF, in order (may be empty).
+    """
+
+    title: str
+    html: str
+    figures: tuple = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.title, str) or not isinstance(self.html, str):
+            raise ReportError(
+                f"ReportSection: title and html must be str; got {type(self.title).__name__}"
+                f" and {type(self.html).__name__}"
+            )
+        object.__setattr__(self, "figures", tuple(self.figures))

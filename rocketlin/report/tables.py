@@ -1,0 +1,197 @@
+"""Tables of margin results, shared by the HTML and PDF reports, the CSV file and the terminal.
+
+* the **summary row** of one (slice, axis): aero GM, rigid GM, rigid PM, delay margin, worst
+  bending/slosh margin, disk margin and stability, each cell judged by the matching criterion
+  verdict of the analysis (:class:`~rocketlin.analysis.CriterionVerdict`);
+* the **classified margin table** of one loop: every classified margin with its frequency, the
+  requirement and the verdict, then the stability line.
+
+A closed loop that is not stable fails every criterion (the analysis layer's rule): its numbers
+are shown, marked descriptive. No matplotlib here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..plot.quantities import quantity, worst_mode_verdict
+
+__all__ = [
+    "Cell",
+    "MarginRow",
+    "SUMMARY_COLUMNS",
+    "summary_cells",
+    "margin_rows",
+    "format_value",
+    "status_of",
+]
+
+SUMMARY_COLUMNS: tuple[str, ...] = (
+    "aero GM",
+    "rigid GM",
+    "rigid PM",
+    "delay margin",
+    "worst flex/slosh",
+    "disk GM",
+    "stability",
+)
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One table cell: ``text``, ``passed`` (None: not judged) and a tooltip ``note``."""
+
+    text: str
+    passed: bool | None = None
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class MarginRow:
+    """One line of the classified margin table.
+
+    Attributes
+    ----------
+    item : str
+        'aero gain margin', 'rigid phase margin', a mode name, …
+    kind : str
+        'rigid', 'aero', 'bending (gain)', 'slosh (phase)', 'delay', 'disk', 'stability'.
+    value : float or None
+        In ``unit``; None where the item does not exist.
+    unit : str
+    frequency : float or None
+        rad/s where the margin is attained.
+    required : float or None
+    passed : bool or None
+    note : str
+    """
+
+    item: str
+    kind: str
+    value: float | None
+    unit: str
+    frequency: float | None
+    required: float | None
+    passed: bool | None
+    note: str = ""
+
+
+def format_value(value: float | None, unit: str) -> str:
+    """A margin as text: dB and deg with one decimal, s in ms, '—' for None."""
+    if value is None:
+        return "—"
+    v = float(value)
+    if np.isnan(v):
+        return "n/a"
+    if np.isinf(v):
+        return "∞" if v > 0 else "−∞"
+    if unit == "s":
+        return f"{v * 1e3:.1f} ms"
+    if unit == "dB":
+        return f"{v:.2f} dB"
+    if unit == "deg":
+        return f"{v:.1f}°"
+    if unit == "rad/s":
+        return f"{v:.4g} rad/s"
+    return f"{v:g}"
+
+
+def status_of(result) -> str:
+    """'error', 'unstable', 'fail' or 'pass' for one SliceMargins."""
+    if result.report is None:
+        return "error"
+    if not result.report.stable:
+        return "unstable"
+    return "pass" if result.report.passed else "fail"
+
+
+def _cell(result, name: str) -> Cell:
+    q = quantity(name)
+    v = q.verdict(result)
+    value = q.value(result)
+    text = format_value(value, q.unit)
+    note = ""
+    if v is not None:
+        note = f"required ≥ {format_value(v.required, q.unit)}" + (f"; {v.note}" if v.note else "")
+    elif value is None:
+        note = "not present in this loop"
+    return Cell(text, None if v is None else v.passed, note)
+
+
+def summary_cells(result) -> tuple[Cell, ...]:
+    """The summary row of one SliceMargins, in :data:`SUMMARY_COLUMNS` order."""
+    rep = result.report
+    if rep is None:
+        return tuple(Cell("—") for _ in SUMMARY_COLUMNS[:-1]) + (
+            Cell("ERROR", False, result.error or ""),
+        )
+    cells = [_cell(result, n) for n in ("aero_gain_margin", "rigid_gain_margin", "rigid_phase_margin",
+                                        "delay_margin")]  # fmt: skip
+    w = worst_mode_verdict(result)
+    if w is None:
+        cells.append(Cell("—", None, "no bending or slosh modes"))
+    else:
+        mode, kind = w.name.rsplit(".", 1)
+        cells.append(Cell(f"{mode} {format_value(w.value, w.unit)}", w.passed,
+                          f"{kind.replace('_', ' ')}; required ≥ {format_value(w.required, w.unit)}"))  # fmt: skip
+    cells.append(_cell(result, "disk_gain_margin"))
+    cert = rep.certificate
+    if rep.stable:
+        cells.append(Cell("stable", True, f"Nyquist N = {cert.encirclements}, P = {cert.open_loop_unstable}"))
+    else:
+        cells.append(Cell(f"UNSTABLE ({cert.eigen_unstable} RHP pole{'s' if cert.eigen_unstable != 1 else ''})",
+                          False, f"Z = N + P = {cert.encirclements} + {cert.open_loop_unstable}"))  # fmt: skip
+    return tuple(cells)
+
+
+def _verdict(rep, name):
+    return next((v for v in rep.verdicts if v.name == name), None)
+
+
+def margin_rows(result) -> tuple[MarginRow, ...]:
+    """The classified margin table of one SliceMargins (module docstring); empty on error."""
+    rep = result.report
+    if rep is None:
+        return ()
+    rows: list[MarginRow] = []
+    cls = rep.classified
+    descriptive = "" if rep.stable else "closed loop unstable: descriptive only"
+
+    def add(item, kind, value, unit, freq, vname, note=""):
+        v = _verdict(rep, vname) if vname else None
+        notes = "; ".join(x for x in (note, v.note if v is not None else "") if x)
+        rows.append(MarginRow(item, kind, None if value is None else float(value), unit,
+                              None if freq is None else float(freq),
+                              None if v is None else float(v.required),
+                              None if v is None else bool(v.passed), notes))  # fmt: skip
+
+    if cls is not None:
+        add("aero gain margin", "aero", cls.aero_gain_margin_db, "dB", cls.aero_frequency,
+            "aero_gain_margin", "gain reduction")  # fmt: skip
+        add("rigid gain margin", "rigid", cls.rigid_gain_margin_db, "dB", cls.rigid_gm_frequency,
+            "rigid_gain_margin", "gain increase")  # fmt: skip
+        rx = cls.rigid_crossover
+        add("rigid phase margin", "rigid", cls.rigid_phase_margin_deg, "deg",
+            None if rx is None else rx.frequency, "rigid_phase_margin")  # fmt: skip
+        for m in cls.modes:
+            unit = "dB" if m.stabilisation == "gain" else "deg"
+            add(m.name, f"{m.kind} ({m.stabilisation})", m.margin, unit, m.margin_frequency,
+                f"{m.name}.{m.stabilisation}_stabilised",
+                f"ω = {m.frequency:.4g} rad/s ({m.frequency / (2 * np.pi):.3g} Hz), peak {m.peak_db:.1f} dB")  # fmt: skip
+    add("delay margin", "delay", rep.delay_margin, "s",
+        None if not np.isfinite(rep.delay_margin_frequency) else rep.delay_margin_frequency,
+        "delay_margin", descriptive if not rep.stable else "")  # fmt: skip
+    disk = rep.disk
+    add("disk gain margin", "disk", None if disk is None else disk.gain_margin_db, "dB",
+        None if disk is None or not np.isfinite(disk.frequency) else disk.frequency, "disk_gain_margin")  # fmt: skip
+    add("disk phase margin", "disk", None if disk is None else disk.phase_margin_deg, "deg",
+        None if disk is None or not np.isfinite(disk.frequency) else disk.frequency, "")  # fmt: skip
+    cert = rep.certificate
+    add("closed-loop stability", "stability", float(cert.eigen_unstable), "RHP poles", None,
+        "closed_loop_stable",
+        f"Nyquist Z = N + P = {cert.encirclements} + {cert.open_loop_unstable} = {cert.nyquist_unstable};"
+        f" eigenvalues {cert.eigen_unstable} unstable"
+        + ("" if cert.certified else "; Nyquist count not certified"))  # fmt: skip
+    return tuple(rows)
