@@ -31,6 +31,7 @@ from .disk import DiskMargin, disk_from_alpha, disk_margin
 from .grid import DEFAULT_CLUSTER_OFFSETS, frequency_grid
 from .margins import MarginReport, delay_margin, stability_margins
 from .response import PreparedLoop, prepare_loop
+from .vehicle import SliceMargins, loop_modes, slice_margins, vehicle_margins
 
 __all__ = [
     "PreparedLoop",
@@ -56,4 +57,8 @@ __all__ = [
     "MarginReport",
     "stability_margins",
     "delay_margin",
+    "SliceMargins",
+    "loop_modes",
+    "slice_margins",
+    "vehicle_margins",
 ]

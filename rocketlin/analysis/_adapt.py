@@ -128,6 +128,11 @@ def _from_control(sys, *, dt: float | None) -> LinearSystem:
     import control  # lazy: python-control imports matplotlib
 
     if isinstance(sys, control.TransferFunction):
+        if sys.ninputs != 1 or sys.noutputs != 1:
+            raise AnalysisError(
+                f"open loop must be SISO; got a transfer function with {sys.ninputs} inputs and"
+                f" {sys.noutputs} outputs (break one loop first)"
+            )
         for arr in (*sys.num_array.ravel(), *sys.den_array.ravel()):
             if not np.all(np.isfinite(np.asarray(arr, dtype=float))):
                 raise AnalysisError("open loop transfer function has NaN or infinite coefficients")
@@ -135,7 +140,12 @@ def _from_control(sys, *, dt: float | None) -> LinearSystem:
         for name in "ABCD":
             if not np.all(np.isfinite(np.asarray(getattr(sys, name), dtype=float))):
                 raise AnalysisError(f"open loop matrix {name} contains NaN or infinite entries")
-    out = LinearSystem.from_control(sys)
+    try:
+        out = LinearSystem.from_control(sys)
+    except ModelError:
+        raise
+    except Exception as exc:  # noqa: BLE001  (python-control's own conversion errors)
+        raise AnalysisError(f"cannot convert the python-control loop: {exc}") from exc
     if dt is not None and out.dt != dt:
         raise AnalysisError(f"dt={dt} given for a python-control system whose dt is {out.dt}")
     return out

@@ -9,7 +9,7 @@ follows from det(sI − A_cl) = det(sI − A)·(1 + L(s))/(1 + d) (matrix determ
 so P is counted from A and hidden (uncontrollable or unobservable) modes are accounted for.
 N comes from the argument change of 1 + L along the upper half contour (the lower half mirrors
 it): on the modal path each frequency interval's argument change is proven to be the principal
-value of arg(F(b)/F(a)) (:mod:`rocketlin.analysis._scan`); the indentations are evaluated on
+value of arg(F(b)/F(a)) (:mod:`rocketlin.analysis._certified`); the indentations are evaluated on
 their small arcs; the tail and the closing arc are bounded.
 
 **Eigenvalues.** A_cl = A − b (1 + d)⁻¹ c. A delay is included exactly as a shift register

@@ -10,7 +10,7 @@ How no crossing is missed (``method``):
 * ``'certified'`` (default whenever the modal path is accurate, with or without delay,
   continuous or discrete): interval bounds on L and its derivatives from the residue form prove
   which frequency intervals hold a crossing and that each bracket holds exactly one
-  (:mod:`rocketlin.analysis._scan`). O(n) per interval, so it scales to hundreds of modes, and it
+  (:mod:`rocketlin.analysis._certified`). O(n) per interval, so it scales to hundreds of modes, and it
   finds crossings 0.1 % apart that a 2000-point grid steps over.
 * ``'pencil'`` (delay-free continuous loops, any realisation): candidates are the
   imaginary-axis eigenvalues of the Hamiltonian-like matrices of 1 − L(−s)L(s) and L(s) − L(−s)
@@ -36,10 +36,12 @@ from typing import Literal
 import numpy as np
 
 from ..errors import AnalysisError
+from ._certified import certified_scan
 from ._pencil import candidate_brackets, pencil_candidates
 from ._refine import refine_roots
 from ._results import ToDict
-from ._scan import Scan, certified_scan, sampled_scan
+from ._sampled import sampled_scan
+from ._scan import Scan
 from .response import PreparedLoop, prepare_loop
 
 __all__ = ["Crossing", "Crossings", "find_crossings", "wrap_phase_deg"]

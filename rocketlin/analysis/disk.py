@@ -26,8 +26,9 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from ..errors import AnalysisError
+from ._bounds import interval_bounds, markov_data
 from ._results import ToDict
-from ._scan import Scan, interval_bounds, markov_data
+from ._scan import Scan
 from .crossings import crossings_and_scan
 from .response import PreparedLoop, prepare_loop
 

@@ -125,6 +125,7 @@ def loop_channels(
     axis: str = "pitch",
     options: LoopOptions | None = None,
     accelerometer: bool = False,
+    drift_frequency: float = 0.0,
     points_per_decade: float = 40.0,
 ) -> LoopChannels:
     """Split the TVC loop of ``axis`` at ``time_slice`` into its channels (module docstring).
@@ -139,6 +140,9 @@ def loop_channels(
     accelerometer : bool
         Include the accelerometer channel (load relief / drift-minimum designs); it needs
         ``vehicle.controller.accelerometer``.
+    drift_frequency : float
+        rad/s; crossings below it belong to the drift (translation) loop and are not rigid
+        margins (passed to the margins engine's classification).
     points_per_decade : float
         Density of the logarithmic part of the grid.
 
@@ -218,13 +222,13 @@ def loop_channels(
     poles = np.linalg.eigvals(A) if n else np.zeros(0, complex)
     tol = 1e-9 * max(float(np.abs(poles).max(initial=0.0)), 1.0)
     n_unstable = int(np.sum(poles.real > tol))
-    modes = loop_modes(time_slice, axis)
+    modes = loop_modes(time_slice, axis, drift_frequency=drift_frequency)
     extra = [m.frequency * f for m in modes.modes for f in (0.95, 0.98, 1.0, 1.02, 1.05)]
     extra += [edge for _, lo, hi in mode_bands(modes) for edge in (lo, hi)]
     top = max([m.frequency for m in modes.modes] + [10.0])
     omega = frequency_grid(
         poles,
-        omega_min=1e-3,
+        omega_min=min(1e-5, 0.1 * drift_frequency) if drift_frequency else 1e-5,
         omega_max=max(3.0 * top, 100.0),
         points_per_decade=points_per_decade,
         extra=extra,

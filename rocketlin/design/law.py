@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -54,9 +55,24 @@ class DesignLaw(ToDict):
         object.__setattr__(self, "filters", tuple(self.filters))
 
 
-def _abcd(spec: FilterSpec, t: float | None):
-    sys = filter_from_spec(spec, t=t)
+def _key(spec: FilterSpec, t: float | None):
+    params = tuple(sorted((k, tuple(v) if isinstance(v, list | tuple) else v)
+                          for k, v in spec.params.items()))
+    return spec.kind, params, t
+
+
+@lru_cache(maxsize=4096)
+def _abcd_cached(kind, params, t):
+    sys = filter_from_spec(FilterSpec(kind=kind, params=dict(params)), t=t)
     return np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C), np.asarray(sys.D)
+
+
+def _abcd(spec: FilterSpec, t: float | None):
+    try:
+        return _abcd_cached(*_key(spec, t))
+    except TypeError:  # unhashable (scheduled) parameter: no cache
+        sys = filter_from_spec(spec, t=t)
+        return np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C), np.asarray(sys.D)
 
 
 def _eval_abcd(abcd, s: np.ndarray) -> np.ndarray:
@@ -70,9 +86,25 @@ def _eval_abcd(abcd, s: np.ndarray) -> np.ndarray:
 
 
 def filter_response(spec: FilterSpec, omega: np.ndarray, *, t: float | None = None) -> np.ndarray:
-    """F(jω) of one filter at ``omega`` (rad/s, shape (m,)); shape (m,)."""
+    """F(jω) of one filter at ``omega`` (rad/s, shape (m,)); shape (m,).
+
+    The second-order families are evaluated from their transfer functions (the formulas of
+    :mod:`rocketlin.blocks.filters`), the others from their state space.
+    """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
-    return _eval_abcd(_abcd(spec, t), 1j * w)
+    s = 1j * w
+    p = spec.params
+    plain = all(isinstance(v, int | float) for v in p.values())
+    if plain and spec.kind == "lowpass2":
+        wn, z = float(p["omega"]), float(p["zeta"])
+        return wn * wn / (s * s + 2 * z * wn * s + wn * wn)
+    if plain and spec.kind == "notch":
+        wn, zn, zd = float(p["omega"]), float(p["zeta_num"]), float(p["zeta_den"])
+        return (s * s + 2 * zn * wn * s + wn * wn) / (s * s + 2 * zd * wn * s + wn * wn)
+    if plain and spec.kind == "leadlag":
+        wz, wp = float(p["omega_zero"]), float(p["omega_pole"])
+        return (s / wz + 1.0) / (s / wp + 1.0)
+    return _eval_abcd(_abcd(spec, t), s)
 
 
 def path_responses(

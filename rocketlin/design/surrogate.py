@@ -27,6 +27,7 @@ above any unstable one and an optimiser sees progress on both sides.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -149,6 +150,12 @@ def _wrap(deg: float) -> float:
 
 
 # ----------------------------------------------------------------------------- stability
+@lru_cache(maxsize=256)
+def _pade_abcd(tau: float, order: int):
+    p = pade(tau, order)
+    return tuple(np.asarray(x) for x in (p.A, p.B, p.C, p.D))
+
+
 def closed_loop_growth(channels: LoopChannels, law: DesignLaw, omega_top: float) -> float:
     """max Re λ/|λ| over closed-loop poles with Re λ > 0 (0 when stable); Padé delay."""
     A, b, c, d = loop_state_space(channels, law)
@@ -159,8 +166,7 @@ def closed_loop_growth(channels: LoopChannels, law: DesignLaw, omega_top: float)
             if pade_valid_frequency(tau, n, phase_tolerance=_PADE_TOL) >= omega_top:
                 order = n
                 break
-        p = pade(tau, order)
-        pa, pb, pc, pd = (np.asarray(x) for x in (p.A, p.B, p.C, p.D))
+        pa, pb, pc, pd = _pade_abcd(float(tau), order)
         n1, n2 = pa.shape[0], A.shape[0]
         A = np.block([[pa, np.zeros((n1, n2))], [np.outer(b, pc[0]), A]])
         b2 = np.concatenate([pb[:, 0], b * pd[0, 0]])
@@ -212,6 +218,10 @@ def grid_margins(
             )
         )
     gains, phases = _crossings(w, lv, l0)
+    drift = channels.modes.drift_frequency
+    if drift > 0:
+        gains = [c for c in gains if c[0] >= drift]
+        phases = [c for c in phases if c[0] >= drift]
     bands = mode_bands(channels.modes)
     first_band = min((lo for _, lo, _ in bands), default=np.inf)
 
@@ -244,6 +254,9 @@ def grid_margins(
             continue
         dist = np.where(mb >= 1.0, _phase_distance(lb), np.inf)
         best = float(dist.min())
+        for f, _, ph in gains:
+            if lo <= f <= hi:
+                best = min(best, abs(_wrap(ph + 180.0)))
         if any(lo <= f <= hi and m >= 1.0 for f, m, _ in phases):
             best = 0.0
         modes.append((mode.name, mode.kind, "phase", best, peak_db))

@@ -1,1 +1,81 @@
-"""rocketlin.dispersions"""
+"""rocketlin.dispersions: dispersed parameters, Monte Carlo and corner cases, batch runs on
+local processes or a Dask cluster.
+
+Typical use::
+
+    from rocketlin.dispersions import load_vehicle_with_dispersions, run_dispersions
+
+    vehicle, spec = load_vehicle_with_dispersions("vehicles/heavy_launcher.toml")
+    results = run_dispersions(vehicle, spec, cases=1000, slices="max-q", out="runs/hl")
+    stats = results.get("max-q", "pitch").statistics()
+
+Specification schema: :mod:`rocketlin.dispersions.spec`; sampling:
+:mod:`rocketlin.dispersions.sampling`; what a case computes:
+:mod:`rocketlin.dispersions.engine`; statistics: :mod:`rocketlin.dispersions.results`.
+"""
+
+from ._errors import DispersionSpecError, DispersionStoreError
+from .apply import CaseBuilder, Column, case_columns, dispersed_case
+from .distributions import Discrete, Normal, TruncatedNormal, Uniform
+from .engine import BatchResult, NicholsGrid, SliceTask, evaluate_cases
+from .executors import DaskExecutor, Executor, ProcessExecutor, SerialExecutor, available_cores
+from .results import (
+    DEFAULT_PERCENTILES,
+    DispersionResults,
+    MarginStatistics,
+    NicholsCloud,
+    SliceDispersion,
+    WorstCase,
+)
+from .run import load_results, resolve_slices, run_dispersions
+from .sampling import CaseDesign, case_design
+from .spec import (
+    DispersionSpec,
+    Parameter,
+    find_dispersion_spec,
+    load_dispersion_spec,
+    load_vehicle_with_dispersions,
+    spec_from_dict,
+)
+from .targets import TARGETS, Target
+
+__all__ = [
+    "DispersionSpecError",
+    "DispersionStoreError",
+    "Uniform",
+    "Normal",
+    "TruncatedNormal",
+    "Discrete",
+    "Target",
+    "TARGETS",
+    "Parameter",
+    "DispersionSpec",
+    "spec_from_dict",
+    "load_dispersion_spec",
+    "load_vehicle_with_dispersions",
+    "find_dispersion_spec",
+    "Column",
+    "CaseBuilder",
+    "case_columns",
+    "dispersed_case",
+    "CaseDesign",
+    "case_design",
+    "NicholsGrid",
+    "SliceTask",
+    "BatchResult",
+    "evaluate_cases",
+    "Executor",
+    "SerialExecutor",
+    "ProcessExecutor",
+    "DaskExecutor",
+    "available_cores",
+    "run_dispersions",
+    "load_results",
+    "resolve_slices",
+    "DEFAULT_PERCENTILES",
+    "WorstCase",
+    "MarginStatistics",
+    "NicholsCloud",
+    "SliceDispersion",
+    "DispersionResults",
+]

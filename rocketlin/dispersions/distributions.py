@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy import special, stats
+from scipy import special
 
 from .._frozen import frozen_array
 from ._errors import DispersionSpecError
@@ -160,8 +160,10 @@ class TruncatedNormal:
 
     def ppf(self, u) -> np.ndarray:
         """Quantile function F⁻¹(u), elementwise."""
+        from scipy.stats import truncnorm  # scipy.stats takes ~1 s to import: only when used
+
         a, b = (self.low - self.mean) / self.std, (self.high - self.mean) / self.std
-        x = stats.truncnorm.ppf(_unit(u), a, b, loc=self.mean, scale=self.std)
+        x = truncnorm.ppf(_unit(u), a, b, loc=self.mean, scale=self.std)
         return np.clip(x, self.low, self.high)
 
     @property

@@ -31,7 +31,6 @@ names; an unstable case fails them all (domain.md §6).
 
 from __future__ import annotations
 
-import contextlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -41,6 +40,7 @@ from ..analysis.vehicle import loop_modes
 from ..errors import RocketlinError
 from ..loops import LoopOptions, tvc_loop
 from ..vehicle.model import TimeSlice, Vehicle
+from ._blas import single_blas_thread
 from ._portable import Portable
 from .apply import CaseBuilder
 
@@ -83,7 +83,7 @@ class NicholsGrid:
 
     omega_min: float = 0.05
     omega_max: float = 1000.0
-    points_per_decade: float = 30.0
+    points_per_decade: float = 50.0
     cluster_offsets: tuple[float, ...] = (0.0, 0.5, 1.0, 2.0, 4.0)
     enabled: bool = True
 
@@ -250,16 +250,7 @@ def evaluate_cases(task: SliceTask, cases, draws) -> BatchResult:
     return BatchResult(tuple(records), nichols)
 
 
-def _limit_blas_threads():
-    """One BLAS thread in this process while a batch runs (threadpoolctl when installed)."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1)
-
-
 def run_batch(payload: Portable, cases, draws) -> BatchResult:
-    """Worker entry point: unwrap the shared task and evaluate one batch."""
-    with _limit_blas_threads():
+    """Worker entry point: unwrap the shared task and evaluate one batch on one BLAS thread."""
+    with single_blas_thread():
         return evaluate_cases(payload.value, cases, draws)

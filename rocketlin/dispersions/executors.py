@@ -5,6 +5,9 @@ Every executor takes the same worker function, one shared payload (the slice tas
 batches, and yields the batch results as they complete. Results carry their case indices, so the
 order of completion does not matter.
 
+Every executor takes ``(key, *args)`` batches and a mapping key → payload, so one pool serves
+all the slices and axes of a run.
+
 * :class:`SerialExecutor`: one batch after the other, here.
 * :class:`ProcessExecutor` (the default): :class:`concurrent.futures.ProcessPoolExecutor` with
   ``spawn`` workers, all cores by default. BLAS libraries start one thread per core in every
@@ -24,7 +27,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any
@@ -66,14 +69,21 @@ def _single_thread_environment():
 
 
 class Executor:
-    """Base of the executors: ``map_batches(fn, payload, batches)`` yields results."""
+    """Base of the executors.
 
-    workers: int = 1
+    ``map_batches(fn, payloads, batches)`` runs ``fn(payloads[key], *args)`` for every
+    ``(key, *args)`` in ``batches`` and yields ``(key, result)`` pairs in completion order.
+    """
+
+    @property
+    def workers(self) -> int | None:
+        """Parallel workers, None when not known before connecting."""
+        return 1
 
     def map_batches(
-        self, fn: Callable[..., Any], payload: Any, batches: Sequence[tuple]
-    ) -> Iterator[Any]:  # pragma: no cover - interface
-        """Yield ``fn(payload, *batch)`` for every batch, in completion order."""
+        self, fn: Callable[..., Any], payloads: Mapping[Any, Any], batches: Sequence[tuple]
+    ) -> Iterator[tuple[Any, Any]]:  # pragma: no cover - interface
+        """Yield ``(key, fn(payloads[key], *args))`` for every ``(key, *args)``."""
         raise NotImplementedError
 
 
@@ -81,15 +91,14 @@ class Executor:
 class SerialExecutor(Executor):
     """Run every batch in this process, in order."""
 
-    @property
-    def workers(self) -> int:  # type: ignore[override]
-        """1."""
-        return 1
+    def map_batches(self, fn, payloads, batches):
+        """Yield ``(key, fn(payloads[key], *args))`` in order."""
+        for key, *args in batches:
+            yield key, fn(payloads[key], *args)
 
-    def map_batches(self, fn, payload, batches):
-        """Yield ``fn(payload, *batch)`` in order."""
-        for batch in batches:
-            yield fn(payload, *batch)
+
+def _keyed(fn, key, payload, *args):
+    return key, fn(payload, *args)
 
 
 @dataclass(frozen=True)
@@ -111,11 +120,11 @@ class ProcessExecutor(Executor):
             raise RocketlinError(f"ProcessExecutor: max_workers must be ≥ 1; got {self.max_workers!r}")
 
     @property
-    def workers(self) -> int:  # type: ignore[override]
+    def workers(self) -> int:
         """Number of worker processes."""
         return self.max_workers or available_cores()
 
-    def map_batches(self, fn, payload, batches):
+    def map_batches(self, fn, payloads, batches):
         """Submit all batches to the pool; yield results as they complete."""
         if not batches:
             return
@@ -123,7 +132,7 @@ class ProcessExecutor(Executor):
         ctx = multiprocessing.get_context("spawn")
         with _single_thread_environment():
             pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
-            futures = [pool.submit(fn, payload, *b) for b in batches]
+            futures = [pool.submit(_keyed, fn, key, payloads[key], *args) for key, *args in batches]
         try:
             for fut in as_completed(futures):
                 yield fut.result()
@@ -151,10 +160,10 @@ class DaskExecutor(Executor):
             raise RocketlinError("DaskExecutor: give exactly one of address= or client=")
 
     @property
-    def workers(self) -> int:  # type: ignore[override]
-        """Threads over all workers of the cluster (at least 1)."""
+    def workers(self) -> int | None:
+        """Threads over all workers of the client's cluster (None for an address)."""
         if self.client is None:
-            return 1
+            return None
         info = self.client.scheduler_info()
         return max(1, sum(w.get("nthreads", 1) for w in info.get("workers", {}).values()))
 
@@ -169,24 +178,33 @@ class DaskExecutor(Executor):
             raise RocketlinError(
                 "DaskExecutor needs dask.distributed: pip install 'rocketlin[dask]'"
             ) from None
-        client = Client(self.address, set_as_default=False)
+        try:
+            client = Client(self.address, set_as_default=False, timeout="30s")
+        except OSError as exc:
+            raise RocketlinError(
+                f"DaskExecutor: cannot reach the Dask scheduler at {self.address!r} ({exc})"
+            ) from None
         try:
             yield client
         finally:
             client.close()
 
-    def map_batches(self, fn, payload, batches):
-        """Scatter the payload, submit one task per batch, yield results as they complete."""
+    def map_batches(self, fn, payloads, batches):
+        """Scatter each payload once, submit one task per batch, yield results as they complete."""
         if not batches:
             return
         from distributed import as_completed as dask_completed
 
         with self._client() as client:
-            [shared] = client.scatter([payload], broadcast=True, hash=False)
-            futures = [client.submit(fn, shared, *b, pure=False) for b in batches]
+            keys = list(payloads)
+            shared = dict(zip(keys, client.scatter([payloads[k] for k in keys], broadcast=True, hash=False), strict=True))
+            futures = [
+                client.submit(_keyed, fn, key, shared[key], *args, pure=False)
+                for key, *args in batches
+            ]
             try:
                 for fut in dask_completed(futures):
                     yield fut.result()
             finally:
                 client.cancel(futures)
-                client.cancel([shared])
+                client.cancel(list(shared.values()))

@@ -26,7 +26,6 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import qmc
 
 from .._frozen import frozen_array
 from ..vehicle.model import TimeSlice, Vehicle
@@ -80,6 +79,8 @@ def unit_design(
     if sampling == "lhs":
         if n_col == 0:
             return np.zeros((n_cases, 0))
+        from scipy.stats import qmc  # scipy.stats takes ~1 s to import: only when used
+
         return qmc.LatinHypercube(d=n_col, rng=np.random.default_rng(seed)).random(n_cases)
     if sampling != "random":
         raise DispersionSpecError(f"unit_design: sampling must be 'random' or 'lhs'; got {sampling!r}")

@@ -98,6 +98,7 @@ _DIST_KEYS = {
     "discrete": ("values", "weights"),
 }
 _MAX_CORNER_PARAMETERS = 16
+_SI_UNIT = {"frequency": "rad/s", "time": "s", "dimensionless": "1"}
 
 
 @dataclass(frozen=True)
@@ -273,7 +274,8 @@ class DispersionSpec:
         """
         slices = tuple(vehicle.slices if slices is None else slices)
         for k, p in enumerate(self.parameters):
-            where = f"{self.source or '<spec>'}: dispersions.parameters[{k}] ({p.name})"
+            tag = p.name if p.name == p.target else f"{p.name}: {p.target}"
+            where = f"{self.source or '<spec>'}: dispersions.parameters[{k}] ({tag})"
             target = TARGETS[p.target]
             for sel, patterns in p.select.items():
                 known = set()
@@ -286,10 +288,15 @@ class DispersionSpec:
                 for pat in patterns:
                     if not any(_match(n, pat) for n in known):
                         raise DispersionSpecError(
-                            f"{where}.{sel}: {pat!r} matches no {sel[:-1]} of vehicle "
+                            f"{where}: {sel} = {pat!r} matches no {sel[:-1]} of vehicle "
                             f"{vehicle.name!r}; have {sorted(known)}"
                         )
             lo, hi = p.distribution.check_range
+            how = "factor"
+            if p.apply == "offset":
+                dim = DIMENSIONS[target.dimension]
+                system = UNIT_SYSTEMS[self.units or "SI"]
+                how = f"offset in {system.unit_name(dim) if (dim.length or dim.mass) else _SI_UNIT[target.dimension]}"
             for ts in slices:
                 for item in target_items(target, p.select, vehicle, ts):
                     q = nominal_quantity(p, vehicle, ts, item)
@@ -302,7 +309,7 @@ class DispersionSpec:
                             what = f"item {':'.join(item)!r}" if item else "the quantity"
                             raise DispersionSpecError(
                                 f"{where}: at slice {ts.name!r} the drawn value {x:g} "
-                                f"({p.apply}) makes {what} — {target.quantity} — equal to "
+                                f"({how}) makes {what} — {target.quantity} — equal to "
                                 f"{end:.6g}; it must stay {target.bound_text}"
                             )
 
@@ -312,41 +319,41 @@ def _match(name: str, pattern: str) -> bool:
 
 
 # --------------------------------------------------------------------- parsing
-def _distribution(table: Mapping[str, Any], where: str) -> Distribution:
+def _distribution(table: Mapping[str, Any], base: str, tag: str) -> Distribution:
     kind = table.get("distribution")
     if kind not in _DIST_KEYS:
         raise DispersionSpecError(
-            f"{where}.distribution: expected one of {sorted(_DIST_KEYS)}; got {kind!r}"
+            f"{base}.distribution{tag}: expected one of {sorted(_DIST_KEYS)}; got {kind!r}"
         )
     for key in _DIST_KEYS[kind]:
         if key not in table and not (kind == "discrete" and key == "weights"):
-            raise DispersionSpecError(f"{where}.{key}: required by a {kind} distribution")
+            raise DispersionSpecError(f"{base}.{key}{tag}: required by a {kind} distribution")
     for other in set().union(*_DIST_KEYS.values()) - set(_DIST_KEYS[kind]):
         if other in table:
             raise DispersionSpecError(
-                f"{where}.{other}: not a parameter of a {kind} distribution "
+                f"{base}.{other}{tag}: not a parameter of a {kind} distribution "
                 f"(it takes {list(_DIST_KEYS[kind])})"
             )
     args = {k: table[k] for k in _DIST_KEYS[kind] if k in table}
     cls = {"uniform": Uniform, "normal": Normal, "truncnormal": TruncatedNormal, "discrete": Discrete}
-    return cls[kind](**args, where=where)
+    return cls[kind](**args, where=f"{base}{tag}")
 
 
 def _parameter(table: Any, k: int, units: str | None, source: str, taken: list[str]) -> Parameter:
-    where = f"{source}: dispersions.parameters[{k}]"
+    base = f"{source}: dispersions.parameters[{k}]"
     if not isinstance(table, Mapping):
-        raise DispersionSpecError(f"{where}: expected a table; got {table!r}")
+        raise DispersionSpecError(f"{base}: expected a table; got {table!r}")
     tname = table.get("target")
     if tname not in TARGETS:
         raise DispersionSpecError(
-            f"{where}.target: unknown parameter {tname!r}; known targets: {sorted(TARGETS)}"
+            f"{base}.target: unknown parameter {tname!r}; known targets: {sorted(TARGETS)}"
         )
     target = TARGETS[tname]
     allowed = _PARAM_KEYS | set(target.selectors) | set().union(*_DIST_KEYS.values())
     unknown = sorted(set(table) - allowed)
     if unknown:
         raise DispersionSpecError(
-            f"{where}: unknown key(s) {unknown} for target {tname!r}; allowed: "
+            f"{base}: unknown key(s) {unknown} for target {tname!r}; allowed: "
             f"{sorted(_PARAM_KEYS | set(target.selectors))} and the distribution's parameters"
         )
     name = table.get("name")
@@ -354,17 +361,17 @@ def _parameter(table: Any, k: int, units: str | None, source: str, taken: list[s
         name = tname if tname not in taken else f"{tname}#{k}"
     if not isinstance(name, str) or not name or any(c in name for c in "[]:"):
         raise DispersionSpecError(
-            f"{where}.name: expected a non-empty string without '[', ']' or ':'; got {name!r}"
+            f"{base}.name: expected a non-empty string without '[', ']' or ':'; got {name!r}"
         )
-    where = f"{where} ({name})"
+    tag = f" ({name})"
     apply = table.get("apply", target.applies[0])
     if apply not in target.applies:
         raise DispersionSpecError(
-            f"{where}.apply: target {tname!r} allows {list(target.applies)}; got {apply!r}"
+            f"{base}.apply{tag}: target {tname!r} allows {list(target.applies)}; got {apply!r}"
         )
     shared = table.get("shared", False)
     if not isinstance(shared, bool):
-        raise DispersionSpecError(f"{where}.shared: expected true or false; got {shared!r}")
+        raise DispersionSpecError(f"{base}.shared{tag}: expected true or false; got {shared!r}")
     select: dict[str, tuple[str, ...]] = {}
     for sel in target.selectors:
         if sel in table:
@@ -372,7 +379,7 @@ def _parameter(table: Any, k: int, units: str | None, source: str, taken: list[s
             v = [v] if isinstance(v, str) else v
             if not (isinstance(v, list) and v and all(isinstance(x, str) and x for x in v)):
                 raise DispersionSpecError(
-                    f"{where}.{sel}: expected a name pattern or a non-empty list of them; got {table[sel]!r}"
+                    f"{base}.{sel}{tag}: expected a name pattern or a non-empty list of them; got {table[sel]!r}"
                 )
             select[sel] = tuple(v)
     factor = 1.0
@@ -381,14 +388,14 @@ def _parameter(table: Any, k: int, units: str | None, source: str, taken: list[s
         if dim.length or dim.mass:
             if units is None:
                 raise DispersionSpecError(
-                    f"{where}: an offset of {target.quantity} needs dispersions.units (the unit "
-                    "system of the offset; inside a vehicle file it defaults to its units.system)"
+                    f"{base}{tag}: an offset of {target.quantity} needs dispersions.units (the unit "
+                    "system of the offset; read with its vehicle it defaults to the vehicle file's)"
                 )
             factor = UNIT_SYSTEMS[units].factor(dim)
     return Parameter(
         name=name,
         target=tname,
-        distribution=_distribution(table, where),
+        distribution=_distribution(table, base, tag),
         apply=apply,
         select=select,
         shared=shared,

@@ -15,7 +15,7 @@ from .bode import bode_plot
 from .history import GAIN_UNITS, gain_schedule_plot, margin_history_plot
 from .nichols import exclusion_zone, nichols_plot
 from .nyquist import compress_radius, nyquist_plot, pole_map_plot
-from .phase import WrappedPhase, anchor_phase, choose_phase_offset, wrap_phase
+from .phase import WrappedPhase, anchor_frequency, anchor_phase, choose_phase_offset, wrap_phase
 from .quantities import MARGIN_QUANTITIES, MarginQuantity, quantity, worst_mode_verdict
 from .response import FrequencyResponse, frequency_response
 
@@ -32,6 +32,7 @@ __all__ = [
     "gain_schedule_plot",
     "GAIN_UNITS",
     "WrappedPhase",
+    "anchor_frequency",
     "anchor_phase",
     "choose_phase_offset",
     "wrap_phase",

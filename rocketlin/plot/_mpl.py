@@ -14,12 +14,16 @@ SLOSH_COLOUR = "#00838f"
 AXIS_COLOURS = {"pitch": "#1565c0", "yaw": "#ef6c00", "roll": "#558b2f"}
 
 
-def new_figure(*, figsize: tuple[float, float] = (7.0, 5.0)):
-    """A fresh Figure (Agg canvas), independent of pyplot."""
+def new_figure(*, figsize: tuple[float, float] = (7.0, 5.0), layout: str | None = "constrained"):
+    """A fresh Figure (Agg canvas), independent of pyplot.
+
+    ``layout=None`` leaves the subplot positions to the caller (``subplots_adjust``): much
+    faster to draw than the constrained layout, for batch reports.
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = Figure(figsize=figsize, layout=layout)
     FigureCanvasAgg(fig)
     return fig
 
@@ -37,3 +41,14 @@ def colour_cycle(i: int) -> str:
 
     colours = rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])
     return colours[i % len(colours)]
+
+
+def plain_log_ticks(axis) -> None:
+    """Label a log-scaled axis ``axis`` (an XAxis/YAxis) as plain numbers (0.1, 1, 10), no mathtext.
+
+    Faster to draw than the default 10^k labels, and as readable for frequencies.
+    """
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+
+    axis.set_major_formatter(FuncFormatter(lambda x, _pos: f"{x:g}"))
+    axis.set_minor_formatter(NullFormatter())

@@ -10,9 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._mpl import BENDING_COLOUR, SLOSH_COLOUR, ZONE_COLOUR, colour_cycle, new_figure
-from .nichols import _anchor
-from .phase import anchor_phase, choose_phase_offset, wrap_phase
+from ._mpl import (
+    BENDING_COLOUR,
+    SLOSH_COLOUR,
+    ZONE_COLOUR,
+    colour_cycle,
+    new_figure,
+    plain_log_ticks,
+)
+from .phase import anchor_frequency, anchor_phase, choose_phase_offset, wrap_phase
 from .response import FrequencyResponse
 
 __all__ = ["bode_plot"]
@@ -59,7 +65,7 @@ def bode_plot(
         ax_m, ax_p = ax
     colour = colour or colour_cycle(0)
     w, mdb = response.omega, response.magnitude_db
-    ph = anchor_phase(w, response.phase_deg, _anchor(report))
+    ph = anchor_phase(w, response.phase_deg, anchor_frequency(report))
     if offset is None:
         offset = choose_phase_offset([(ph, np.abs(response.values))], window=window)
     wp = wrap_phase(w, ph, mdb, offset=offset, window=window)
@@ -79,7 +85,9 @@ def bode_plot(
                 continue
             j = int(np.argmin(np.abs(np.log(w / c.frequency))))
             if c.kind == "gain":
-                (mk,) = ax_m.plot(c.frequency, c.magnitude_db, "o", ms=5, mfc="white", mec=colour, zorder=5)
+                (mk,) = ax_m.plot(
+                    c.frequency, c.magnitude_db, "o", ms=5, mfc="white", mec=colour, zorder=5
+                )
             else:
                 (mk,) = ax_p.plot(c.frequency, wp.point_phase_deg[j], "s", ms=5, mfc="white", mec=colour,
                                   zorder=5)  # fmt: skip
@@ -92,20 +100,37 @@ def bode_plot(
             for a in (ax_m, ax_p):
                 out["modes"].append(a.axvline(m.frequency, color=mc, lw=0.7, ls=":", alpha=0.9))
             out["modes"].append(
-                ax_m.annotate(m.name, (m.frequency, 1.0), xycoords=("data", "axes fraction"),
-                              xytext=(2, -2), textcoords="offset points", rotation=90, va="top",
-                              fontsize=6, color=mc)  # fmt: skip
+                ax_m.annotate(
+                    m.name,
+                    (m.frequency, 1.0),
+                    xycoords=("data", "axes fraction"),
+                    xytext=(2, -2),
+                    textcoords="offset points",
+                    rotation=90,
+                    va="top",
+                    fontsize=6,
+                    color=mc,
+                )  # fmt: skip
             )
     finite = mdb[np.isfinite(mdb)]
     if finite.size:
-        ax_m.set_ylim(max(min_db, np.floor(finite.min() / 10.0) * 10.0 - 5.0), np.ceil(finite.max() / 10.0) * 10.0 + 5.0)
+        ax_m.set_ylim(
+            max(min_db, np.floor(finite.min() / 10.0) * 10.0 - 5.0),
+            np.ceil(finite.max() / 10.0) * 10.0 + 5.0,
+        )
     ax_p.set_ylim(offset, offset + window)
     ax_p.set_yticks(np.arange(np.ceil(offset / 180.0) * 180.0, offset + window + 1e-9, 180.0))
     ax_m.set_xlim(w[0], w[-1])
     ax_m.set_ylabel("gain [dB]")
     ax_p.set_ylabel("phase [deg]")
     ax_p.set_xlabel("frequency [rad/s]")
-    sec = ax_m.secondary_xaxis("top", functions=(lambda x: x / (2 * np.pi), lambda f: f * 2 * np.pi))
+    sec = ax_m.secondary_xaxis(
+        "top", functions=(lambda x: x / (2 * np.pi), lambda f: f * 2 * np.pi)
+    )
+    plain_log_ticks(ax_p.xaxis)
+    plain_log_ticks(ax_m.xaxis)
+    plain_log_ticks(sec.xaxis)
+    sec.minorticks_off()
     sec.set_xlabel("frequency [Hz]", fontsize=8)
     sec.tick_params(labelsize=7)
     return out

@@ -75,9 +75,13 @@ def margin_history_plot(
             (mk,) = ax.plot(t[unstable], shown[unstable], marker, ms=ms + 3, mfc="white", mec=colour,
                             ls="none", zorder=4)  # fmt: skip
             out["unstable"].append(mk)
-        failed = np.array([(q.verdict(r) is not None and not q.verdict(r).passed) for r in rs], dtype=bool)
+        failed = np.array(
+            [(q.verdict(r) is not None and not q.verdict(r).passed) for r in rs], dtype=bool
+        )
         if failed.any():
-            (mk,) = ax.plot(t[failed], shown[failed], "x", ms=6, mew=1.5, color=FAIL_COLOUR, zorder=5)
+            (mk,) = ax.plot(
+                t[failed], shown[failed], "x", ms=6, mew=1.5, color=FAIL_COLOUR, zorder=5
+            )
             out["failed"].append(mk)
         errs = np.array([r.report is None for r in rs], dtype=bool)
         if errs.any():
@@ -90,6 +94,10 @@ def margin_history_plot(
     if req is not None and np.isfinite(req):
         out["requirement"] = ax.axhline(req * scale, color=FAIL_COLOUR, lw=1.0, ls="--",
                                         label=f"required {req * scale:g} {unit}")  # fmt: skip
+    times = [r.t for r in results]
+    if times:
+        pad = 0.03 * (max(times) - min(times)) or 1.0
+        ax.set_xlim(min(times) - pad, max(times) + pad)
     ax.set_title(q.label, fontsize=9)
     ax.set_xlabel("flight time [s]", fontsize=8)
     ax.set_ylabel(f"[{unit}]", fontsize=8)
@@ -136,14 +144,20 @@ def gain_schedule_plot(
     ax = axes_or_new(ax, figsize=(6.0, 3.0))
     colour = colour or AXIS_COLOURS.get(axis, colour_cycle(0))
     sched = controller.schedule
-    knots = np.asarray(sched.times, dtype=float) if sched is not None and axis in sched.gains else np.zeros(0)
+    knots = (
+        np.asarray(sched.times, dtype=float)
+        if sched is not None and axis in sched.gains
+        else np.zeros(0)
+    )
     span = np.concatenate([knots, np.asarray(slice_times, dtype=float)])
     if t_range is None:
         t_range = (float(span.min()), float(span.max())) if span.size else (0.0, 1.0)
         if t_range[1] <= t_range[0]:
             t_range = (t_range[0], t_range[0] + 1.0)
     t = np.linspace(t_range[0], t_range[1], points)
-    vals = np.array([getattr(gains_at(controller, axis, t=float(x), outside="hold"), gain) for x in t])
+    vals = np.array(
+        [getattr(gains_at(controller, axis, t=float(x), outside="hold"), gain) for x in t]
+    )
     (line,) = ax.plot(t, vals, color=colour, lw=1.3, label=f"{axis} {gain}")
     out: dict = {"line": line, "breakpoints": None, "slices": None}
     if knots.size:

@@ -15,32 +15,24 @@ import numpy as np
 
 from ..vehicle.model import Criteria
 from ._mpl import BENDING_COLOUR, SLOSH_COLOUR, ZONE_COLOUR, axes_or_new, colour_cycle
-from .phase import anchor_phase, choose_phase_offset, wrap_phase
+from .phase import anchor_frequency, anchor_phase, choose_phase_offset, wrap_phase
 from .response import FrequencyResponse
 
 __all__ = ["nichols_plot", "exclusion_zone"]
 
 
-def exclusion_zone(
-    criteria: Criteria, *, centre_deg: float = -180.0
-) -> np.ndarray:
+def exclusion_zone(criteria: Criteria, *, centre_deg: float = -180.0) -> np.ndarray:
     """Vertices (phase deg, gain dB) of the rhombus around one critical point, shape (5, 2).
 
     Up to +``aero_gain_margin_db``, down to −``rigid_gain_margin_db``, ±``phase_margin_deg``.
     """
-    up, down, half = criteria.aero_gain_margin_db, criteria.rigid_gain_margin_db, criteria.phase_margin_deg
+    up, down, half = (
+        criteria.aero_gain_margin_db,
+        criteria.rigid_gain_margin_db,
+        criteria.phase_margin_deg,
+    )
     c = centre_deg
     return np.array([[c - half, 0.0], [c, up], [c + half, 0.0], [c, -down], [c - half, 0.0]])
-
-
-def _anchor(report) -> float | None:
-    if report is None:
-        return None
-    cls = getattr(report, "classified", None)
-    if cls is not None and cls.rigid_crossover is not None:
-        return cls.rigid_crossover.frequency
-    gains = [c.frequency for c in report.crossings.gain if c.frequency > 0]
-    return gains[0] if gains else None
 
 
 def nichols_plot(
@@ -100,18 +92,30 @@ def nichols_plot(
             f"nichols_plot: {len(reports)} reports for {len(responses)} responses (one each, or None)"
         )
     ax = axes_or_new(ax, figsize=(7.5, 6.0))
-    phases = [anchor_phase(r.omega, r.phase_deg, _anchor(rep)) for r, rep in zip(responses, reports, strict=True)]
+    phases = [
+        anchor_phase(r.omega, r.phase_deg, anchor_frequency(rep))
+        for r, rep in zip(responses, reports, strict=True)
+    ]
     if offset is None:
         offset = choose_phase_offset(
             [(p, np.abs(r.values)) for p, r in zip(phases, responses, strict=True)], window=window
         )
-    out: dict = {"curves": [], "critical": [], "zones": [], "modes": [], "crossings": [], "offset": offset}
+    out: dict = {
+        "curves": [],
+        "critical": [],
+        "zones": [],
+        "modes": [],
+        "crossings": [],
+        "offset": offset,
+    }
     lo_db, hi_db = np.inf, -np.inf
     for i, (resp, rep, ph) in enumerate(zip(responses, reports, phases, strict=True)):
         colour = colours[i] if colours is not None else colour_cycle(i)
         mdb = resp.magnitude_db
         wp = wrap_phase(resp.omega, ph, mdb, offset=offset, window=window)
-        (line,) = ax.plot(wp.phase_deg, wp.magnitude_db, color=colour, lw=1.3, label=resp.label or None)
+        (line,) = ax.plot(
+            wp.phase_deg, wp.magnitude_db, color=colour, lw=1.3, label=resp.label or None
+        )
         out["curves"].append(line)
         finite = mdb[np.isfinite(mdb)]
         if finite.size:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import AnalysisError
-from ._mpl import FAIL_COLOUR, PASS_COLOUR, ZONE_COLOUR, axes_or_new, colour_cycle
+from ._mpl import FAIL_COLOUR, PASS_COLOUR, ZONE_COLOUR, axes_or_new, colour_cycle, plain_log_ticks
 from .response import FrequencyResponse
 
 __all__ = ["nyquist_plot", "pole_map_plot", "compress_radius"]
@@ -76,7 +76,13 @@ def nyquist_plot(
     for r in (radius, 2.0 * radius):
         circles.append(ax.plot(r * np.cos(t), r * np.sin(t), color="0.7", lw=0.6, ls="--")[0])
     (crit,) = ax.plot(-1.0, 0.0, "+", ms=12, mew=2, color=ZONE_COLOUR)
-    out: dict = {"curve": line, "mirror": mline, "critical": crit, "circles": circles, "crossings": []}
+    out: dict = {
+        "curve": line,
+        "mirror": mline,
+        "critical": crit,
+        "circles": circles,
+        "crossings": [],
+    }
     if report is not None:
         for c in report.crossings.all:
             if c.frequency <= 0:
@@ -131,12 +137,15 @@ def pole_map_plot(poles, *, ax=None, dt: float | None = None, colour: str | None
     wn, zeta = wn[keep], -p.real[keep] / wn[keep]
     ax = axes_or_new(ax, figsize=(6.0, 4.0))
     bad = zeta <= 0
-    (st,) = ax.semilogx(wn[~bad], zeta[~bad], "o", ms=4, color=colour or PASS_COLOUR, label="stable")
+    (st,) = ax.semilogx(
+        wn[~bad], zeta[~bad], "o", ms=4, color=colour or PASS_COLOUR, label="stable"
+    )
     (un,) = ax.semilogx(wn[bad], zeta[bad], "x", ms=7, mew=2, color=FAIL_COLOUR, label="unstable")
     zl = ax.axhline(0.0, color=FAIL_COLOUR, lw=0.8, alpha=0.7)
     ax.set_yscale("symlog", linthresh=1e-3, linscale=0.5)
     ax.set_ylim(min(-1e-2, 2.0 * float(zeta.min(initial=0.0))), 1.2)
     ax.grid(True, which="both", lw=0.3, alpha=0.6)
+    plain_log_ticks(ax.xaxis)
     ax.set_xlabel("natural frequency |s| [rad/s]")
     ax.set_ylabel("damping ratio ζ")
     if bad.any():

@@ -24,7 +24,7 @@ import numpy as np
 from .._frozen import frozen_array
 from ..errors import AnalysisError
 
-__all__ = ["WrappedPhase", "anchor_phase", "choose_phase_offset", "wrap_phase"]
+__all__ = ["WrappedPhase", "anchor_frequency", "anchor_phase", "choose_phase_offset", "wrap_phase"]
 
 _PREFERRED_OFFSET = -540.0
 
@@ -53,6 +53,17 @@ class WrappedPhase:
     offset: float
     window: float
     cuts: int
+
+
+def anchor_frequency(report) -> float | None:
+    """The anchor of a MarginReport: its rigid crossover, else its first gain crossover (rad/s)."""
+    if report is None:
+        return None
+    cls = getattr(report, "classified", None)
+    if cls is not None and cls.rigid_crossover is not None:
+        return cls.rigid_crossover.frequency
+    gains = [c.frequency for c in report.crossings.gain if c.frequency > 0]
+    return gains[0] if gains else None
 
 
 def anchor_phase(
@@ -102,7 +113,9 @@ def choose_phase_offset(
     candidates = _PREFERRED_OFFSET + step * np.arange(-half, half)
     best, best_cost = _PREFERRED_OFFSET, np.inf
     for o in sorted(candidates, key=lambda o: abs(o - _PREFERRED_OFFSET)):
-        cost = sum(_cut_cost(np.asarray(p, float), np.asarray(m, float), o, window) for p, m in curves)
+        cost = sum(
+            _cut_cost(np.asarray(p, float), np.asarray(m, float), o, window) for p, m in curves
+        )
         if cost < best_cost - 1e-9:
             best, best_cost = float(o), cost
     return best

@@ -95,6 +95,8 @@ class MarginQuantity:
     criterion : str
         The :class:`~rocketlin.vehicle.model.Criteria` field giving the requirement ('' when
         none).
+    fixed_requirement : float or None
+        A requirement that holds whatever the verdicts say (0 unstable poles).
     """
 
     name: str
@@ -103,9 +105,12 @@ class MarginQuantity:
     value: Callable
     verdict: Callable
     criterion: str = ""
+    fixed_requirement: float | None = None
 
     def requirement(self, result=None, criteria=None) -> float | None:
-        """The required value: from the result's verdict, else from ``criteria``."""
+        """The required value: fixed, else from the result's verdict, else from ``criteria``."""
+        if self.fixed_requirement is not None:
+            return self.fixed_requirement
         if result is not None:
             v = self.verdict(result)
             if v is not None:
@@ -135,7 +140,7 @@ MARGIN_QUANTITIES: tuple[MarginQuantity, ...] = (
     MarginQuantity("disk_phase_margin", "disk PM", "deg", _disk("phase_margin_deg"),
                    lambda r: None, ""),
     MarginQuantity("unstable_poles", "unstable closed-loop poles", "-", _unstable,
-                   lambda r: _verdict(r, "closed_loop_stable"), ""),
+                   lambda r: _verdict(r, "closed_loop_stable"), "", 0.0),
 )  # fmt: skip
 
 
@@ -149,4 +154,3 @@ def quantity(name: str) -> MarginQuantity:
     raise AnalysisError(
         f"unknown margin quantity {name!r}; known: {[q.name for q in MARGIN_QUANTITIES]}"
     )
-

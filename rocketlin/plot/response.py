@@ -58,7 +58,9 @@ class FrequencyResponse:
                 f" got shapes {w.shape} and {v.shape}"
             )
         if w.size and not (np.all(np.isfinite(w)) and np.all(np.diff(w) > 0) and w[0] > 0):
-            raise AnalysisError("FrequencyResponse: omega must be positive and strictly increasing (rad/s)")
+            raise AnalysisError(
+                "FrequencyResponse: omega must be positive and strictly increasing (rad/s)"
+            )
         object.__setattr__(self, "omega", frozen_array(w))
         object.__setattr__(self, "values", frozen_array(v, dtype=complex))
         object.__setattr__(self, "modes", tuple(self.modes))

@@ -20,7 +20,14 @@ from .. import __version__
 from ..plot.quantities import MARGIN_QUANTITIES, worst_mode_verdict
 from .tables import status_of
 
-__all__ = ["json_safe", "from_json_safe", "margins_document", "margins_json", "margins_csv", "CSV_COLUMNS"]
+__all__ = [
+    "json_safe",
+    "from_json_safe",
+    "margins_document",
+    "margins_json",
+    "margins_csv",
+    "CSV_COLUMNS",
+]
 
 _NONFINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
 
@@ -67,7 +74,9 @@ def margins_document(vehicle, results: Sequence) -> dict[str, Any]:
 
 def margins_json(vehicle, results: Sequence) -> str:
     """``margins.json`` text (strict JSON)."""
-    return json.dumps(json_safe(margins_document(vehicle, results)), indent=1, allow_nan=False) + "\n"
+    return (
+        json.dumps(json_safe(margins_document(vehicle, results)), indent=1, allow_nan=False) + "\n"
+    )
 
 
 _UNIT_SUFFIX = {"dB": "db", "deg": "deg", "s": "s", "-": "count"}
@@ -99,7 +108,11 @@ def margins_csv(results: Sequence) -> str:
                "" if rep is None else str(rep.stable).lower(), r.n_states, repr(float(r.delay))]  # fmt: skip
         row += [_num(q.value(r)) for q in MARGIN_QUANTITIES]
         row += [
-            _num(None if cls is None or cls.rigid_crossover is None else cls.rigid_crossover.frequency),
+            _num(
+                None
+                if cls is None or cls.rigid_crossover is None
+                else cls.rigid_crossover.frequency
+            ),
             _num(None if cls is None else cls.aero_frequency),
             _num(None if cls is None else cls.rigid_gm_frequency),
             "" if worst is None else worst.name.rsplit(".", 1)[0],

@@ -52,7 +52,8 @@ def _title(view) -> str:
 
 def bode_figure(view):
     """Bode plot of one loop view, crossings and modes marked."""
-    fig = new_figure(figsize=(9.0, 6.5))
+    fig = new_figure(figsize=(9.0, 6.5), layout=None)
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.86, bottom=0.09, hspace=0.08)
     ax_m, ax_p = fig.subplots(2, 1, sharex=True)
     bode_plot(view.response, view.result.report, ax=(ax_m, ax_p),
               colour=AXIS_COLOURS.get(view.result.axis))  # fmt: skip
@@ -62,7 +63,8 @@ def bode_figure(view):
 
 def nichols_figure(view, criteria: Criteria):
     """Nichols chart of one loop view with the criteria's exclusion zones."""
-    fig = new_figure(figsize=(9.0, 6.5))
+    fig = new_figure(figsize=(9.0, 6.5), layout=None)
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.93, bottom=0.09)
     ax = fig.add_subplot()
     nichols_plot([view.response], [view.result.report], ax=ax, criteria=criteria,
                  colours=[AXIS_COLOURS.get(view.result.axis, "C0")])  # fmt: skip
@@ -72,7 +74,8 @@ def nichols_figure(view, criteria: Criteria):
 
 def nyquist_figure(view):
     """Nyquist plot and closed-loop pole map of one loop view, side by side."""
-    fig = new_figure(figsize=(11.0, 5.0))
+    fig = new_figure(figsize=(11.0, 5.0), layout=None)
+    fig.subplots_adjust(left=0.06, right=0.98, top=0.88, bottom=0.11, wspace=0.22)
     ax_n, ax_p = fig.subplots(1, 2, width_ratios=[1.0, 1.2])
     colour = AXIS_COLOURS.get(view.result.axis)
     nyquist_plot(view.response, view.result.report, ax=ax_n, colour=colour)
@@ -91,10 +94,13 @@ def nyquist_figure(view):
 
 def history_figure(results: Sequence, criteria: Criteria):
     """Every margin against flight time, one panel per quantity, requirement lines dashed."""
-    fig = new_figure(figsize=(11.0, 12.0))
+    fig = new_figure(figsize=(11.0, 12.0), layout=None)
+    fig.subplots_adjust(left=0.07, right=0.98, top=0.95, bottom=0.05, hspace=0.42, wspace=0.2)
     axs = fig.subplots(4, 2).ravel()
     for i, (ax, name) in enumerate(zip(axs, HISTORY_PANELS, strict=True)):
-        margin_history_plot(results, name, ax=ax, criteria=criteria, legend=(i == 0 or name == "unstable_poles"))
+        margin_history_plot(
+            results, name, ax=ax, criteria=criteria, legend=(i == 0 or name == "unstable_poles")
+        )
     fig.suptitle("Margins against flight time (hollow: closed loop unstable; red ×: criterion violated;"
                  " ▼: analysis failed)", fontsize=9)  # fmt: skip
     return fig
@@ -110,23 +116,36 @@ def schedule_figure(vehicle: Vehicle, axes: Sequence[str]):
         vals = []
         for axis in axes:
             try:
-                vals += [getattr(gains_at(vehicle.controller, axis, t=t, outside="hold"), gain) for t in times]
+                vals += [
+                    getattr(gains_at(vehicle.controller, axis, t=t, outside="hold"), gain)
+                    for t in times
+                ]
             except RocketlinError:  # an axis without gains is simply not drawn
                 continue
         if any(v != 0 for v in vals):
             shown.append(gain)
     shown = shown or ["kp"]
-    fig = new_figure(figsize=(10.0, 2.6 * len(shown)))
+    height = 1.2 + 2.4 * len(shown)
+    fig = new_figure(figsize=(10.0, height), layout=None)
+    fig.subplots_adjust(
+        left=0.08, right=0.98, top=1.0 - 0.6 / height, bottom=0.5 / height, hspace=0.12
+    )
     axs = fig.subplots(len(shown), 1, sharex=True, squeeze=False)[:, 0]
     for ax, gain in zip(axs, shown, strict=True):
         for axis in axes:
             try:
-                gain_schedule_plot(vehicle.controller, axis=axis, gain=gain, ax=ax, slice_times=times)
+                gain_schedule_plot(
+                    vehicle.controller, axis=axis, gain=gain, ax=ax, slice_times=times
+                )
             except RocketlinError:
                 continue
         ax.legend(fontsize=7, loc="best")
     sched = vehicle.controller.schedule
-    how = f"schedule ({sched.interpolation}, {len(sched.times)} breakpoints)" if sched is not None else "fixed gains"
+    how = (
+        f"schedule ({sched.interpolation}, {len(sched.times)} breakpoints)"
+        if sched is not None
+        else "fixed gains"
+    )
     fig.suptitle(f"Gain schedule — {vehicle.name}: {how}; | marks the slices", fontsize=10)
     return fig
 
@@ -134,7 +153,8 @@ def schedule_figure(vehicle: Vehicle, axes: Sequence[str]):
 def overlay_figure(views: Sequence, criteria: Criteria, axis: str):
     """All slices of one axis on one Nichols chart."""
     vs = [v for v in views if v.result.axis == axis and v.response is not None]
-    fig = new_figure(figsize=(9.0, 6.5))
+    fig = new_figure(figsize=(9.0, 6.5), layout=None)
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.93, bottom=0.09)
     ax = fig.add_subplot()
     if vs:
         from matplotlib import colormaps
@@ -149,7 +169,9 @@ def overlay_figure(views: Sequence, criteria: Criteria, axis: str):
 
 def summary_figure(vehicle: Vehicle, results: Sequence):
     """The summary table as a figure (the PDF's first page), cells coloured pass/fail."""
-    rows = [(r.slice_name, f"{r.t:g}", r.axis, *(c.text for c in summary_cells(r))) for r in results]
+    rows = [
+        (r.slice_name, f"{r.t:g}", r.axis, *(c.text for c in summary_cells(r))) for r in results
+    ]
     colours = []
     for r in results:
         cs = ["white", "white", "white"]
@@ -157,7 +179,7 @@ def summary_figure(vehicle: Vehicle, results: Sequence):
             cs.append("#c8e6c9" if c.passed else "#ffcdd2" if c.passed is False else "white")
         colours.append(cs)
     height = 2.0 + 0.28 * max(len(rows), 1)
-    fig = new_figure(figsize=(11.7, max(height, 4.0)))
+    fig = new_figure(figsize=(11.7, max(height, 4.0)), layout=None)
     ax = fig.add_subplot()
     ax.set_axis_off()
     n_pass = sum(status_of(r) == "pass" for r in results)
@@ -181,7 +203,7 @@ def summary_figure(vehicle: Vehicle, results: Sequence):
 def text_figure(title: str, text: str, *, fontsize: float = 6.5):
     """A page of monospaced text (A4 landscape), for the PDF."""
     lines = text.splitlines() or [""]
-    fig = new_figure(figsize=(11.7, max(8.3, 0.13 * len(lines) + 1.0)))
+    fig = new_figure(figsize=(11.7, max(8.3, 0.13 * len(lines) + 1.0)), layout=None)
     fig.text(0.02, 0.98, title, fontsize=10, va="top", weight="bold")
     fig.text(0.02, 0.95, "\n".join(lines), family="monospace", fontsize=fontsize, va="top")
     return fig

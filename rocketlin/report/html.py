@@ -53,7 +53,7 @@ def figure_img(fig, *, alt: str, dpi: int = 90) -> str:
 def page(title: str, body: str) -> str:
     """A complete HTML document."""
     return (
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+        '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         f"<title>{esc(title)}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n{body}\n</body>\n</html>\n"
     )
 
@@ -66,7 +66,9 @@ def _td(cell) -> str:
 
 def facts_table(facts: Sequence[tuple[str, str]]) -> str:
     """A two-column table of (name, value) lines."""
-    rows = "".join(f'<tr><th class="l">{esc(k)}</th><td class="l">{esc(v)}</td></tr>' for k, v in facts)
+    rows = "".join(
+        f'<tr><th class="l">{esc(k)}</th><td class="l">{esc(v)}</td></tr>' for k, v in facts
+    )
     return f"<table>{rows}</table>"
 
 
@@ -76,7 +78,11 @@ def summary_table(results: Sequence, links: dict) -> str:
     rows = []
     for r in results:
         href = links.get(r.slice_name)
-        name = f'<a href="{esc(href)}#{esc(r.axis)}">{esc(r.slice_name)}</a>' if href else esc(r.slice_name)
+        name = (
+            f'<a href="{esc(href)}#{esc(r.axis)}">{esc(r.slice_name)}</a>'
+            if href
+            else esc(r.slice_name)
+        )
         lead = f'<td class="l">{name}</td><td>{r.t:g}</td><td class="l">{esc(r.axis)}</td>'
         if r.report is None:
             rows.append(f'<tr>{lead}<td class="err" colspan="{len(SUMMARY_COLUMNS)}">analysis failed: '
@@ -126,12 +132,14 @@ def index_body(
     errors = [r for r in results if r.report is None]
     err_html = ""
     if errors:
-        items = "".join(f"<li><b>{esc(r.slice_name)} {esc(r.axis)}</b>: {esc(r.error)}</li>" for r in errors)
+        items = "".join(
+            f"<li><b>{esc(r.slice_name)} {esc(r.axis)}</b>: {esc(r.error)}</li>" for r in errors
+        )
         err_html = f'<h2>Failed analyses</h2><ul class="error">{items}</ul>'
     nav = "".join(f'<a href="{esc(f)}">{esc(f)}</a>' for f in files)
     slices = "".join(f'<li><a href="{esc(h)}">{esc(n)}</a></li>' for n, h in links.items())
     figs = "".join(f"<h2>{esc(h)}</h2>{img}" for h, img in figures)
-    extra = "".join(f'<section><h2>{esc(s.title)}</h2>{s.html}</section>' for s in sections)
+    extra = "".join(f"<section><h2>{esc(s.title)}</h2>{s.html}</section>" for s in sections)
     return (
         f"<h1>{esc(vehicle.name)} — stability margin report</h1>"
         f'<p class="note">{esc(vehicle.description)}</p>'
@@ -146,7 +154,8 @@ def index_body(
 
 
 def _margin_table(result) -> str:
-    head = "".join(f"<th>{esc(c)}</th>" for c in ("item", "kind", "margin", "at [rad/s]", "required", "verdict", "note"))
+    head = "".join(f'<th class="{"l" if c in ("item", "kind", "note") else ""}">{esc(c)}</th>'
+                   for c in ("item", "kind", "margin", "at [rad/s]", "required", "verdict", "note"))  # fmt: skip
     rows = []
     for r in margin_rows(result):
         if r.unit == "RHP poles":
@@ -165,15 +174,24 @@ def _margin_table(result) -> str:
 
 def _crossings_table(result) -> str:
     rep = result.report
-    cats = rep.classified.categories if rep.classified is not None else ("",) * len(rep.crossings.all)
-    head = "".join(f"<th>{c}</th>" for c in ("kind", "ω [rad/s]", "f [Hz]", "|L| [dB]", "∠L [deg]", "margin", "class"))
+    cats = (
+        rep.classified.categories if rep.classified is not None else ("",) * len(rep.crossings.all)
+    )
+    head = "".join(
+        f"<th>{c}</th>"
+        for c in ("kind", "ω [rad/s]", "f [Hz]", "|L| [dB]", "∠L [deg]", "margin", "class")
+    )
     rows = []
     for c, k in zip(rep.crossings.all, cats, strict=True):
         margin = f"PM {c.margin:.1f}°" if c.kind == "gain" else f"GM {c.margin:.2f} dB"
         rows.append(f'<tr><td class="l">{c.kind}</td><td>{c.frequency:.5g}</td><td>{c.frequency / (2 * np.pi):.4g}</td>'
                     f"<td>{c.magnitude_db:.2f}</td><td>{c.phase_deg:.1f}</td><td>{margin}</td>"
                     f'<td class="l">{esc(k)}</td></tr>')  # fmt: skip
-    note = "" if rep.crossings.certified else '<p class="note">crossing search not certified complete</p>'
+    note = (
+        ""
+        if rep.crossings.certified
+        else '<p class="note">crossing search not certified complete</p>'
+    )
     return f"<table><tr>{head}</tr>{''.join(rows)}</table>{note}"
 
 
@@ -186,7 +204,7 @@ def _poles_table(result, limit: int = 12) -> str:
     head = "".join(f"<th>{c}</th>" for c in ("pole [rad/s]", "ω_n [rad/s]", "ζ"))
     rows = "".join(
         f'<tr><td class="{"fail" if p[i].real > 0 else "l"}">{p[i].real:.4g} {"+" if p[i].imag >= 0 else "−"} '
-        f'{abs(p[i].imag):.4g}j</td><td>{wn[i]:.4g}</td><td>{zeta[i]:.4g}</td></tr>'
+        f"{abs(p[i].imag):.4g}j</td><td>{wn[i]:.4g}</td><td>{zeta[i]:.4g}</td></tr>"
         for i in order
     )
     return (f'<p class="note">The {min(limit, p.size)} least damped of {p.size} closed-loop poles (upper half'

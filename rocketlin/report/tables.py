@@ -139,7 +139,9 @@ def summary_cells(result) -> tuple[Cell, ...]:
     cells.append(_cell(result, "disk_gain_margin"))
     cert = rep.certificate
     if rep.stable:
-        cells.append(Cell("stable", True, f"Nyquist N = {cert.encirclements}, P = {cert.open_loop_unstable}"))
+        cells.append(
+            Cell("stable", True, f"Nyquist N = {cert.encirclements}, P = {cert.open_loop_unstable}")
+        )
     else:
         cells.append(Cell(f"UNSTABLE ({cert.eigen_unstable} RHP pole{'s' if cert.eigen_unstable != 1 else ''})",
                           False, f"Z = N + P = {cert.encirclements} + {cert.open_loop_unstable}"))  # fmt: skip

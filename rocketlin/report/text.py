@@ -21,7 +21,11 @@ def loop_heading(result) -> str:
         return f"{head}: ERROR: {result.error}"
     rep = result.report
     failed = [v.name for v in rep.verdicts if not v.passed]
-    word = {"pass": "all criteria met", "fail": "criteria violated", "unstable": "CLOSED LOOP UNSTABLE"}[status]
+    word = {
+        "pass": "all criteria met",
+        "fail": "criteria violated",
+        "unstable": "CLOSED LOOP UNSTABLE",
+    }[status]
     extra = f" ({len(failed)} of {len(rep.verdicts)} criteria failed)" if failed else ""
     return f"{head}: {word}{extra}; {result.n_states} states, delay {result.delay * 1e3:.1f} ms"
 

@@ -53,7 +53,9 @@ def loop_view(vehicle: Vehicle, result, *, options: LoopOptions | None = None) -
     try:
         s = next(x for x in vehicle.slices if x.name == result.slice_name and x.t == result.t)
     except StopIteration:
-        return LoopView(result, None, (), f"slice {result.slice_name!r} is not in vehicle {vehicle.name!r}")
+        return LoopView(
+            result, None, (), f"slice {result.slice_name!r} is not in vehicle {vehicle.name!r}"
+        )
     try:
         loop = tvc_loop(vehicle, s, axis=result.axis, options=options)
         modes = loop_modes(s, result.axis)

@@ -18,7 +18,10 @@ from ..vehicle.tracking import ModeDelivery
 
 __all__ = ["beam_mass_weight", "beam_delivery"]
 
-_PLANE_MAP = {"pitch": (2, 4, -1.0), "yaw": (1, 5, 1.0)}  # (translation dof, rotation dof, slope sign)
+_PLANE_MAP = {
+    "pitch": (2, 4, -1.0),
+    "yaw": (1, 5, 1.0),
+}  # (translation dof, rotation dof, slope sign)
 
 
 def beam_mass_weight(beam: BeamModel) -> np.ndarray:
@@ -27,10 +30,12 @@ def beam_mass_weight(beam: BeamModel) -> np.ndarray:
     w = np.zeros((6 * n, 6 * n))
     for plane, (it, ir, sign) in _PLANE_MAP.items():
         _k, m = plane_matrices(beam, plane)
-        t = np.zeros((2 * n, 6 * n))
-        t[0::2, 6 * np.arange(n) + it] = np.eye(n)
-        t[1::2, 6 * np.arange(n) + ir] = sign * np.eye(n)
-        w += t.T @ m @ t
+        idx = np.empty(2 * n, dtype=int)
+        idx[0::2] = 6 * np.arange(n) + it
+        idx[1::2] = 6 * np.arange(n) + ir
+        sgn = np.ones(2 * n)
+        sgn[1::2] = sign
+        w[np.ix_(idx, idx)] += m * np.outer(sgn, sgn)
     return w
 
 

@@ -271,7 +271,7 @@ class AmbiguousMatch:
             )
         return (
             f"ambiguous match {span}: {self.mode!r} → {self.matched!r} (MAC "
-            f"{self.matched_mac:.3f}) but {self.rival!r} is close (MAC {self.rival_mac:.3f})"
+            f"{self.matched_mac:.3f}), but {self.rival!r} competes with MAC {self.rival_mac:.3f}"
         )
 
     def to_dict(self) -> dict:

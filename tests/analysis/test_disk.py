@@ -57,3 +57,21 @@ def test_narrow_peak_between_grid_points_is_found():
     assert ours.alpha < dm_coarse  # the coarse grid overestimates the margin
     lv = prepare_loop(loop).response([ours.frequency])[0]
     assert 1 / abs(1 / (1 + lv) - 0.5) == pytest.approx(ours.alpha, rel=1e-12)
+
+
+def test_discrete_loop_matches_python_control():
+    rng = np.random.default_rng(3)
+    checked = 0
+    while checked < 2:
+        A, B, C, D = random_flex_loop(rng, max_modes=2)
+        dsys = control.c2d(control.ss(A, B, C, D), 0.01)
+        Acl = np.asarray(dsys.A) - np.asarray(dsys.B) @ np.asarray(dsys.C)
+        if np.any(np.abs(np.linalg.eigvals(Acl)) > 1):
+            continue
+        checked += 1
+        ours = disk_margin(dsys)
+        w = frequency_grid(prepare_loop(dsys), points_per_decade=400,
+                           cluster_offsets=np.linspace(0, 40, 401), extra=[ours.frequency])  # fmt: skip
+        dm, _, _ = control.disk_margins(dsys, w)
+        assert ours.certified
+        assert ours.alpha == pytest.approx(dm, rel=1e-9)

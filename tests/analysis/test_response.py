@@ -100,6 +100,10 @@ def test_bad_input_is_a_clear_error():
         prepare_loop((bad, B, C, D))
     with pytest.raises(AnalysisError, match="NaN"):
         prepare_loop(control.ss(bad, B, C, D))
+    with pytest.raises(AnalysisError, match="NaN"):
+        prepare_loop(control.tf([1.0, np.nan], [1.0, 2.0, 3.0]))
+    with pytest.raises(AnalysisError, match="SISO"):
+        prepare_loop(control.tf([[[1.0]], [[2.0]]], [[[1.0, 1.0]], [[1.0, 2.0]]]))
     with pytest.raises(AnalysisError, match="delay"):
         prepare_loop((A, B, C, D), delay=-1.0)
     with pytest.raises(AnalysisError, match="whole number of samples"):

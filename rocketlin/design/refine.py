@@ -1,0 +1,402 @@
+"""Numerical refinement of gains and shared filters over several loops at once (scipy SLSQP).
+
+Decision variables: the free filter parameters (:class:`FilterParameters`, shared by every
+loop: the vehicle file has one filter list) and a table of free gains, one row per (axis, slice)
+(:class:`GainStructure`). Each :class:`DesignPoint` is a loop (its :class:`LoopChannels`) whose
+gains are a function of the table: its own row for a slice, an interpolation of neighbouring rows
+for a point between slices (how the schedule will be flown).
+
+For a candidate y the surrogate (:mod:`rocketlin.design.surrogate`) gives every point's
+normalised criterion slacks s_i(y) and rigid crossover ω_c(y). Two stages:
+
+1. **margin** (maximin): maximise t subject to s_i(y) − r_p ≥ t for every criterion of every
+   point (r_p a per-point reserve), plus, at slice points, bounds on the rigid closed loop of
+   :mod:`rocketlin.design.rigid` (natural frequency ω_n = √(μ_c kp − μ_α) ≥ ω_min as
+   log(ω_n/ω_min)/log 2 ≥ t, damping ratio ζ = μ_c kd/(2ω_n) within [ζ_min, ζ_max]) so that the
+   robust optimum is not a degenerate law (rate damping alone, or no control). If the optimum t* is
+   negative the targets are infeasible for this structure: the result is the closest design (the
+   one whose worst violation is smallest) and its binding criterion.
+2. **bandwidth**: maximise the mean of log ω_c over the slice points subject to
+   s_i(y) − r_p ≥ min(reserve, t*) — the widest rigid bandwidth that still meets the criteria.
+
+Both are solved by SLSQP (Kraft 1988, *A software package for sequential quadratic
+programming*, DFVLR-FB 88-28) with forward-difference Jacobians exploiting the sparsity (a gain
+row only moves the points that use it). The slacks are piecewise smooth (a mode switching from
+gain to phase stabilisation changes its formula), so the solver's output is always re-verified by
+the margins engine by the caller.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..errors import ModelError
+from ..vehicle.model import AxisGains, Criteria, FilterSpec
+from ._results import ToDict
+from .channels import LoopChannels
+from .law import DesignLaw
+from .surrogate import GridMargins, grid_margins
+from .tuning import FilterParameters, GainStructure
+
+__all__ = ["DesignPoint", "RefineResult", "refine", "initial_gains"]
+
+_H = 1e-4  # forward-difference step in log coordinates
+_GAIN_SPAN = np.log(100.0)  # gains may move by ×/÷ 100 from their start
+
+
+@dataclass(frozen=True, eq=False)
+class DesignPoint:
+    """A loop whose gains follow from the gain table.
+
+    Attributes
+    ----------
+    channels : LoopChannels
+    rows : tuple of int
+        Table rows the gains depend on.
+    blend : callable
+        ``blend(table) -> free-gain values`` (linear), ``table`` of shape (n_rows, n_free).
+    kind : {"slice", "midpoint"}
+    label : str
+    """
+
+    channels: LoopChannels
+    rows: tuple[int, ...]
+    blend: Callable[[np.ndarray], np.ndarray]
+    kind: Literal["slice", "midpoint"] = "slice"
+    label: str = ""
+
+    @classmethod
+    def at_row(cls, channels: LoopChannels, row: int, *, label: str = "") -> DesignPoint:
+        """A slice point using table row ``row``."""
+        return cls(channels, (row,), lambda table: table[row], "slice", label or channels.slice_name)
+
+
+@dataclass(frozen=True)
+class RefineResult(ToDict):
+    """Outcome of :func:`refine`.
+
+    Attributes
+    ----------
+    filters : tuple of FilterSpec
+    table : ndarray, shape (n_rows, n_free)
+        Free gains (linear values) per row.
+    laws : tuple of DesignLaw
+        Law of each point.
+    margins : tuple of GridMargins
+        Surrogate margins of each point.
+    worst_slack : float
+        Smallest normalised slack over all points (≥ 0: every criterion met on the surrogate).
+    stage1_slack : float
+        t* of the margin stage.
+    evaluations : int
+        Surrogate evaluations used.
+    message : str
+    """
+
+    filters: tuple[FilterSpec, ...]
+    table: np.ndarray
+    laws: tuple[DesignLaw, ...]
+    margins: tuple[GridMargins, ...] = field(repr=False)
+    worst_slack: float
+    stage1_slack: float
+    evaluations: int
+    message: str
+
+    def to_dict(self) -> dict:
+        """Plain data (margins summarised by their worst verdict)."""
+        return {
+            "filters": [dict(kind=f.kind, path=f.path, **dict(f.params)) for f in self.filters],
+            "table": self.table.tolist(),
+            "worst_slack": self.worst_slack,
+            "stage1_slack": self.stage1_slack,
+            "evaluations": self.evaluations,
+            "message": self.message,
+        }
+
+
+class _Problem:
+    """Evaluation of slacks and crossovers for a decision vector, with caching."""
+
+    def __init__(
+        self, points, fparams, structure, criteria, table0, reserves, min_frequency, zeta_range
+    ):
+        self.points = list(points)
+        self.fp = fparams
+        self.gs = structure
+        self.criteria = criteria
+        self.shape = np.asarray(table0).shape
+        self.reserves = np.asarray(reserves, dtype=float)
+        self.wmin = np.asarray(min_frequency, dtype=float)
+        self.zeta_range = zeta_range
+        self.cache: dict = {}
+        self.evaluations = 0
+        law0 = [self.law(p, fparams.x0, np.log(table0)) for p in self.points]
+        self.sizes = [
+            len(grid_margins(p.channels, lw, criteria).verdicts) + 3 * (p.kind == "slice")
+            for p, lw in zip(self.points, law0, strict=True)
+        ]
+        self.offsets = np.cumsum([0, *self.sizes])
+        self.nf = fparams.size
+        self.ng = int(np.prod(self.shape))
+
+    def split(self, y):
+        return y[: self.nf], y[self.nf : self.nf + self.ng].reshape(self.shape)
+
+    def law(self, point: DesignPoint, xf, lg) -> DesignLaw:
+        values = point.blend(np.exp(lg))
+        return DesignLaw(self.gs.gains(values, point.channels.rigid), self.fp.specs(xf))
+
+    def point_eval(self, k: int, xf, lg) -> tuple[np.ndarray, float, GridMargins]:
+        p = self.points[k]
+        key = (k, xf.tobytes(), np.exp(lg)[list(p.rows)].tobytes())
+        hit = self.cache.get(key)
+        if hit is not None:
+            return hit
+        self.evaluations += 1
+        law = self.law(p, xf, lg)
+        gm = grid_margins(p.channels, law, self.criteria)
+        wc = gm.rigid_crossover
+        logwc = float(np.log(wc)) if np.isfinite(wc) and wc > 0 else np.log(1e-3)
+        if gm.stable:
+            s = np.array([v.slack for v in gm.verdicts]) - self.reserves[k]
+            if p.kind == "slice":
+                s = np.append(
+                    s, placement_slacks(p.channels.rigid, law.gains, self.wmin[k], self.zeta_range)
+                )
+        else:
+            s = np.full(self.sizes[k], gm.merit - self.reserves[k])
+        if s.size != self.sizes[k]:
+            s = np.full(self.sizes[k], min(float(s.min(initial=0.0)), -1.0))
+        out = (s, logwc, gm)
+        self.cache[key] = out
+        return out
+
+    def evaluate(self, y):
+        xf, lg = self.split(np.asarray(y, dtype=float))
+        s = np.empty(self.offsets[-1])
+        lw = np.zeros(len(self.points))
+        for k in range(len(self.points)):
+            sk, wk, _ = self.point_eval(k, xf, lg)
+            s[self.offsets[k] : self.offsets[k + 1]] = sk
+            lw[k] = wk
+        return s, lw
+
+    def jacobian(self, y):
+        y = np.asarray(y, dtype=float)
+        xf, lg = self.split(y)
+        base = [self.point_eval(k, xf, lg) for k in range(len(self.points))]
+        n = self.nf + self.ng
+        J = np.zeros((self.offsets[-1], n))
+        W = np.zeros((len(self.points), n))
+        for j in range(self.nf):
+            xp = xf.copy()
+            xp[j] += _H
+            for k in range(len(self.points)):
+                sk, wk, _ = self.point_eval(k, xp, lg)
+                J[self.offsets[k] : self.offsets[k + 1], j] = (sk - base[k][0]) / _H
+                W[k, j] = (wk - base[k][1]) / _H
+        for r in range(self.shape[0]):
+            users = [k for k, p in enumerate(self.points) if r in p.rows]
+            for c in range(self.shape[1]):
+                lp = lg.copy()
+                lp[r, c] += _H
+                col = self.nf + r * self.shape[1] + c
+                for k in users:
+                    sk, wk, _ = self.point_eval(k, xf, lp)
+                    J[self.offsets[k] : self.offsets[k + 1], col] = (sk - base[k][0]) / _H
+                    W[k, col] = (wk - base[k][1]) / _H
+        return J, W
+
+
+def placement_slacks(
+    rigid, gains: AxisGains, min_frequency: float, zeta_range: tuple[float, float]
+) -> np.ndarray:
+    """Normalised slacks of the rigid placement bounds, shape (3,): ω_n ≥ ω_min as
+    log(ω_n/ω_min)/log 2, and ζ ≥ ζ_min, ζ ≤ ζ_max relative to the bound."""
+    w2 = rigid.mu_c * gains.kp - rigid.mu_alpha
+    if w2 <= 0.0:
+        return np.full(3, -1.0 + w2 / max(abs(rigid.mu_alpha), rigid.mu_c * gains.kp, 1e-12))
+    wn = np.sqrt(w2)
+    zeta = rigid.mu_c * gains.kd / (2.0 * wn)
+    zmin, zmax = zeta_range
+    return np.array(
+        [np.log(wn / min_frequency) / np.log(2.0), (zeta - zmin) / zmin, (zmax - zeta) / zmax]
+    )
+
+
+def refine(
+    points: Sequence[DesignPoint],
+    filters: FilterParameters,
+    structure: GainStructure,
+    table0: np.ndarray,
+    criteria: Criteria,
+    *,
+    objective: Literal["bandwidth", "margin"] = "bandwidth",
+    reserve: float = 0.02,
+    point_reserves: Sequence[float] | None = None,
+    min_frequency: float | Sequence[float] = 0.3,
+    zeta_range: tuple[float, float] = (0.3, 2.0),
+    max_iterations: int = 60,
+) -> RefineResult:
+    """Refine the gain table and the free filter parameters (module docstring).
+
+    Parameters
+    ----------
+    points : sequence of DesignPoint
+    filters : FilterParameters
+    structure : GainStructure
+    table0 : ndarray, shape (n_rows, structure.size)
+        Starting free gains (linear values, > 0).
+    criteria : Criteria
+    objective : {"bandwidth", "margin"}
+    reserve : float
+        Normalised slack kept beyond the requirements on the surrogate (0.02 ≈ 0.12 dB, 0.6°).
+    point_reserves : sequence of float, optional
+        Extra reserve per point (e.g. surrogate-vs-engine discrepancies found by verification).
+    min_frequency : float or sequence of float
+        Floor on the rigid closed-loop natural frequency √(μ_c·kp − μ_α) of each slice point,
+        rad/s (keeps the attitude loop from degenerating into rate damping alone).
+    zeta_range : (float, float)
+        Bounds on the rigid closed-loop damping ratio μ_c·kd/(2ω_n) at slice points.
+    max_iterations : int
+        SLSQP iterations per stage.
+    """
+    table0 = np.asarray(table0, dtype=float)
+    if table0.ndim != 2 or table0.shape[1] != structure.size or np.any(table0 <= 0):
+        raise ModelError(
+            f"refine: table0 must have shape (n_rows, {structure.size}) with positive gains;"
+            f" got shape {table0.shape}"
+        )
+    if objective not in ("bandwidth", "margin"):
+        raise ModelError(f"refine: objective must be 'bandwidth' or 'margin'; got {objective!r}")
+    npts = len(points)
+    extra = np.zeros(npts) if point_reserves is None else np.asarray(point_reserves, float)
+    wmin = np.broadcast_to(np.asarray(min_frequency, dtype=float), (npts,))
+    prob = _Problem(
+        points, filters, structure, criteria, table0, reserve + extra, wmin, tuple(zeta_range)
+    )
+    lg0 = np.log(table0)
+    y0 = np.concatenate([filters.x0, lg0.ravel()])
+    nv = y0.size
+    bounds = list(zip(filters.lower, filters.upper, strict=True)) + [
+        (v - _GAIN_SPAN, v + _GAIN_SPAN) for v in lg0.ravel()
+    ]
+    slice_idx = np.array([k for k, p in enumerate(points) if p.kind == "slice"], dtype=int)
+
+    # ---- stage 1: maximin
+    s0, _ = prob.evaluate(y0)
+    z0 = np.append(y0, float(s0.min()))
+
+    def c1(z):
+        return prob.evaluate(z[:nv])[0] - z[nv]
+
+    def j1(z):
+        J, _ = prob.jacobian(z[:nv])
+        return np.hstack([J, -np.ones((J.shape[0], 1))])
+
+    res = minimize(
+        lambda z: -z[nv],
+        z0,
+        jac=lambda z: np.r_[np.zeros(nv), -1.0],
+        method="SLSQP",
+        constraints=[{"type": "ineq", "fun": c1, "jac": j1}],
+        bounds=[*bounds, (-3.0, 3.0)],
+        options={"maxiter": max_iterations, "ftol": 1e-6},
+    )
+    y1 = _best(prob, [y0, res.x[:nv]])
+    t1 = float(prob.evaluate(y1)[0].min())
+    message = f"margin stage: {res.message}"
+    y = y1
+    if objective == "bandwidth" and slice_idx.size and t1 >= 0.0:
+        floor = min(0.0, t1 - 0.005)
+
+        def c2(yy):
+            return prob.evaluate(yy)[0] - floor
+
+        def j2(yy):
+            return prob.jacobian(yy)[0]
+
+        def f2(yy):
+            return -float(np.mean(prob.evaluate(yy)[1][slice_idx]))
+
+        def g2(yy):
+            return -np.mean(prob.jacobian(yy)[1][slice_idx], axis=0)
+
+        res2 = minimize(
+            f2,
+            y1,
+            jac=g2,
+            method="SLSQP",
+            constraints=[{"type": "ineq", "fun": c2, "jac": j2}],
+            bounds=bounds,
+            options={"maxiter": max_iterations, "ftol": 1e-7},
+        )
+        s2 = prob.evaluate(res2.x)[0]
+        if s2.min() >= floor - 1e-4:
+            y = res2.x
+        message += f"; bandwidth stage: {res2.message}"
+    xf, lg = prob.split(y)
+    laws = tuple(prob.law(p, xf, lg) for p in points)
+    margins = tuple(prob.point_eval(k, xf, lg)[2] for k in range(npts))
+    return RefineResult(
+        filters=filters.specs(xf),
+        table=np.exp(lg),
+        laws=laws,
+        margins=margins,
+        worst_slack=float(prob.evaluate(y)[0].min()),
+        stage1_slack=t1,
+        evaluations=prob.evaluations,
+        message=message,
+    )
+
+
+def _best(prob: _Problem, candidates):
+    scores = [float(prob.evaluate(np.asarray(c))[0].min()) for c in candidates]
+    return np.asarray(candidates[int(np.argmax(scores))])
+
+
+def initial_gains(
+    channels: LoopChannels,
+    filters: Sequence[FilterSpec],
+    structure: GainStructure,
+    criteria: Criteria,
+    candidates: Sequence[AxisGains],
+    *,
+    min_frequency: float = 0.3,
+    zeta_range: tuple[float, float] = (0.3, 2.0),
+    max_evaluations: int = 150,
+) -> tuple[np.ndarray, GridMargins]:
+    """Best of ``candidates`` (e.g. rigid placements) on the surrogate, polished by Nelder–Mead
+    on the free gains with the filters fixed; returns (free-gain values, surrogate margins).
+
+    The score is the surrogate merit, capped by the placement slacks of :func:`refine`.
+    """
+    filters = tuple(filters)
+
+    def score(lv):
+        g = structure.gains(np.exp(lv), channels.rigid)
+        gm = grid_margins(channels, DesignLaw(g, filters), criteria)
+        m = gm.merit
+        if gm.stable:
+            m = min(m, float(placement_slacks(channels.rigid, g, min_frequency, zeta_range).min()))
+        return m, gm
+
+    best = None
+    for cand in candidates:
+        lv = np.log(np.maximum(structure.values(cand), 1e-9))
+        m, _ = score(lv)
+        if best is None or m > best[0]:
+            best = (m, lv)
+    res = minimize(
+        lambda lv: -score(lv)[0],
+        best[1],
+        method="Nelder-Mead",
+        options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4},
+    )
+    lv = res.x if -res.fun >= best[0] else best[1]
+    return np.exp(lv), score(lv)[1]

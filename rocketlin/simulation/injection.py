@@ -1,0 +1,384 @@
+"""Time-domain gain and delay margins at a frozen slice, by injection, against the frequency domain.
+
+The loop of :mod:`.loop_model` (linear actuator included, limits off) is closed as
+``cmd(t) = k·law(t − τ − Δτ)`` and simulated from a generic initial state. The injected gain k
+(or extra delay Δτ) is raised step by step from the nominal k = 1 (Δτ = 0) until the response
+diverges; the margin lies between the last stable and the first divergent step. For a linear
+time-invariant loop the closed loop at gain k loses stability exactly where 1 + k·L(jω) = 0 for
+some ω, i.e. at the frequency-domain gain margins (GM at phase crossovers: the smallest
+positive one when raising the gain, the smallest reduction when lowering it), and an extra delay
+destabilises first at Δτ = min PM_i/ω_i over the gain crossovers: the delay margin (domain.md
+§6). :func:`injection_margins` reports both and checks that each frequency-domain margin lies in
+its injection bracket.
+
+**Simulation.** The loop is discretised exactly for a command linear between samples (triangle
+hold, :mod:`._discrete`) with step h; the delayed output is interpolated linearly between
+samples, τ = (N + f)·h. The state is augmented with the N + 1 past outputs, z_{k+1} = F z_k, and
+advanced by powers of F (the response sampled every ``sample_every`` steps is the same sequence).
+The error of the linear hold is O((ωh)²) at frequency ω.
+
+**Divergence.** The envelope of ‖z‖ is taken as its maximum over four equal windows of the
+second half of the run (each window longer than the slowest oscillation of interest) and a
+least-squares line through the logarithms gives the growth rate σ; the run diverges when
+σ > ``growth_tol`` (1/s) or ‖z‖ grows past 10¹⁰ times its start. A generic (seeded random)
+initial state excites every mode.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analysis import stability_margins
+from ..errors import ModelError
+from ..loops import LoopOptions, tvc_loop
+from ..vehicle.model import TimeSlice, Vehicle
+from ._discrete import foh_step
+from .loop_model import loop_model
+
+__all__ = ["InjectionOptions", "MarginBracket", "InjectionMargins", "injection_margins", "diverges"]
+
+_BLOWUP = 1e10
+
+
+@dataclass(frozen=True, kw_only=True)
+class InjectionOptions:
+    """Options of :func:`injection_margins`.
+
+    Parameters
+    ----------
+    loop : LoopOptions
+        Plant, sensors, sampling and gains, as for :func:`rocketlin.loops.tvc_loop` (the
+        frequency-domain margins use the same options).
+    dt : float
+        Simulation step h, s.
+    duration : float
+        Length of each run, s.
+    sample_every : int
+        Steps between the samples used for the divergence test.
+    gain_step_db : float
+        Injection step of the loop gain, dB.
+    max_gain_db : float
+        Largest gain change tried (either direction), dB.
+    delay_step : float
+        Injection step of the extra delay, s.
+    max_delay : float
+        Largest extra delay tried, s.
+    refine : int
+        Bisection steps inside each bracket after stepping (0: the step resolution).
+    growth_tol : float
+        Growth rate above which a run counts as divergent, 1/s.
+    seed : int
+        Seed of the random initial state.
+    """
+
+    loop: LoopOptions = field(default_factory=LoopOptions)
+    dt: float = 1e-3
+    duration: float = 60.0
+    sample_every: int = 10
+    gain_step_db: float = 0.5
+    max_gain_db: float = 30.0
+    delay_step: float = 0.005
+    max_delay: float = 0.5
+    refine: int = 0
+    growth_tol: float = 1e-3
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("dt", "duration", "gain_step_db", "max_gain_db", "delay_step", "max_delay"):
+            if not getattr(self, name) > 0:
+                raise ModelError(
+                    f"InjectionOptions.{name} must be > 0, got {getattr(self, name)!r}"
+                )
+        if int(self.sample_every) < 1 or int(self.refine) < 0:
+            raise ModelError("InjectionOptions: sample_every must be ≥ 1 and refine ≥ 0")
+
+
+@dataclass(frozen=True)
+class MarginBracket:
+    """One margin by injection and its frequency-domain counterpart.
+
+    Attributes
+    ----------
+    kind : {'gain_increase', 'gain_reduction', 'delay'}
+    stable : float
+        Largest injected change that stayed stable (dB, negative for a reduction; s).
+    diverged : float
+        Smallest injected change that diverged; NaN when none did up to the largest tried.
+    frequency_domain : float
+        The frequency-domain margin: smallest positive GM (dB), largest negative GM (dB) or the
+        delay margin (s); ±inf when there is none.
+    limit : float
+        Largest change tried (dB or s, signed like ``stable``).
+    unit : str
+    """
+
+    kind: str
+    stable: float
+    diverged: float
+    frequency_domain: float
+    limit: float
+    unit: str
+
+    @property
+    def resolution(self) -> float:
+        """Width of the bracket (NaN when no divergence was found)."""
+        return abs(self.diverged - self.stable)
+
+    @property
+    def agrees(self) -> bool:
+        """The frequency-domain margin lies in the bracket (or beyond the range tried)."""
+        fd, lo, hi = abs(self.frequency_domain), abs(self.stable), abs(self.diverged)
+        if np.isnan(self.diverged):
+            return fd >= abs(self.limit) - 1e-12
+        return lo - 1e-12 <= fd <= hi + 1e-12
+
+    def to_dict(self) -> dict:
+        """Plain-Python form."""
+        return {
+            "kind": self.kind,
+            "stable": self.stable,
+            "diverged": self.diverged,
+            "frequency_domain": self.frequency_domain,
+            "limit": self.limit,
+            "unit": self.unit,
+            "resolution": self.resolution,
+            "agrees": self.agrees,
+        }
+
+
+@dataclass(frozen=True)
+class InjectionMargins:
+    """Time-domain margins at one slice and the frequency-domain ones of the same loop.
+
+    Attributes
+    ----------
+    vehicle, slice_name, axis : str
+    t : float
+        Flight time, s.
+    delay : float
+        Nominal loop delay τ, s.
+    dt : float
+        Simulation step, s.
+    nominal_stable : bool
+        The nominal loop did not diverge in the time domain.
+    frequency_stable : bool
+        The frequency-domain certificate says the closed loop is stable.
+    gain_increase, gain_reduction, delay_margin : MarginBracket
+    runs : int
+        Simulations made.
+    """
+
+    vehicle: str
+    slice_name: str
+    t: float
+    axis: str
+    delay: float
+    dt: float
+    nominal_stable: bool
+    frequency_stable: bool
+    gain_increase: MarginBracket
+    gain_reduction: MarginBracket
+    delay_margin: MarginBracket
+    runs: int
+
+    @property
+    def brackets(self) -> tuple[MarginBracket, ...]:
+        """The three margins."""
+        return (self.gain_increase, self.gain_reduction, self.delay_margin)
+
+    @property
+    def agrees(self) -> bool:
+        """Stability verdicts match and (if stable) each frequency-domain margin is bracketed."""
+        if self.nominal_stable != self.frequency_stable:
+            return False
+        return not self.nominal_stable or all(b.agrees for b in self.brackets)
+
+    def to_dict(self) -> dict:
+        """Plain-Python form."""
+        return {
+            "vehicle": self.vehicle,
+            "slice": self.slice_name,
+            "t": self.t,
+            "axis": self.axis,
+            "delay": self.delay,
+            "dt": self.dt,
+            "nominal_stable": self.nominal_stable,
+            "frequency_stable": self.frequency_stable,
+            "agrees": self.agrees,
+            "runs": self.runs,
+            **{b.kind: b.to_dict() for b in self.brackets},
+        }
+
+
+def injection_margins(
+    vehicle: Vehicle,
+    time_slice: TimeSlice,
+    *,
+    axis: str = "pitch",
+    options: InjectionOptions | None = None,
+) -> InjectionMargins:
+    """Gain and delay margins by injection at a frozen slice (module docstring).
+
+    Raises
+    ------
+    ModelError
+        The loop cannot be built (see :func:`rocketlin.simulation.loop_model`).
+    """
+    opts = options or InjectionOptions()
+    model = loop_model(vehicle, time_slice, axis=axis, options=opts.loop, actuator=True)
+    g = model.system.subsystem(inputs=[f"cmd.{axis}"], outputs=[model.law_output])
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (g.A, g.B, g.C, g.D))
+    tau = model.delay
+    h = float(opts.dt)
+    phi, g0, g1 = foh_step(a, b, h)
+    rng = np.random.default_rng(opts.seed)
+    runs = 0
+
+    def unstable(gain: float, extra: float) -> bool:
+        nonlocal runs
+        runs += 1
+        f = _closed_loop_map(phi, g0, g1, c, d, gain, (tau + extra) / h)
+        z0 = rng.standard_normal(f.shape[0])
+        return diverges(
+            f,
+            z0,
+            steps=int(round(opts.duration / h)),
+            sample_every=int(opts.sample_every),
+            dt=h,
+            growth_tol=opts.growth_tol,
+        )
+
+    nominal_unstable = unstable(1.0, 0.0)
+    if nominal_unstable:  # no margin to inject from
+        up = down = dly = (np.nan, np.nan)
+    else:
+        up = _bracket(
+            lambda x: unstable(10 ** (x / 20), 0.0),
+            opts.gain_step_db,
+            opts.max_gain_db,
+            opts.refine,
+        )
+        down = _bracket(
+            lambda x: unstable(10 ** (-x / 20), 0.0),
+            opts.gain_step_db,
+            opts.max_gain_db,
+            opts.refine,
+        )
+        dly = _bracket(lambda x: unstable(1.0, x), opts.delay_step, opts.max_delay, opts.refine)
+
+    loop = tvc_loop(vehicle, time_slice, axis=axis, options=opts.loop)
+    report = stability_margins(loop.system, delay=loop.delay)
+    gms = report.gain_margins_db
+    pos, neg = gms[gms > 0], gms[gms < 0]
+    fd_up = float(pos.min()) if pos.size else np.inf
+    fd_down = float(neg.max()) if neg.size else -np.inf
+    fd_delay = float(report.delay_margin)
+    return InjectionMargins(
+        vehicle=vehicle.name,
+        slice_name=time_slice.name,
+        t=float(time_slice.t),
+        axis=axis,
+        delay=tau,
+        dt=h,
+        nominal_stable=not nominal_unstable,
+        frequency_stable=bool(report.stable),
+        gain_increase=MarginBracket("gain_increase", up[0], up[1], fd_up, opts.max_gain_db, "dB"),
+        gain_reduction=MarginBracket(
+            "gain_reduction", -down[0], -down[1], fd_down, -opts.max_gain_db, "dB"
+        ),
+        delay_margin=MarginBracket("delay", dly[0], dly[1], fd_delay, opts.max_delay, "s"),
+        runs=runs,
+    )
+
+
+def diverges(
+    f: np.ndarray,
+    z0: np.ndarray,
+    *,
+    steps: int,
+    sample_every: int,
+    dt: float,
+    growth_tol: float,
+) -> bool:
+    """True when z_{k+1} = F z_k from ``z0`` diverges over ``steps`` steps (module docstring)."""
+    fs = np.linalg.matrix_power(f, sample_every)
+    n_samples = max(8, steps // sample_every)
+    norms = np.empty(n_samples + 1)
+    z = np.array(z0, dtype=float)
+    norms[0] = np.linalg.norm(z)
+    for j in range(1, n_samples + 1):
+        z = fs @ z
+        r = float(np.linalg.norm(z))
+        if not np.isfinite(r) or r > _BLOWUP * norms[0]:
+            return True
+        norms[j] = r
+    half = norms[n_samples // 2 :]
+    windows = np.array_split(half, 4)
+    env = np.log(np.array([w.max() for w in windows]) + 1e-300)
+    centres = np.array([np.mean(x) for x in np.array_split(np.arange(half.size), 4)])
+    slope = np.polyfit(centres * sample_every * dt, env, 1)[0]
+    return bool(slope > growth_tol)
+
+
+def _closed_loop_map(phi, g0, g1, c, d, gain, delay_steps) -> np.ndarray:
+    """F of z_{k+1} = F z_k, z = [x; y_{k−1}, …, y_{k−N−1}], for cmd = gain·law(t − τ)."""
+    n = phi.shape[0]
+    c = c.reshape(n)
+    d = float(d.reshape(()))
+    big_n = int(np.floor(delay_steps + 1e-9))
+    frac = float(delay_steps - big_n) if delay_steps - big_n > 1e-9 else 0.0
+    if big_n == 0:
+        if frac > 0:
+            raise ModelError(
+                "injection: the loop delay is shorter than the step; lower InjectionOptions.dt"
+            )
+        # no delay: v_k = gain·y_k = gain·(c x_k + d v_k) → v_k = gain·c x_k / (1 − gain·d)
+        k = gain / (1.0 - gain * d)
+        lhs = np.eye(n) - k * np.outer(g1.reshape(n), c)
+        rhs = phi + k * np.outer(g0.reshape(n), c)
+        return np.linalg.solve(lhs, rhs)
+    m = big_n + 1
+    size = n + m
+    xs = slice(0, n)
+
+    def past(i: int) -> np.ndarray:  # row selecting y_{k−1−i}
+        row = np.zeros(size)
+        row[n + i] = 1.0
+        return row
+
+    v_k = gain * ((1.0 - frac) * past(big_n - 1) + frac * past(big_n))
+    y_k = np.zeros(size)
+    y_k[xs] = c
+    y_k = y_k + d * v_k
+    if big_n >= 2:
+        v_k1 = gain * ((1.0 - frac) * past(big_n - 2) + frac * past(big_n - 1))
+    else:
+        v_k1 = gain * ((1.0 - frac) * y_k + frac * past(0))
+    f = np.zeros((size, size))
+    f[xs, xs] = phi
+    f[xs, :] += np.outer(g0.reshape(n), v_k) + np.outer(g1.reshape(n), v_k1)
+    f[n, :] = y_k
+    for i in range(1, m):
+        f[n + i, n + i - 1] = 1.0
+    return f
+
+
+def _bracket(unstable, step: float, limit: float, refine: int) -> tuple[float, float]:
+    """(last stable, first unstable) on the grid step, 2·step, … ≤ limit; then bisection."""
+    n = int(np.floor(limit / step + 1e-9))
+    lo = 0.0
+    for j in range(1, n + 1):
+        x = j * step
+        if unstable(x):
+            hi = x
+            for _ in range(refine):
+                mid = 0.5 * (lo + hi)
+                if unstable(mid):
+                    hi = mid
+                else:
+                    lo = mid
+            return lo, hi
+        lo = x
+    return lo, float("nan")

@@ -1,0 +1,180 @@
+"""Charts: each plot function draws on the given axes, returns its artists, and puts markers where
+the analysis says the crossings and critical points are (invariants, not pixel checks)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pytest
+
+from rocketlin.plot import (
+    bode_plot,
+    compress_radius,
+    exclusion_zone,
+    frequency_response,
+    gain_schedule_plot,
+    margin_history_plot,
+    nichols_plot,
+    nyquist_plot,
+    pole_map_plot,
+)
+from rocketlin.plot._mpl import new_figure
+
+from .conftest import ROOT
+
+
+def _crit_distance(phase_deg):
+    """Distance (deg) of a phase from the nearest critical phase −180° + k·360°."""
+    return np.abs((np.asarray(phase_deg) + 180.0 + 180.0) % 360.0 - 180.0)
+
+
+@pytest.fixture(scope="module")
+def response(liftoff_pitch):
+    _, _, loop, sm, modes = liftoff_pitch
+    return frequency_response(loop, modes=modes, extra=[c.frequency for c in sm.report.crossings.all])
+
+
+def test_frequency_response_matches_a_dense_solve_with_the_delay(liftoff_pitch, response):
+    _, _, loop, _, _ = liftoff_pitch
+    sys_ = loop.system
+    w = response.omega[:: max(1, response.omega.size // 40)]
+    n = sys_.A.shape[0]
+    dense = np.array([(sys_.C @ np.linalg.solve(1j * x * np.eye(n) - sys_.A, sys_.B) + sys_.D)[0, 0]
+                      for x in w]) * np.exp(-1j * w * loop.delay)  # fmt: skip
+    got = response.values[:: max(1, response.omega.size // 40)]
+    assert np.allclose(got, dense, rtol=1e-8, atol=1e-12)
+    # and the loop layer's own exact evaluation (frequency elements) agrees
+    assert np.allclose(got, loop.open_loop.response(w)[:, 0, 0], rtol=1e-8, atol=1e-12)
+    assert response.label == "liftoff pitch"
+    assert {m.name for m in response.modes} == {"bend1.pitch", "bend2.pitch", "slosh.prop"}
+    for m in response.modes:  # mode frequencies are grid points, so markers sit on the curve
+        assert np.min(np.abs(response.omega - m.frequency)) <= 1e-12 * m.frequency
+
+
+def test_bode_marks_crossings_on_the_0db_and_critical_phase_lines(liftoff_pitch, response):
+    sm = liftoff_pitch[3]
+    fig = new_figure()
+    ax_m, ax_p = fig.subplots(2, 1, sharex=True)
+    art = bode_plot(response, sm.report, ax=(ax_m, ax_p))
+    assert art["axes"] == (ax_m, ax_p) and art["magnitude"].axes is ax_m and art["phase"].axes is ax_p
+    shown = [c for c in sm.report.crossings.all if response.omega[0] <= c.frequency <= response.omega[-1]]
+    assert len(art["crossings"]) == len(shown) > 0
+    for c, mk in zip(shown, art["crossings"], strict=True):
+        x, y = mk.get_xdata()[0], mk.get_ydata()[0]
+        assert x == pytest.approx(c.frequency)
+        if c.kind == "gain":
+            assert mk.axes is ax_m and abs(y) < 1e-6
+        else:
+            assert mk.axes is ax_p and _crit_distance(y) < 1e-6
+    # a vertical line for each mode on both axes, plus a label
+    assert len(art["modes"]) == 3 * len(response.modes)
+
+
+def test_nichols_critical_points_zones_and_markers(quickstart, liftoff_pitch, response):
+    sm = liftoff_pitch[3]
+    crit = quickstart.criteria
+    fig = new_figure()
+    ax = fig.add_subplot()
+    art = nichols_plot(response, sm.report, ax=ax, criteria=crit)
+    lo, hi = ax.get_xlim()
+    assert hi - lo == pytest.approx(720.0) and lo == pytest.approx(art["offset"])
+    xs = sorted(m.get_xdata()[0] for m in art["critical"])
+    expected = [c for c in -180.0 + 360.0 * np.arange(-4, 4) if lo <= c <= hi]
+    assert xs == pytest.approx(expected) and all(m.get_ydata()[0] == 0.0 for m in art["critical"])
+    assert len(art["zones"]) == len(expected)
+    zone = exclusion_zone(crit, centre_deg=-180.0)
+    assert zone[:, 1].max() == crit.aero_gain_margin_db and zone[:, 1].min() == -crit.rigid_gain_margin_db
+    assert np.ptp(zone[:, 0]) == pytest.approx(2 * crit.phase_margin_deg)
+    for c, mk in zip([c for c in sm.report.crossings.all if c.magnitude_db >= -50], art["crossings"], strict=True):
+        x, y = mk.get_xdata()[0], mk.get_ydata()[0]
+        assert lo - 1e-9 <= x <= hi + 1e-9
+        if c.kind == "gain":
+            assert abs(y) < 1e-6
+        else:
+            assert _crit_distance(x) < 1e-6 and y == pytest.approx(c.magnitude_db, abs=1e-6)
+
+
+def test_nichols_overlays_several_responses_with_one_window(quickstart):
+    from rocketlin.analysis.vehicle import loop_modes
+    from rocketlin.loops import tvc_loop
+
+    resps = [frequency_response(tvc_loop(quickstart, s, axis="pitch"), modes=loop_modes(s, "pitch"))
+             for s in quickstart.slices]  # fmt: skip
+    art = nichols_plot(resps, criteria=quickstart.criteria)
+    assert len(art["curves"]) == 3
+    assert {c.get_label() for c in art["curves"]} == {f"{s.name} pitch" for s in quickstart.slices}
+    assert art["legend"] is not None
+    with pytest.raises(ValueError, match="one each"):
+        nichols_plot(resps, [None])
+
+
+def test_nyquist_compression_and_markers(liftoff_pitch, response):
+    z = np.array([0.5, -2.0 + 0j, 3.0j, 30.0 * np.exp(0.7j), 1e12])
+    c = compress_radius(z, 3.0)
+    assert np.allclose(c[:3], z[:3])  # inside R untouched
+    assert np.allclose(np.angle(c[3:]), np.angle(z[3:]))  # angle kept
+    assert abs(c[3]) == pytest.approx(3.0 * (2 - 3.0 / 30.0)) and abs(c[4]) < 6.0
+    sm = liftoff_pitch[3]
+    art = nyquist_plot(response, sm.report)
+    assert art["critical"].get_xdata()[0] == -1.0
+    for cr, mk in zip([c for c in sm.report.crossings.all if c.frequency > 0], art["crossings"], strict=True):
+        v = complex(mk.get_xdata()[0], mk.get_ydata()[0])
+        if cr.kind == "gain":
+            assert abs(v) == pytest.approx(1.0, abs=1e-6)
+        else:
+            assert abs(v.imag) < 1e-6 and v.real < 0
+
+
+def test_pole_map_marks_unstable_poles():
+    poles = np.array([-1 + 2j, -1 - 2j, 0.5 + 1j, 0.5 - 1j, -3.0])
+    art = pole_map_plot(poles)
+    assert len(art["unstable"].get_xdata()) == 1
+    assert sorted(art["stable"].get_ydata()) == pytest.approx([1 / np.sqrt(5), 1.0])
+    assert art["unstable"].get_ydata()[0] == pytest.approx(-0.5 / np.sqrt(1.25))
+
+
+def test_margin_history_follows_the_results(quickstart):
+    from rocketlin.analysis.vehicle import vehicle_margins
+
+    res = vehicle_margins(quickstart)
+    art = margin_history_plot(res, "rigid_phase_margin", criteria=quickstart.criteria)
+    assert [ln.get_label() for ln in art["lines"]] == ["pitch", "yaw"]
+    pitch = [r for r in res if r.axis == "pitch"]
+    assert list(art["lines"][0].get_xdata()) == [r.t for r in pitch]
+    assert np.allclose(art["lines"][0].get_ydata(), [r.report.classified.rigid_phase_margin_deg for r in pitch])
+    assert art["requirement"].get_ydata()[0] == quickstart.criteria.phase_margin_deg
+    n_failed = sum(not next(v for v in r.report.verdicts if v.name == "rigid_phase_margin").passed for r in res)
+    assert sum(len(m.get_xdata()) for m in art["failed"]) == n_failed
+    n_unstable = sum(not r.report.stable for r in res)
+    assert sum(len(m.get_xdata()) for m in art["unstable"]) == n_unstable
+    delay = margin_history_plot(res, "delay_margin")
+    assert delay["requirement"].get_ydata()[0] == 1000.0 * quickstart.criteria.delay_margin_s  # in ms
+
+
+def test_gain_schedule_breakpoints_are_the_file_values(quickstart):
+    doc = tomllib.loads((ROOT / "vehicles" / "quickstart.toml").read_text())
+    sched = doc["controller"]["schedule"]
+    art = gain_schedule_plot(quickstart.controller, axis="pitch", gain="kd", slice_times=quickstart.times)
+    assert list(art["breakpoints"].get_xdata()) == sched["times"]
+    assert np.allclose(art["breakpoints"].get_ydata(), sched["pitch"]["kd"])
+    assert art["line"].get_xdata()[0] == sched["times"][0]
+
+
+def test_plot_package_does_not_import_matplotlib_until_drawing():
+    code = ("import sys, rocketlin.plot, rocketlin.report, rocketlin.cli;"
+            " rocketlin.cli.build_parser(); print('matplotlib' in sys.modules)")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_no_pyplot_figures_are_created(response):
+    before = None
+    if "matplotlib.pyplot" in sys.modules:
+        before = sys.modules["matplotlib.pyplot"].get_fignums()
+    art = bode_plot(response)
+    assert art["axes"][0].figure.canvas.__class__.__name__ == "FigureCanvasAgg"
+    if before is not None:
+        assert sys.modules["matplotlib.pyplot"].get_fignums() == before

@@ -1,0 +1,194 @@
+"""The report folder: self-contained HTML, PDF, strict JSON, CSV; failures shown; atomic writes."""
+
+from __future__ import annotations
+
+import base64
+import csv
+import io
+import json
+import re
+from html.parser import HTMLParser
+
+import pytest
+
+from rocketlin.report import ReportError, ReportSection, write_report
+from rocketlin.report.tables import format_value
+from rocketlin.report.writer import MARKER
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+class _Tags(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.imgs, self.links, self.scripts, self.ids = [], [], 0, set()
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if "id" in a:
+            self.ids.add(a["id"])
+        if tag == "img":
+            self.imgs.append(a.get("src", ""))
+        elif tag == "a":
+            self.links.append(a.get("href", ""))
+        elif tag in ("script", "link", "iframe"):
+            self.scripts += 1
+
+
+def _parse(path):
+    p = _Tags()
+    p.feed(path.read_text(encoding="utf-8"))
+    return p
+
+
+def test_folder_holds_every_format(liftoff_report):
+    out, files, _ = liftoff_report
+    names = {p.name for p in out.iterdir()}
+    assert {"index.html", "report.pdf", "margins.json", "margins.csv", MARKER} <= names
+    assert set(files.files) <= names
+    assert files.folder == out and files.loops == 3 and files.passed is False
+    assert not [p for p in out.parent.iterdir() if ".tmp-" in p.name or ".old-" in p.name]
+
+
+def test_html_is_self_contained_with_png_images(liftoff_report):
+    out, files, _ = liftoff_report
+    pages = [out / f for f in files.files if f.endswith(".html")]
+    assert len(pages) == 2  # index + one slice page
+    for page in pages:
+        tags = _parse(page)
+        assert tags.scripts == 0
+        text = page.read_text(encoding="utf-8")
+        assert not re.search(r"(src|href)=\"(https?:)?//", text), "page refers to the network"
+        for src in tags.imgs:
+            assert src.startswith("data:image/png;base64,")
+            assert base64.b64decode(src.split(",", 1)[1])[:8] == PNG_SIGNATURE
+        for href in tags.links:  # every local link resolves to a file of the report
+            target = href.split("#")[0]
+            assert (out / target).is_file(), href
+    index = _parse(out / "index.html")
+    assert len(index.imgs) >= 4  # margins vs time, gain schedule, Nichols overlays (pitch, yaw)
+    slice_page = _parse(out / [f for f in files.files if f.startswith("slice_")][0])
+    assert len(slice_page.imgs) == 6  # Bode, Nichols, Nyquist for pitch and yaw; roll failed
+    assert {"pitch", "yaw", "roll"} <= slice_page.ids
+
+
+def test_summary_table_is_coloured_by_the_verdicts(liftoff_report):
+    out, _, results = liftoff_report
+    text = (out / "index.html").read_text(encoding="utf-8")
+    summary = text[text.index('<table class="summary">') :]
+    summary = summary[: summary.index("</table>")]
+    rows = summary.split("<tr>")[2:]
+    assert len(rows) == len(results)
+    for r, row in zip(results, rows, strict=True):
+        if r.report is None:
+            assert "analysis failed" in row and "roll" in row
+            continue
+        n_fail = row.count('class="fail"')
+        assert n_fail >= (0 if r.report.passed else 1)
+        cells = re.findall(r"<td( class=\"\w+\")?( title=\"[^\"]*\")?>([^<]*)</td>", row)
+        for name, unit in (("rigid_phase_margin", "deg"), ("aero_gain_margin", "dB")):
+            v = next(v for v in r.report.verdicts if v.name == name)
+            cell = next(c for c in cells if c[2] == format_value(v.value, unit))
+            assert ("pass" in cell[0]) == v.passed and ("fail" in cell[0]) == (not v.passed)
+
+
+def test_failed_loop_is_shown_with_its_reason_and_the_others_are_complete(liftoff_report):
+    out, files, results = liftoff_report
+    roll = next(r for r in results if r.axis == "roll")
+    assert roll.report is None and roll.error
+    index = (out / "index.html").read_text(encoding="utf-8")
+    assert "Failed analyses" in index and roll.error.split(":")[0] in index
+    page = (out / [f for f in files.files if f.startswith("slice_")][0]).read_text(encoding="utf-8")
+    assert "analysis failed" in page and "Classified margins" in page
+
+
+def test_extra_section_is_in_the_index(liftoff_report):
+    out, _, _ = liftoff_report
+    text = (out / "index.html").read_text(encoding="utf-8")
+    assert "<h2>Extra analysis</h2>" in text and 'id="extra-marker"' in text
+
+
+def test_pdf_has_a_page_per_chart(liftoff_report):
+    out, _, _ = liftoff_report
+    data = (out / "report.pdf").read_bytes()
+    assert data.startswith(b"%PDF")
+    pages = len(re.findall(rb"/Type\s*/Page[^s]", data))
+    # summary table + summary text + margins vs time + schedule + 2 overlays
+    # + slice text page + 3 charts × 2 axes + the extra section's title page
+    assert pages == 6 + 1 + 6 + 1
+
+
+def test_json_is_strict_and_complete(liftoff_report):
+    out, _, results = liftoff_report
+
+    def no_constants(name):
+        raise AssertionError(f"non-standard JSON constant {name}")
+
+    doc = json.loads((out / "margins.json").read_text(), parse_constant=no_constants)
+    assert doc["format"] == "rocketlin-margins" and doc["vehicle"] == "quickstart"
+    assert len(doc["results"]) == len(results)
+    for d, r in zip(doc["results"], results, strict=True):
+        assert (d["slice_name"], d["axis"], d["t"]) == (r.slice_name, r.axis, r.t)
+        if r.report is None:
+            assert d["report"] is None and d["error"] == r.error and d["status"] == "error"
+            continue
+        assert d["report"]["stable"] == r.report.stable
+        assert [v["value"] for v in d["report"]["verdicts"]] == [v.value for v in r.report.verdicts]
+        assert len(d["report"]["crossings"]["gain"]) == len(r.report.crossings.gain)
+        poles = d["report"]["certificate"]["closed_loop_poles"]
+        assert len(poles["real"]) == len(r.report.certificate.closed_loop_poles)
+
+
+def test_csv_has_one_row_per_slice_and_axis(liftoff_report):
+    out, _, results = liftoff_report
+    rows = list(csv.DictReader(io.StringIO((out / "margins.csv").read_text())))
+    assert [(r["slice"], r["axis"]) for r in rows] == [(r.slice_name, r.axis) for r in results]
+    for row, r in zip(rows, results, strict=True):
+        if r.report is None:
+            assert row["status"] == "error" and row["error"] == r.error and row["rigid_phase_margin_deg"] == ""
+        else:
+            cls = r.report.classified
+            assert float(row["rigid_phase_margin_deg"]) == cls.rigid_phase_margin_deg
+            assert float(row["aero_gain_margin_db"]) == cls.aero_gain_margin_db
+            failed = {v.name for v in r.report.verdicts if not v.passed}
+            assert set(filter(None, row["failed_criteria"].split(";"))) == failed
+
+
+def test_formats_subset_and_bad_arguments(tmp_path, quickstart, quick_results):
+    out = tmp_path / "r"
+    files = write_report(quickstart, quick_results, out, formats=["json", "csv"])
+    assert set(files.files) == {"margins.json", "margins.csv"}
+    with pytest.raises(ReportError, match="formats"):
+        write_report(quickstart, quick_results, out, formats=["docx"])
+    with pytest.raises(ReportError, match="ReportSection"):
+        write_report(quickstart, quick_results, out, formats=["json"], extra_sections=["<p>x</p>"])
+    with pytest.raises(ReportError, match="must be str"):
+        ReportSection("t", None)
+
+
+def test_an_existing_report_is_replaced_but_other_folders_are_refused(tmp_path, quickstart, quick_results):
+    out = tmp_path / "r"
+    write_report(quickstart, quick_results, out, formats=["json"])
+    (out / "stale.txt").write_text("old")
+    write_report(quickstart, quick_results, out, formats=["csv"])
+    assert {p.name for p in out.iterdir()} == {"margins.csv", MARKER}
+    other = tmp_path / "mine"
+    other.mkdir()
+    (other / "thesis.tex").write_text("precious")
+    with pytest.raises(ReportError, match="not a rocketlin report"):
+        write_report(quickstart, quick_results, other, formats=["json"])
+    assert (other / "thesis.tex").read_text() == "precious"
+
+
+def test_an_interrupted_run_leaves_the_previous_report_intact(tmp_path, quickstart, quick_results):
+    out = tmp_path / "r"
+    write_report(quickstart, quick_results, out, formats=["json"])
+    before = (out / "margins.json").read_text()
+
+    def interrupt(_label):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_report(quickstart, quick_results[:2], out, formats=["json", "html"], progress=interrupt)
+    assert (out / "margins.json").read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]  # no temporary folders left
