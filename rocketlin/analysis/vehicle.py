@@ -5,6 +5,11 @@ classifier the loop's bending modes (those with shape content in the axis plane:
 pitch; t_y, r_z for yaw) and slosh modes (the slice's tanks), and run
 :func:`rocketlin.analysis.stability_margins` against the vehicle's criteria. A slice that fails
 (bad data, an unbuildable model) is recorded with its error; the others are still computed.
+
+Crossings below ``drift_frequency`` (default 0.1 rad/s) are classified as drift-loop crossings,
+not rigid-body margins: the rigid-body crossover of a launch vehicle lies at 1–4 rad/s and its
+aerodynamic gain-reduction crossing near √μ_α (domain.md §7), while the translation (drift)
+dynamics live at a_x/V and below — a few hundredths of a rad/s over most of the flight.
 """
 
 from __future__ import annotations
@@ -21,7 +26,10 @@ from ._results import ToDict
 from .classify import LoopMode, LoopModes
 from .margins import MarginReport, stability_margins
 
-__all__ = ["SliceMargins", "loop_modes", "slice_margins", "vehicle_margins"]
+__all__ = ["SliceMargins", "loop_modes", "slice_margins", "vehicle_margins", "DRIFT_FREQUENCY"]
+
+DRIFT_FREQUENCY = 0.1
+"""rad/s: default boundary below which crossings belong to the drift loop."""
 
 _PLANE_DOFS = {"pitch": (2, 4), "yaw": (1, 5)}
 
@@ -62,18 +70,32 @@ class SliceMargins(ToDict):
         return self.report is not None and self.report.passed
 
 
-def loop_modes(time_slice: TimeSlice, axis: str, *, drift_frequency: float = 0.0) -> LoopModes:
-    """Bending modes with content in the ``axis`` plane plus the slice's slosh modes."""
+def loop_modes(
+    time_slice: TimeSlice, axis: str, *, drift_frequency: float = DRIFT_FREQUENCY
+) -> LoopModes:
+    """Modes with content in the ``axis`` plane plus the slice's slosh tanks.
+
+    FEM modes declared hydroelastic (``ModeSet.kinds`` ``'slosh:<tank>'``) are judged as slosh
+    modes, the others as bending modes.
+    """
     dofs = _PLANE_DOFS[axis]
-    shapes = time_slice.modes.shapes
+    ms = time_slice.modes
     in_plane = (
-        np.abs(shapes[:, dofs, :]).max(axis=(0, 1)) > 0.0 if shapes.size else np.zeros(0, bool)
+        np.abs(ms.shapes[:, dofs, :]).max(axis=(0, 1)) > 0.0
+        if ms.shapes.size
+        else np.zeros(0, bool)
     )
-    modes = time_slice.modes.select(np.flatnonzero(in_plane))
+    fem = tuple(
+        LoopMode(label, "slosh" if kind.startswith("slosh:") else "bending", float(w), float(z))
+        for label, kind, w, z, keep in zip(
+            ms.labels, ms.kinds, ms.frequencies, ms.damping, in_plane, strict=True
+        )
+        if keep
+    )
     slosh = tuple(
         LoopMode(f"slosh.{s.tank}", "slosh", s.frequency, s.damping) for s in time_slice.slosh
     )
-    return LoopModes.from_mode_set(modes, slosh=slosh, drift_frequency=drift_frequency)
+    return LoopModes(fem + slosh, drift_frequency=drift_frequency)
 
 
 def slice_margins(
@@ -83,7 +105,7 @@ def slice_margins(
     axis: str = "pitch",
     options: LoopOptions | None = None,
     dispersed: bool = False,
-    drift_frequency: float = 0.0,
+    drift_frequency: float = DRIFT_FREQUENCY,
 ) -> SliceMargins:
     """Margins of ``axis`` at ``time_slice``; a rocketlin error is recorded, not raised."""
     try:
@@ -116,13 +138,22 @@ def vehicle_margins(
     axes: Sequence[str] = ("pitch", "yaw"),
     slices: Iterable[TimeSlice] | None = None,
     options: LoopOptions | None = None,
+    dispersed: bool = False,
+    drift_frequency: float = DRIFT_FREQUENCY,
     progress: Callable[[SliceMargins], None] | None = None,
 ) -> tuple[SliceMargins, ...]:
     """Margins of every (slice, axis), slices in flight order; ``progress`` is called after each."""
     out = []
     for s in vehicle.slices if slices is None else slices:
         for axis in axes:
-            result = slice_margins(vehicle, s, axis=axis, options=options)
+            result = slice_margins(
+                vehicle,
+                s,
+                axis=axis,
+                options=options,
+                dispersed=dispersed,
+                drift_frequency=drift_frequency,
+            )
             out.append(result)
             if progress is not None:
                 progress(result)

@@ -166,47 +166,84 @@ def _check_gains(channels: LoopChannels, gains: AxisGains) -> None:
         )
 
 
+@lru_cache(maxsize=2048)
+def _paths_cached(key, t):
+    filters = [FilterSpec(kind=k, params=dict(p), path=path) for k, p, path in key]
+    paths = {}
+    for name in (*CHANNELS, "command"):
+        parts = [_abcd(f, t) for f in filters if f.path == _PATH_OF.get(name, name)]
+        paths[name] = _cascade(parts)
+    return paths
+
+
+def _path_abcd(filters: Sequence[FilterSpec], t: float | None):
+    try:
+        key = tuple((f.kind, _key(f, None)[1], f.path) for f in filters)
+        hash(key)
+    except TypeError:
+        key = None
+    if key is not None:
+        return _paths_cached(key, t)
+    out = {}
+    for name in (*CHANNELS, "command"):
+        out[name] = _cascade([_abcd(f, t) for f in filters if f.path == _PATH_OF.get(name, name)])
+    return out
+
+
 def loop_state_space(channels: LoopChannels, law: DesignLaw):
-    """Delay-free (A, b, c, d) of L for ``law``: shapes (n, n), (n,), (n,), float."""
+    """Delay-free (A, b, c, d) of L for ``law``: shapes (n, n), (n,), (n,), float.
+
+    States: the channels', then each path's filter states (attitude, rate, accel), the
+    integrator (when ki ≠ 0) and the command filter's.
+    """
     _check_gains(channels, law.gains)
     g = law.gains
-    t = channels.t
-    A_h, B_h, C_h, D_h = (np.asarray(x) for x in (channels.A, channels.B, channels.C, channels.D))
-    gains = {"attitude": g.kp, "rate": g.kd, "accel": g.ka}
-    # law: block-diagonal path filters (inputs: the 3 channel outputs), integrator, sum
-    blocks = []
-    for k, name in enumerate(CHANNELS):
-        parts = [_abcd(f, t) for f in law.filters if f.path == _PATH_OF[name]]
-        a, b, c, d = _cascade(parts)
-        blocks.append((k, name, a, b, c, d))
-    sizes = [blk[2].shape[0] for blk in blocks]
+    A_h, B_h, C_h, D_h = channels.A, channels.B, channels.C, channels.D
+    paths = _path_abcd(law.filters, channels.t)
+    gains = (g.kp, g.kd, g.ka)
+    n_h = A_h.shape[0]
+    sizes = [paths[name][0].shape[0] for name in CHANNELS]
     n_f = sum(sizes)
     n_i = 1 if g.ki else 0
-    A_l = np.zeros((n_f + n_i, n_f + n_i))
-    B_l = np.zeros((n_f + n_i, 3))
-    C_l = np.zeros((1, n_f + n_i))
-    D_l = np.zeros((1, 3))
-    off = 0
-    for (k, name, a, b, c, d), size in zip(blocks, sizes, strict=True):
-        sl = slice(off, off + size)
-        A_l[sl, sl] = a
-        B_l[sl, k] = b[:, 0]
-        C_l[0, sl] = gains[name] * c[0]
-        D_l[0, k] = gains[name] * d[0, 0]
+    ca, cb, cc, cd = paths["command"]
+    n_c = ca.shape[0]
+    n = n_h + n_f + n_i + n_c
+    A = np.zeros((n, n))
+    b = np.zeros(n)
+    c = np.zeros(n)
+    A[:n_h, :n_h] = A_h
+    b[:n_h] = B_h
+    # v = Σ_k gain_k·(C_k x_k + D_k y_k) + ki·∫(F_att y_att), y = C_h x_h + D_h u
+    v_row = np.zeros(n)
+    v_d = 0.0
+    off = n_h
+    for k, name in enumerate(CHANNELS):
+        fa, fb, fc, fd = paths[name]
+        m = sizes[k]
+        sl = slice(off, off + m)
+        A[sl, sl] = fa
+        A[sl, :n_h] += np.outer(fb[:, 0], C_h[k])
+        b[sl] = fb[:, 0] * D_h[k]
+        v_row[sl] += gains[k] * fc[0]
+        v_row[:n_h] += gains[k] * fd[0, 0] * C_h[k]
+        v_d += gains[k] * fd[0, 0] * D_h[k]
         if name == "attitude" and n_i:
-            A_l[n_f, sl] = c[0]
-            B_l[n_f, k] = d[0, 0]
-            C_l[0, n_f] = g.ki
-        off += size
-    cmd = _cascade([_abcd(f, t) for f in law.filters if f.path == "command"])
-    A_l, B_l, C_l, D_l = _series((A_l, B_l, C_l, D_l), cmd)
-    # channels (SIMO) then law (MISO)
-    n_h = A_h.shape[0]
-    n_l = A_l.shape[0]
-    A = np.block([[A_h, np.zeros((n_h, n_l))], [B_l @ C_h, A_l]])
-    b = np.concatenate([B_h, B_l @ D_h])
-    c = np.concatenate([(D_l @ C_h)[0], C_l[0]])
-    d = float((D_l @ D_h)[0])
+            i = n_h + n_f
+            A[i, sl] = fc[0]
+            A[i, :n_h] += fd[0, 0] * C_h[k]
+            b[i] += fd[0, 0] * D_h[k]
+            v_row[i] = g.ki
+        off += m
+    # command filter driven by v
+    cs = slice(n_h + n_f + n_i, n)
+    if n_c:
+        A[cs, cs] = ca
+        A[cs, :] += np.outer(cb[:, 0], v_row)
+        b[cs] += cb[:, 0] * v_d
+    c[:] = cd[0, 0] * v_row
+    if n_c:
+        c[cs] += cc[0]
+    d = float(cd[0, 0] * v_d)
     return A, b, c, d
 
 

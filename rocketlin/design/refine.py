@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-from scipy.optimize import minimize
+from scipy.optimize import linprog, minimize
 
 from ..errors import ModelError
 from ..vehicle.model import AxisGains, Criteria, FilterSpec
@@ -136,9 +136,11 @@ class _Problem:
         self.cache: dict = {}
         self.evaluations = 0
         law0 = [self.law(p, fparams.x0, np.log(table0)) for p in self.points]
+        gm0 = [grid_margins(p.channels, lw, criteria) for p, lw in zip(self.points, law0, strict=True)]
+        # each mode keeps the stabilisation it has at the start (continuous slacks)
+        self.intents = [{name: stab for name, stab, _, _ in g.modes} for g in gm0]
         self.sizes = [
-            len(grid_margins(p.channels, lw, criteria).verdicts) + 3 * (p.kind == "slice")
-            for p, lw in zip(self.points, law0, strict=True)
+            len(g.verdicts) + 3 * (p.kind == "slice") for p, g in zip(self.points, gm0, strict=True)
         ]
         self.offsets = np.cumsum([0, *self.sizes])
         self.nf = fparams.size
@@ -151,15 +153,19 @@ class _Problem:
         values = point.blend(np.exp(lg))
         return DesignLaw(self.gs.gains(values, point.channels.rigid), self.fp.specs(xf))
 
-    def point_eval(self, k: int, xf, lg) -> tuple[np.ndarray, float, GridMargins]:
+    def point_eval(
+        self, k: int, xf, lg, *, stability: bool = True
+    ) -> tuple[np.ndarray, float, GridMargins]:
         p = self.points[k]
-        key = (k, xf.tobytes(), np.exp(lg)[list(p.rows)].tobytes())
+        key = (k, xf.tobytes(), np.exp(lg)[list(p.rows)].tobytes(), stability)
         hit = self.cache.get(key)
         if hit is not None:
             return hit
         self.evaluations += 1
         law = self.law(p, xf, lg)
-        gm = grid_margins(p.channels, law, self.criteria)
+        gm = grid_margins(
+            p.channels, law, self.criteria, intents=self.intents[k], stability=stability
+        )
         wc = gm.rigid_crossover
         logwc = float(np.log(wc)) if np.isfinite(wc) and wc > 0 else np.log(1e-3)
         if gm.stable:
@@ -193,11 +199,12 @@ class _Problem:
         n = self.nf + self.ng
         J = np.zeros((self.offsets[-1], n))
         W = np.zeros((len(self.points), n))
+        stable = [b[2].stable for b in base]
         for j in range(self.nf):
             xp = xf.copy()
             xp[j] += _H
             for k in range(len(self.points)):
-                sk, wk, _ = self.point_eval(k, xp, lg)
+                sk, wk, _ = self.point_eval(k, xp, lg, stability=not stable[k])
                 J[self.offsets[k] : self.offsets[k + 1], j] = (sk - base[k][0]) / _H
                 W[k, j] = (wk - base[k][1]) / _H
         for r in range(self.shape[0]):
@@ -207,7 +214,7 @@ class _Problem:
                 lp[r, c] += _H
                 col = self.nf + r * self.shape[1] + c
                 for k in users:
-                    sk, wk, _ = self.point_eval(k, xf, lp)
+                    sk, wk, _ = self.point_eval(k, xf, lp, stability=not stable[k])
                     J[self.offsets[k] : self.offsets[k + 1], col] = (sk - base[k][0]) / _H
                     W[k, col] = (wk - base[k][1]) / _H
         return J, W
@@ -288,58 +295,14 @@ def refine(
     ]
     slice_idx = np.array([k for k, p in enumerate(points) if p.kind == "slice"], dtype=int)
 
-    # ---- stage 1: maximin
-    s0, _ = prob.evaluate(y0)
-    z0 = np.append(y0, float(s0.min()))
-
-    def c1(z):
-        return prob.evaluate(z[:nv])[0] - z[nv]
-
-    def j1(z):
-        J, _ = prob.jacobian(z[:nv])
-        return np.hstack([J, -np.ones((J.shape[0], 1))])
-
-    res = minimize(
-        lambda z: -z[nv],
-        z0,
-        jac=lambda z: np.r_[np.zeros(nv), -1.0],
-        method="SLSQP",
-        constraints=[{"type": "ineq", "fun": c1, "jac": j1}],
-        bounds=[*bounds, (-3.0, 3.0)],
-        options={"maxiter": max_iterations, "ftol": 1e-6},
-    )
-    y1 = _best(prob, [y0, res.x[:nv]])
-    t1 = float(prob.evaluate(y1)[0].min())
-    message = f"margin stage: {res.message}"
+    lower = np.array([b[0] for b in bounds])
+    upper = np.array([b[1] for b in bounds])
+    y1, t1, it1 = _slp_maximin(prob, y0, lower, upper, max_iterations)
+    message = f"margin stage: {it1} iterations, worst slack {t1:.4f}"
     y = y1
     if objective == "bandwidth" and slice_idx.size and t1 >= 0.0:
-        floor = min(0.0, t1 - 0.005)
-
-        def c2(yy):
-            return prob.evaluate(yy)[0] - floor
-
-        def j2(yy):
-            return prob.jacobian(yy)[0]
-
-        def f2(yy):
-            return -float(np.mean(prob.evaluate(yy)[1][slice_idx]))
-
-        def g2(yy):
-            return -np.mean(prob.jacobian(yy)[1][slice_idx], axis=0)
-
-        res2 = minimize(
-            f2,
-            y1,
-            jac=g2,
-            method="SLSQP",
-            constraints=[{"type": "ineq", "fun": c2, "jac": j2}],
-            bounds=bounds,
-            options={"maxiter": max_iterations, "ftol": 1e-7},
-        )
-        s2 = prob.evaluate(res2.x)[0]
-        if s2.min() >= floor - 1e-4:
-            y = res2.x
-        message += f"; bandwidth stage: {res2.message}"
+        y, it2 = _slp_bandwidth(prob, y1, lower, upper, slice_idx, min(0.0, t1), max_iterations)
+        message += f"; bandwidth stage: {it2} iterations"
     xf, lg = prob.split(y)
     laws = tuple(prob.law(p, xf, lg) for p in points)
     margins = tuple(prob.point_eval(k, xf, lg)[2] for k in range(npts))
@@ -355,9 +318,87 @@ def refine(
     )
 
 
-def _best(prob: _Problem, candidates):
-    scores = [float(prob.evaluate(np.asarray(c))[0].min()) for c in candidates]
-    return np.asarray(candidates[int(np.argmax(scores))])
+def _lp_step(J, s, floor_or_none, grad, rho, lo, hi):
+    """Solve the trust-region LP of one SLP iteration; returns (step, predicted value)."""
+    n = J.shape[1]
+    dlo = np.maximum(-rho, lo)
+    dhi = np.minimum(rho, hi)
+    if floor_or_none is None:  # maximin: max τ s.t. s + JΔ ≥ τ
+        c = np.r_[np.zeros(n), -1.0]
+        A = np.hstack([-J, np.ones((J.shape[0], 1))])
+        res = linprog(c, A_ub=A, b_ub=s, bounds=[*zip(dlo, dhi, strict=True), (None, None)],
+                      method="highs")  # fmt: skip
+        if res.status != 0:
+            return np.zeros(n), float(s.min())
+        return res.x[:n], float(res.x[n])
+    # bandwidth: max grad·Δ s.t. s + JΔ ≥ floor
+    res = linprog(-grad, A_ub=-J, b_ub=s - floor_or_none, bounds=list(zip(dlo, dhi, strict=True)),
+                  method="highs")  # fmt: skip
+    if res.status != 0:
+        return np.zeros(n), 0.0
+    return res.x, float(grad @ res.x)
+
+
+def _slp_maximin(prob: _Problem, y0, lower, upper, max_iterations):
+    """Sequential linear programming with a trust region for max_y min_i s_i(y)."""
+    y = np.asarray(y0, dtype=float)
+    t = float(prob.evaluate(y)[0].min())
+    rho = 0.25
+    it = 0
+    for it in range(1, max_iterations + 1):
+        s, _ = prob.evaluate(y)
+        J, _ = prob.jacobian(y)
+        step, tau = _lp_step(J, s, None, None, rho, lower - y, upper - y)
+        predicted = tau - t
+        if predicted <= 1e-6:
+            break
+        y_new = np.clip(y + step, lower, upper)
+        t_new = float(prob.evaluate(y_new)[0].min())
+        actual = t_new - t
+        import os
+        if os.environ.get("DH7_DEBUG"):
+            print("SLP", it, round(t, 4), round(predicted, 4), round(actual, 4), rho)
+        if actual > 0.1 * predicted:
+            y, t = y_new, t_new
+            if actual > 0.6 * predicted:
+                rho = min(2.0 * rho, 1.0)
+        else:
+            rho *= 0.3
+        if rho < 1e-4:
+            break
+    return y, t, it
+
+
+def _slp_bandwidth(prob: _Problem, y0, lower, upper, slice_idx, floor, max_iterations):
+    """SLP with a trust region: maximise mean log ω_c keeping every slack ≥ ``floor``."""
+    y = np.asarray(y0, dtype=float)
+
+    def value(yy):
+        s, lw = prob.evaluate(yy)
+        return float(np.mean(lw[slice_idx])), float(s.min())
+
+    f, _ = value(y)
+    rho = 0.1
+    it = 0
+    for it in range(1, max_iterations + 1):
+        s, _ = prob.evaluate(y)
+        J, W = prob.jacobian(y)
+        grad = np.mean(W[slice_idx], axis=0)
+        step, pred = _lp_step(J, s, floor, grad, rho, lower - y, upper - y)
+        if pred <= 1e-6:
+            break
+        y_new = np.clip(y + step, lower, upper)
+        f_new, s_min = value(y_new)
+        gain = f_new - f
+        if s_min >= floor - 1e-6 and gain > 0.1 * pred:
+            y, f = y_new, f_new
+            if gain > 0.6 * pred:
+                rho = min(2.0 * rho, 1.0)
+        else:
+            rho *= 0.3
+        if rho < 1e-4:
+            break
+    return y, it
 
 
 def initial_gains(

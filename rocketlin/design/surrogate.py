@@ -17,6 +17,11 @@ about a millisecond, from L(jω) on the channels' pole-aware grid (:mod:`rocketl
 It is a surrogate: every design this package returns is verified by the margins engine
 (:func:`rocketlin.analysis.vehicle.slice_margins`); the surrogate only steers the search.
 
+A phase-stabilised mode's slack is also capped by (peak − 1 dB)/6: a lobe that shrinks towards
+0 dB is about to become a gain-stabilised mode failing its −6 dB requirement (the criteria of
+domain.md §6 jump there), and the optimiser should see that coming. With ``intents`` a mode is
+judged by the chosen rule whatever its peak, which makes the slacks continuous for optimisers.
+
 Each criterion gets a normalised **slack** (value − required)/scale, with scale 6 dB for gain
 margins, 30° for phase margins and max(required, 10 ms) for the delay margin; the **merit** of a
 law is its smallest slack for a stable closed loop (squashed into (−1, −0.9] below −0.9) and
@@ -42,6 +47,7 @@ from .law import DesignLaw, loop_response, loop_state_space, path_responses
 __all__ = ["GridVerdict", "GridMargins", "grid_margins", "slack_scale"]
 
 _PHASE_FLOOR = 1e-4
+_PHASE_PEAK_DB = 1.0  # a phase-stabilised mode's peak must stay this far above 0 dB (slack)
 _PADE_TOL = np.radians(0.5)
 
 
@@ -168,11 +174,14 @@ def closed_loop_growth(channels: LoopChannels, law: DesignLaw, omega_top: float)
                 break
         pa, pb, pc, pd = _pade_abcd(float(tau), order)
         n1, n2 = pa.shape[0], A.shape[0]
-        A = np.block([[pa, np.zeros((n1, n2))], [np.outer(b, pc[0]), A]])
+        big = np.zeros((n1 + n2, n1 + n2))
+        big[:n1, :n1] = pa
+        big[n1:, :n1] = np.outer(b, pc[0])
+        big[n1:, n1:] = A
         b2 = np.concatenate([pb[:, 0], b * pd[0, 0]])
         c = np.concatenate([d * pc[0], c])
         d = d * pd[0, 0]
-        b = b2
+        A, b = big, b2
     acl = A - np.outer(b, c) / (1.0 + d)
     lam = np.linalg.eigvals(acl)
     scale = np.maximum(np.abs(lam), 1e-9)
@@ -190,6 +199,8 @@ def grid_margins(
     *,
     dispersed: bool = False,
     response: np.ndarray | None = None,
+    intents: dict[str, str] | None = None,
+    stability: bool = True,
 ) -> GridMargins:
     """Surrogate margins and criteria of ``law`` on ``channels`` (module docstring).
 
@@ -202,6 +213,13 @@ def grid_margins(
         Judge gain and phase margins against the dispersed requirements.
     response : ndarray, optional
         L(jω) on ``channels.omega`` when already computed.
+    intents : dict, optional
+        Mode name → ``'gain'`` or ``'phase'``: judge that mode as gain- or phase-stabilised
+        whatever its peak (optimisers; module docstring). A phase intent also requires the
+        peak to stay ≥ +1 dB, so the mode really is phase-stabilised when it passes.
+    stability : bool
+        Compute the closed-loop eigenvalues; False assumes a stable closed loop (finite
+        differences around a point already known to be stable).
     """
     w = np.asarray(channels.omega)
     lv = loop_response(channels, law) if response is None else np.asarray(response)
@@ -249,8 +267,13 @@ def grid_margins(
             continue
         peak = float(mb.max())
         peak_db = 20.0 * np.log10(max(peak, 1e-300))
-        if peak < 1.0:
+        intent = (intents or {}).get(mode.name)
+        if intent == "gain" or (intent is None and peak < 1.0):
             modes.append((mode.name, mode.kind, "gain", -peak_db, peak_db))
+            continue
+        if peak < 1.0:  # phase intent below 0 dB: continue the phase distance from the peak
+            modes.append((mode.name, mode.kind, "phase",
+                          float(_phase_distance(lb[[int(np.argmax(mb))]])[0]), peak_db))  # fmt: skip
             continue
         dist = np.where(mb >= 1.0, _phase_distance(lb), np.inf)
         best = float(dist.min())
@@ -262,11 +285,9 @@ def grid_margins(
         modes.append((mode.name, mode.kind, "phase", best, peak_db))
 
     top = max([c[0] for c in gains] + [1.0])
-    growth = closed_loop_growth(channels, law, 1.2 * top)
+    growth = closed_loop_growth(channels, law, 1.2 * top) if stability else 0.0
     stable = growth == 0.0
-    verdicts = _verdicts(
-        criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv, channels.delay
-    )
+    verdicts = _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv)
     return GridMargins(
         stable=stable,
         growth=growth,
@@ -279,7 +300,7 @@ def grid_margins(
     )
 
 
-def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv, tau):
+def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv):
     gm_req = criteria.dispersed_gain_margin_db if dispersed else None
     pm_req = criteria.dispersed_phase_margin_deg if dispersed else None
     items = [
@@ -287,8 +308,10 @@ def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv, tau)
         ("rigid_gain_margin", rgm, gm_req or criteria.rigid_gain_margin_db, "dB"),
         ("rigid_phase_margin", pm, pm_req or criteria.phase_margin_deg, "deg"),
     ]
-    for name, kind, stab, margin, _ in modes:
+    peak_of = {}
+    for name, kind, stab, margin, peak_db in modes:
         bend = kind == "bending"
+        peak_of[f"{name}.{stab}_stabilised"] = peak_db
         if stab == "gain":
             req = gm_req or (criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db)
             items.append((f"{name}.gain_stabilised", margin, req, "dB"))
@@ -316,6 +339,11 @@ def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv, tau)
             slack = 2.0 if value > 0 else -2.0
         else:
             slack = min((value - req) / slack_scale(unit, req), 2.0)
-        ok = stable and bool(value >= req)
+        peak = peak_of.get(name)
+        if name.endswith(".phase_stabilised") and peak is not None:
+            slack = min(slack, (peak - _PHASE_PEAK_DB) / 6.0)
+        ok = stable and bool(value >= req) and not (
+            name.endswith(".gain_stabilised") and peak_of.get(name, -np.inf) >= 0.0
+        ) and not (name.endswith(".phase_stabilised") and peak_of.get(name, 1.0) < 0.0)
         out.append(GridVerdict(name, value, float(req), unit, ok, float(slack)))
     return tuple(out)

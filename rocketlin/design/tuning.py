@@ -89,6 +89,13 @@ class FilterParameters:
                     hi.append(np.log(max(rng[1], value)))
         return cls(tuple(filters), tuple(free), np.array(lo), np.array(hi))
 
+    def rebase(self, filters: Sequence[FilterSpec]) -> FilterParameters:
+        """The same free parameters and bounds on new filter values (same kinds, same order)."""
+        filters = tuple(filters)
+        if [f.kind for f in filters] != [f.kind for f in self.base]:
+            raise ModelError("FilterParameters.rebase: the filters must have the same kinds")
+        return FilterParameters(filters, self.free, self.lower, self.upper)
+
     @property
     def size(self) -> int:
         """Number of free parameters."""

@@ -14,7 +14,7 @@ Specification schema: :mod:`rocketlin.dispersions.spec`; sampling:
 :mod:`rocketlin.dispersions.engine`; statistics: :mod:`rocketlin.dispersions.results`.
 """
 
-from ._errors import DispersionSpecError, DispersionStoreError
+from ._errors import DispersionRunError, DispersionSpecError, DispersionStoreError
 from .apply import CaseBuilder, Column, case_columns, dispersed_case
 from .distributions import Discrete, Normal, TruncatedNormal, Uniform
 from .engine import BatchResult, NicholsGrid, SliceTask, evaluate_cases
@@ -42,6 +42,7 @@ from .targets import TARGETS, Target
 __all__ = [
     "DispersionSpecError",
     "DispersionStoreError",
+    "DispersionRunError",
     "Uniform",
     "Normal",
     "TruncatedNormal",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..errors import RocketlinError, VehicleDataError
 
-__all__ = ["DispersionSpecError", "DispersionStoreError"]
+__all__ = ["DispersionSpecError", "DispersionStoreError", "DispersionRunError"]
 
 
 class DispersionSpecError(VehicleDataError):
@@ -13,3 +13,7 @@ class DispersionSpecError(VehicleDataError):
 
 class DispersionStoreError(RocketlinError, ValueError):
     """An output folder of a dispersion run is unreadable or holds a different run."""
+
+
+class DispersionRunError(RocketlinError, RuntimeError):
+    """The executor of a run failed (a worker process died, the cluster went away)."""

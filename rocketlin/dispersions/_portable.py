@@ -20,9 +20,7 @@ def pack(obj: Any) -> Any:
     """A picklable tree describing ``obj``."""
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         init = {f.name: pack(getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.init}
-        rest = {
-            f.name: pack(getattr(obj, f.name)) for f in dataclasses.fields(obj) if not f.init
-        }
+        rest = {f.name: pack(getattr(obj, f.name)) for f in dataclasses.fields(obj) if not f.init}
         return ("dc", type(obj), init, rest)
     if isinstance(obj, MappingProxyType | dict):
         return ("map", [(k, pack(v)) for k, v in obj.items()])

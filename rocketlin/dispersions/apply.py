@@ -73,9 +73,16 @@ class _Work:
         self.cg = np.array(ts.mass.cg, dtype=float)
         self.inertia = np.array(ts.mass.inertia, dtype=float)
         self.thrust = dict(ts.thrust)
-        self.slosh = {s.tank: [float(s.mass), float(s.frequency), float(s.damping)] for s in ts.slosh}
+        self.slosh = {
+            s.tank: [float(s.mass), float(s.frequency), float(s.damping)] for s in ts.slosh
+        }
         a = ts.aero
-        self.aero = {"n_alpha": a.n_alpha, "n_beta": a.n_beta, "cn_alpha": a.cn_alpha, "x_cp": a.x_cp}
+        self.aero = {
+            "n_alpha": a.n_alpha,
+            "n_beta": a.n_beta,
+            "cn_alpha": a.cn_alpha,
+            "x_cp": a.x_cp,
+        }
         self.freq = np.array(ts.modes.frequencies, dtype=float)
         self.damp = np.array(ts.modes.damping, dtype=float)
         self.shapes = np.array(ts.modes.shapes, dtype=float)
@@ -211,7 +218,9 @@ def _apply_one(work: _Work, parameter, items, x: float) -> None:
         return
     for it in items:
         q = work.get(target, it)
-        work.set(target, it, q * x if parameter.apply == "scale" else q + x * parameter.offset_factor)
+        work.set(
+            target, it, q * x if parameter.apply == "scale" else q + x * parameter.offset_factor
+        )
 
 
 def nominal_quantity(parameter, vehicle: Vehicle, time_slice: TimeSlice, item) -> float | None:

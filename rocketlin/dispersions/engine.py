@@ -31,7 +31,7 @@ names; an unstable case fails them all (domain.md §6).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -143,7 +143,9 @@ def _record(case: int, row: np.ndarray, report, n_states: int) -> dict:
     c = report.classified
     metrics = {
         "aero_gain_margin_db": np.inf if c.aero_gain_margin_db is None else c.aero_gain_margin_db,
-        "rigid_gain_margin_db": np.inf if c.rigid_gain_margin_db is None else c.rigid_gain_margin_db,
+        "rigid_gain_margin_db": np.inf
+        if c.rigid_gain_margin_db is None
+        else c.rigid_gain_margin_db,
         "rigid_phase_margin_deg": _num(c.rigid_phase_margin_deg),
         "delay_margin_s": float(report.delay_margin),
         "disk_gain_margin_db": np.nan if report.disk is None else report.disk.gain_margin_db,
@@ -162,7 +164,9 @@ def _record(case: int, row: np.ndarray, report, n_states: int) -> dict:
         if v.name.endswith((".gain_stabilised", ".phase_stabilised")):
             mode, kind = v.name.rsplit(".", 1)
             key = mode
-            required[f"{mode}.{'gain_margin_db' if kind == 'gain_stabilised' else 'phase_margin_deg'}"] = v.required
+            required[
+                f"{mode}.{'gain_margin_db' if kind == 'gain_stabilised' else 'phase_margin_deg'}"
+            ] = v.required
         else:
             key = v.name
             if v.name in _CRITERION_OF:
@@ -201,6 +205,15 @@ def _failed(case: int, row: np.ndarray, message: str) -> dict:
     }
 
 
+def _modes_in_loop(ts: TimeSlice, axis: str, plant):
+    """Bending and slosh modes the plant actually retained (mode truncation, slosh off)."""
+    kept = tuple(plant.mode_frequencies)
+    idx = [i for i, lab in enumerate(ts.modes.labels) if any(k.startswith(lab + ".") for k in kept)]
+    has_slosh = any(k.startswith("slosh.") for k in plant.coordinates)
+    ts = replace(ts, modes=ts.modes.select(idx), slosh=ts.slosh if has_slosh else ())
+    return loop_modes(ts, axis)
+
+
 def evaluate_cases(task: SliceTask, cases, draws) -> BatchResult:
     """Margins of ``cases`` of ``task``.
 
@@ -230,7 +243,7 @@ def evaluate_cases(task: SliceTask, cases, draws) -> BatchResult:
             pl = prepare_loop(loop.system, delay=loop.delay)
             report = stability_margins(
                 pl,
-                modes=loop_modes(ts_c, task.axis),
+                modes=_modes_in_loop(ts_c, task.axis, loop.plant),
                 criteria=vehicle.criteria,
                 dispersed=dispersed,
             )

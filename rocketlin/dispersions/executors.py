@@ -1,12 +1,11 @@
 """Where the batches run: in this process, in a local process pool, or on a Dask cluster.
 
-Every executor takes the same worker function, one shared payload (the slice task, wrapped in
-:class:`~rocketlin.dispersions._portable.Portable` so that frozen objects pickle) and a list of
-batches, and yields the batch results as they complete. Results carry their case indices, so the
-order of completion does not matter.
-
-Every executor takes ``(key, *args)`` batches and a mapping key → payload, so one pool serves
-all the slices and axes of a run.
+Every executor takes the worker function, a mapping key → payload (one slice task per slice and
+axis, wrapped in :class:`~rocketlin.dispersions._portable.Portable` so that frozen objects
+pickle) and a list of ``(key, *args)`` batches, and yields ``(key, result)`` as batches complete:
+one pool serves all the slices and axes of a run. Results carry their case indices, so the order
+of completion does not matter. Whatever the executor, each batch runs on one BLAS thread
+(:mod:`rocketlin.dispersions._blas`), so results are the same bit for bit.
 
 * :class:`SerialExecutor`: one batch after the other, here.
 * :class:`ProcessExecutor` (the default): :class:`concurrent.futures.ProcessPoolExecutor` with
@@ -15,7 +14,9 @@ all the slices and axes of a run.
   cores for the heavy launcher's loops): the workers are started with ``OMP_NUM_THREADS``,
   ``OPENBLAS_NUM_THREADS``, ``MKL_NUM_THREADS`` (and their kin) set to 1 in their environment,
   read by the BLAS when NumPy loads in the new process; the parent's environment is restored as
-  soon as the workers exist.
+  soon as the workers exist. As with any ``spawn`` pool, a script that starts a run must guard
+  its entry point with ``if __name__ == "__main__":`` (notebooks, the CLI and pytest need
+  nothing).
 * :class:`DaskExecutor`: Dask ``distributed`` — a scheduler address (``tcp://host:8786``), or a
   ``Client`` the caller made (e.g. on a ``LocalCluster``). The payload is scattered to every
   worker once; each batch is one task. Dask's nanny already sets one BLAS thread per worker
@@ -29,10 +30,12 @@ import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
 from ..errors import RocketlinError
+from ._errors import DispersionRunError
 
 __all__ = ["Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor", "available_cores"]
 
@@ -117,7 +120,9 @@ class ProcessExecutor(Executor):
         if self.max_workers is not None and not (
             isinstance(self.max_workers, int) and self.max_workers >= 1
         ):
-            raise RocketlinError(f"ProcessExecutor: max_workers must be ≥ 1; got {self.max_workers!r}")
+            raise RocketlinError(
+                f"ProcessExecutor: max_workers must be ≥ 1; got {self.max_workers!r}"
+            )
 
     @property
     def workers(self) -> int:
@@ -136,6 +141,12 @@ class ProcessExecutor(Executor):
         try:
             for fut in as_completed(futures):
                 yield fut.result()
+        except BrokenProcessPool as exc:
+            raise DispersionRunError(
+                "a worker process of the pool died; when a run is started from a script, guard "
+                'its entry point with `if __name__ == "__main__":` (spawned workers import the '
+                f"main module) ({exc})"
+            ) from exc
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
 
@@ -197,13 +208,19 @@ class DaskExecutor(Executor):
 
         with self._client() as client:
             keys = list(payloads)
-            shared = dict(zip(keys, client.scatter([payloads[k] for k in keys], broadcast=True, hash=False), strict=True))
+            shared = dict(
+                zip(
+                    keys,
+                    client.scatter([payloads[k] for k in keys], broadcast=True, hash=False),
+                    strict=True,
+                )
+            )
             futures = [
                 client.submit(_keyed, fn, key, shared[key], *args, pure=False)
                 for key, *args in batches
             ]
             try:
-                for fut in dask_completed(futures):
+                for fut in dask_completed(futures, loop=client.loop):
                     yield fut.result()
             finally:
                 client.cancel(futures)

@@ -244,8 +244,13 @@ class SliceDispersion:
         )
         if not same:
             return False
-        pairs = [(self.cases, other.cases), (self.draws, other.draws), (self.stable, other.stable),
-                 (self.passed, other.passed), (self.unstable_poles, other.unstable_poles)]
+        pairs = [
+            (self.cases, other.cases),
+            (self.draws, other.draws),
+            (self.stable, other.stable),
+            (self.passed, other.passed),
+            (self.unstable_poles, other.unstable_poles),
+        ]
         pairs += [(self.metrics[k], other.metrics[k]) for k in self.metrics]
         pairs += [(self.verdicts[k], other.verdicts[k]) for k in self.verdicts]
         return all(
@@ -334,7 +339,9 @@ class SliceDispersion:
         self, *, percentiles: Sequence[float] = DEFAULT_PERCENTILES, worst: int = 5
     ) -> tuple[MarginStatistics, ...]:
         """Statistics of every metric (module docstring)."""
-        return tuple(self.metric_statistics(m, percentiles=percentiles, worst=worst) for m in self.metrics)
+        return tuple(
+            self.metric_statistics(m, percentiles=percentiles, worst=worst) for m in self.metrics
+        )
 
     def metric_statistics(
         self, metric: str, *, percentiles: Sequence[float] = DEFAULT_PERCENTILES, worst: int = 5
@@ -346,7 +353,9 @@ class SliceDispersion:
         crit = metric_criterion(metric)
         judged = crit is not None and crit in self.verdicts
         pct = {
-            float(p): float(np.percentile(defined, p, method="inverted_cdf")) if defined.size else np.nan
+            float(p): float(np.percentile(defined, p, method="inverted_cdf"))
+            if defined.size
+            else np.nan
             for p in percentiles
         }
         return MarginStatistics(
@@ -360,7 +369,9 @@ class SliceDispersion:
             minimum=float(defined.min()) if defined.size else np.nan,
             mean=float(finite.mean()) if finite.size else np.nan,
             percentiles=pct,
-            fraction_meeting=float(self.meets(metric).mean()) if judged and self.n_cases else np.nan,
+            fraction_meeting=float(self.meets(metric).mean())
+            if judged and self.n_cases
+            else np.nan,
             worst=self.worst_cases(metric, worst),
         )
 

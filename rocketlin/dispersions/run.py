@@ -33,7 +33,7 @@ from ..loops import LoopOptions
 from ..vehicle.model import TimeSlice, Vehicle
 from ._errors import DispersionSpecError, DispersionStoreError
 from ._portable import Portable, pack
-from .engine import NicholsGrid, SliceTask, evaluate_cases, run_batch
+from .engine import NicholsGrid, SliceTask, run_batch
 from .executors import Executor, ProcessExecutor, SerialExecutor
 from .results import DispersionResults, slice_from_records
 from .sampling import case_design
@@ -77,7 +77,9 @@ def resolve_slices(
 
 
 def _identity_row(spec: DispersionSpec, columns) -> np.ndarray:
-    return np.array([1.0 if spec.parameters[c.parameter].apply == "scale" else 0.0 for c in columns])
+    return np.array(
+        [1.0 if spec.parameters[c.parameter].apply == "scale" else 0.0 for c in columns]
+    )
 
 
 def run_dispersions(
@@ -152,26 +154,9 @@ def run_dispersions(
     n = spec.case_count(cases)
     designs = {i: case_design(spec, vehicle, vehicle.slices[i], cases=n) for i in indices}
 
-    store = None
-    if out is not None:
-        identity = {
-            "vehicle": vehicle_fingerprint(vehicle),
-            "spec": spec.fingerprint(),
-            "sampling": spec.sampling,
-            "seed": spec.seed,
-            "n_cases": None if spec.sampling == "random" else n,
-            "loop_options": repr(loop_options),
-            "nichols": repr(nichols),
-        }
-        header = {
-            "rocketlin": __version__,
-            "vehicle": vehicle.name,
-            "vehicle_source": vehicle.source,
-            "spec": spec.to_dict(),
-            "spec_source": spec.source,
-            "n_cases": n,
-        }
-        store = RunStore.open(out, identity=identity, header=header, resume=resume)
+    store = (
+        None if out is None else _open_store(out, vehicle, spec, n, loop_options, nichols, resume)
+    )
 
     entries, payloads, batches, records, responses = {}, {}, [], {}, {}
     todo_total = 0
@@ -203,7 +188,9 @@ def run_dispersions(
             todo = [c for c in range(-1, n) if c not in done]
             if -1 in todo:  # the nominal vehicle, computed here
                 todo.remove(-1)
-                nominal = run_batch(Portable(task), [-1], _identity_row(spec, design.columns)[None, :])
+                nominal = run_batch(
+                    Portable(task), [-1], _identity_row(spec, design.columns)[None, :]
+                )
                 records[key][-1] = nominal.records[0]
                 responses[key].update(nominal.nichols)
                 if store is not None:
@@ -250,6 +237,27 @@ def run_dispersions(
     )
 
 
+def _open_store(out, vehicle, spec, n, loop_options, nichols, resume) -> RunStore:
+    identity = {
+        "vehicle": vehicle_fingerprint(vehicle),
+        "spec": spec.fingerprint(),
+        "sampling": spec.sampling,
+        "seed": spec.seed,
+        "n_cases": None if spec.sampling == "random" else n,  # random cases do not depend on n
+        "loop_options": repr(loop_options),
+        "nichols": repr(nichols),
+    }
+    header = {
+        "rocketlin": __version__,
+        "vehicle": vehicle.name,
+        "vehicle_source": vehicle.source,
+        "spec": spec.to_dict(),
+        "spec_source": spec.source,
+        "n_cases": n,
+    }
+    return RunStore.open(out, identity=identity, header=header, resume=resume)
+
+
 def _default_batch(total: int, executor: Executor) -> int:
     workers = executor.workers or 4
     if isinstance(executor, SerialExecutor):
@@ -270,7 +278,9 @@ def load_results(out: str | Path, *, nichols: bool = True) -> DispersionResults:
     try:
         spec = spec_from_dict(m["spec"], source=m.get("spec_source", str(out)))
     except (KeyError, RocketlinError) as exc:
-        raise DispersionStoreError(f"{out}: the manifest's specification is unreadable ({exc})") from None
+        raise DispersionStoreError(
+            f"{out}: the manifest's specification is unreadable ({exc})"
+        ) from None
     slices = []
     for key, entry in m.get("entries", {}).items():
         recs = list(store.records(key).values())

@@ -83,7 +83,9 @@ def unit_design(
 
         return qmc.LatinHypercube(d=n_col, rng=np.random.default_rng(seed)).random(n_cases)
     if sampling != "random":
-        raise DispersionSpecError(f"unit_design: sampling must be 'random' or 'lhs'; got {sampling!r}")
+        raise DispersionSpecError(
+            f"unit_design: sampling must be 'random' or 'lhs'; got {sampling!r}"
+        )
     groups: dict[int, list[int]] = {}
     for j, c in enumerate(columns):
         groups.setdefault(c.parameter, []).append(j)

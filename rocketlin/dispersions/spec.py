@@ -89,7 +89,16 @@ __all__ = [
 
 Sampling = Literal["random", "lhs", "corners"]
 _SAMPLINGS = ("random", "lhs", "corners")
-_SPEC_KEYS = {"sampling", "seed", "cases", "criteria", "units", "corners", "corner_sigma", "parameters"}
+_SPEC_KEYS = {
+    "sampling",
+    "seed",
+    "cases",
+    "criteria",
+    "units",
+    "corners",
+    "corner_sigma",
+    "parameters",
+}
 _PARAM_KEYS = {"name", "target", "apply", "shared", "distribution"}
 _DIST_KEYS = {
     "uniform": ("low", "high"),
@@ -186,7 +195,9 @@ class DispersionSpec:
             )
         if not (isinstance(self.seed, int) and not isinstance(self.seed, bool) and self.seed >= 0):
             raise DispersionSpecError(f"{where}.seed: expected an integer ≥ 0; got {self.seed!r}")
-        if not (isinstance(self.cases, int) and not isinstance(self.cases, bool) and self.cases >= 1):
+        if not (
+            isinstance(self.cases, int) and not isinstance(self.cases, bool) and self.cases >= 1
+        ):
             raise DispersionSpecError(f"{where}.cases: expected an integer ≥ 1; got {self.cases!r}")
         if self.criteria not in ("dispersed", "nominal"):
             raise DispersionSpecError(
@@ -233,14 +244,20 @@ class DispersionSpec:
         return self.cases if cases is None else int(cases)
 
     def with_options(
-        self, *, sampling: Sampling | None = None, seed: int | None = None, cases: int | None = None
+        self,
+        *,
+        sampling: Sampling | None = None,
+        seed: int | None = None,
+        cases: int | None = None,
+        corners: Iterable[str] | None = None,
     ) -> DispersionSpec:
-        """A copy with other sampling settings."""
+        """A copy with other sampling settings (validated again)."""
         return replace(
             self,
             sampling=self.sampling if sampling is None else sampling,
             seed=self.seed if seed is None else seed,
             cases=self.cases if cases is None else cases,
+            corners=self.corners if corners is None else tuple(corners),
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -335,7 +352,12 @@ def _distribution(table: Mapping[str, Any], base: str, tag: str) -> Distribution
                 f"(it takes {list(_DIST_KEYS[kind])})"
             )
     args = {k: table[k] for k in _DIST_KEYS[kind] if k in table}
-    cls = {"uniform": Uniform, "normal": Normal, "truncnormal": TruncatedNormal, "discrete": Discrete}
+    cls = {
+        "uniform": Uniform,
+        "normal": Normal,
+        "truncnormal": TruncatedNormal,
+        "discrete": Discrete,
+    }
     return cls[kind](**args, where=f"{base}{tag}")
 
 

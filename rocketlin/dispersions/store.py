@@ -59,7 +59,9 @@ class RunStore:
 
     # ----------------------------------------------------------------- opening
     @classmethod
-    def open(cls, root: str | Path, *, identity: dict, header: dict, resume: bool = True) -> RunStore:
+    def open(
+        cls, root: str | Path, *, identity: dict, header: dict, resume: bool = True
+    ) -> RunStore:
         """Create or reopen ``root`` for a run with ``identity``.
 
         Parameters
@@ -105,7 +107,13 @@ class RunStore:
                 n_cases = max(n_cases, old.get("n_cases", 0))
             else:
                 cls._clear(root, old)
-        manifest = {"format": FORMAT, **header, "n_cases": n_cases, "identity": identity, "entries": entries}
+        manifest = {
+            "format": FORMAT,
+            **header,
+            "n_cases": n_cases,
+            "identity": identity,
+            "entries": entries,
+        }
         store = cls(root, manifest)
         _write_json_atomic(path, manifest)
         return store
@@ -160,7 +168,9 @@ class RunStore:
         """Finished records of ``key`` by case index."""
         return {r["case"]: r for r in self._lines(key)}
 
-    def nichols(self, key: str, cases: set[int] | None = None) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    def nichols(
+        self, key: str, cases: set[int] | None = None
+    ) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         """Stored responses of ``key`` (only ``cases`` when given)."""
         folder = self.root / f"{key}.nichols"
         out: dict[int, tuple[np.ndarray, np.ndarray]] = {}

@@ -121,9 +121,13 @@ def nichols_cloud_figure(sd, *, min_db: float = -40.0, max_db: float = 40.0):
             continue
         (unstable_segs if case in unstable else stable_segs).extend(_nichols_pieces(w, lv))
     if stable_segs:
-        ax.add_collection(LineCollection(stable_segs, colors=_CLOUD_COLOUR, linewidths=0.5, alpha=0.15))
+        ax.add_collection(
+            LineCollection(stable_segs, colors=_CLOUD_COLOUR, linewidths=0.5, alpha=0.15)
+        )
     if unstable_segs:
-        ax.add_collection(LineCollection(unstable_segs, colors=FAIL_COLOUR, linewidths=0.5, alpha=0.3))
+        ax.add_collection(
+            LineCollection(unstable_segs, colors=FAIL_COLOUR, linewidths=0.5, alpha=0.3)
+        )
     if -1 in responses:
         for piece in _nichols_pieces(*responses[-1]):
             ax.plot(piece[:, 0], piece[:, 1], color="black", linewidth=1.4)
@@ -185,7 +189,7 @@ def histogram_figure(sd, metrics: Sequence[str] = LOOP_METRICS, *, bins: int = 3
         if nom is not None and np.isfinite(nom):
             ax.axvline(nom * scale, color="black", linewidth=1.0, label="nominal")
         ax.legend(fontsize=6, loc="best")
-    for ax in axes[len(metrics):]:
+    for ax in axes[len(metrics) :]:
         ax.set_visible(False)
     fig.suptitle(
         f"Margins of the {int((sd.stable & sd.ok).sum())} stable cases of {sd.n_cases} — {_title(sd)}",
@@ -205,7 +209,9 @@ def _stats_table(sd) -> str:
         p = st.percentiles
         meet = "—" if math.isnan(st.fraction_meeting) else f"{100 * st.fraction_meeting:.1f} %"
         ok = st.fraction_meeting == 1.0
-        cls = "" if math.isnan(st.fraction_meeting) else (' class="pass"' if ok else ' class="fail"')
+        cls = (
+            "" if math.isnan(st.fraction_meeting) else (' class="pass"' if ok else ' class="fail"')
+        )
         worst = f"#{st.worst[0].case}" if st.worst else "—"
         cells = [
             f'<td class="l">{_esc(st.metric)}</td>', f"<td>{_esc(st.unit)}</td>",
@@ -219,7 +225,7 @@ def _stats_table(sd) -> str:
 
 
 def _worst_table(sd, k: int) -> str:
-    rows = ["<table><tr><th>margin</th><th>case</th><th>value</th><th class=\"l\">draws</th></tr>"]
+    rows = ['<table><tr><th>margin</th><th>case</th><th>value</th><th class="l">draws</th></tr>']
     for metric in LOOP_METRICS:
         if metric not in sd.metrics:
             continue

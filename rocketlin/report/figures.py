@@ -162,7 +162,7 @@ def overlay_figure(views: Sequence, criteria: Criteria, axis: str):
         cmap = colormaps["viridis"]
         colours = [cmap(i / max(len(vs) - 1, 1)) for i in range(len(vs))]
         nichols_plot([v.response for v in vs], [v.result.report for v in vs], ax=ax, criteria=criteria,
-                     colours=colours, mark_modes=False, mark_crossings=False)  # fmt: skip
+                     colours=colours, mark_modes=False, mark_crossings=False, min_db=-30.0)  # fmt: skip
     fig.suptitle(f"Nichols overlay — all slices, {axis}", fontsize=10)
     return fig
 
@@ -190,6 +190,7 @@ def summary_figure(vehicle: Vehicle, results: Sequence):
                          loc="upper center", cellLoc="center")  # fmt: skip
         table.auto_set_font_size(False)
         table.set_fontsize(7)
+        table.auto_set_column_width(list(range(3 + len(SUMMARY_COLUMNS))))
         table.scale(1.0, 1.25)
     errors = [r for r in results if r.report is None]
     if errors:

@@ -159,7 +159,6 @@ def margin_rows(result) -> tuple[MarginRow, ...]:
         return ()
     rows: list[MarginRow] = []
     cls = rep.classified
-    descriptive = "" if rep.stable else "closed loop unstable: descriptive only"
 
     def add(item, kind, value, unit, freq, vname, note=""):
         v = _verdict(rep, vname) if vname else None
@@ -184,7 +183,7 @@ def margin_rows(result) -> tuple[MarginRow, ...]:
                 f"ω = {m.frequency:.4g} rad/s ({m.frequency / (2 * np.pi):.3g} Hz), peak {m.peak_db:.1f} dB")  # fmt: skip
     add("delay margin", "delay", rep.delay_margin, "s",
         None if not np.isfinite(rep.delay_margin_frequency) else rep.delay_margin_frequency,
-        "delay_margin", descriptive if not rep.stable else "")  # fmt: skip
+        "delay_margin")  # fmt: skip
     disk = rep.disk
     add("disk gain margin", "disk", None if disk is None else disk.gain_margin_db, "dB",
         None if disk is None or not np.isfinite(disk.frequency) else disk.frequency, "disk_gain_margin")  # fmt: skip

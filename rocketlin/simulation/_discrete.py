@@ -7,8 +7,8 @@ constant gives
     expm([[A, B, 0], [0, 0, I], [0, 0, 0]]·h) = [[Φ, Γ₁, Γ₂], [0, I, hI], [0, 0, I]],
     x_{k+1} = Φ x_k + (Γ₁ − Γ₂/h) u_k + (Γ₂/h) u_{k+1}
 
-exactly (Franklin, Powell & Workman, *Digital Control of Dynamic Systems*, 3rd ed., 1998,
-§6.3.2, triangle-hold equivalent). The model is frozen over the step; the simulation updates it
+exactly (the triangle-hold equivalent; Franklin, Powell & Workman, *Digital Control of
+Dynamic Systems*, 3rd ed., 1998, ch. 6). The model is frozen over the step; the simulation updates it
 between steps (frozen-interval discretisation of the time-varying model).
 """
 

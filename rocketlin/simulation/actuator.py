@@ -15,9 +15,9 @@ The linear actuator models of :mod:`rocketlin.blocks.actuators` become, with lim
 Within the limits the model is the linear block exactly. It is integrated by the classical
 fourth-order Runge–Kutta method with the command linear over each step; the limits are enforced
 on the stage derivatives and on the result of each step. Describing-function gain reduction of
-the same limits (frequency domain) is :mod:`rocketlin.blocks.describing`; the saturation models
-follow the usual servo descriptions (Gelb & Vander Velde, *Multiple-Input Describing Functions
-and Nonlinear System Design*, 1968, ch. 2).
+the same limits (frequency domain) is :mod:`rocketlin.blocks.describing` (saturation and rate
+limiting as treated by Gelb & Vander Velde, *Multiple-Input Describing Functions and Nonlinear
+System Design*, 1968).
 """
 
 from __future__ import annotations
@@ -72,6 +72,8 @@ class LimitedActuator:
             value = getattr(self, name)
             if value is not None and not value > 0:
                 raise ModelError(f"actuator {name} must be > 0 (rad/s, rad) or None, got {value!r}")
+            if value is not None:
+                object.__setattr__(self, name, float(value))
 
     @classmethod
     def from_spec(

@@ -21,7 +21,8 @@ u = (δ, δ̇, δ̈, α_w). The step h is shortened so that the loop delay is at
 ``tvc.{axis}.delta_dot``, actuator command ``cmd.{axis}``, angle of attack ``{axis}.alpha``, the
 load indicator ``{axis}.qbar_alpha`` = q̄·α (Pa·rad), the wind speed and angle, and bending
 deflections ``{station}.{axis}.deflection`` (m). A run whose state norm passes
-``divergence_limit`` stops there and is marked diverged.
+``divergence_limit``, or whose attitude error passes ``attitude_limit``, stops there and is
+marked diverged.
 """
 
 from __future__ import annotations
@@ -69,6 +70,9 @@ class SimulationOptions:
         Stations whose bending deflection is output (default: the vehicle's sensor stations).
     divergence_limit : float
         Stop when the state norm exceeds this (states in SI units).
+    attitude_limit : float
+        Stop when the attitude error exceeds this, rad (the linear model no longer holds; with
+        the actuator on its limits a loss of control stays finite but is a divergence).
     extra_gain : float
         Loop gain multiplier (1: nominal), for time-domain what-if runs.
     extra_delay : float
@@ -83,11 +87,19 @@ class SimulationOptions:
     limits: bool = True
     deflection_stations: tuple[str, ...] | None = None
     divergence_limit: float = 1e6
+    attitude_limit: float = 0.5
     extra_gain: float = 1.0
     extra_delay: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("dt", "frozen_interval", "knot_spacing", "output_step", "divergence_limit"):
+        for name in (
+            "dt",
+            "frozen_interval",
+            "knot_spacing",
+            "output_step",
+            "divergence_limit",
+            "attitude_limit",
+        ):
             if not getattr(self, name) > 0:
                 raise ModelError(
                     f"SimulationOptions.{name} must be > 0, got {getattr(self, name)!r}"
@@ -275,9 +287,20 @@ def simulate(
     return _run(vehicle.name, model, act, wind, opts, float(t_start), float(t_end), stations)
 
 
-def _run(name, model: ScheduledLoop, act: LimitedActuator, wind, opts, t0, t1, stations):
-    axis = model.axis
-    tau = model.delay + opts.extra_delay
+@dataclass(frozen=True)
+class _Timing:
+    """Step h, step count, delay as (N + f)·h, steps per frozen interval and per output."""
+
+    h: float
+    n_steps: int
+    big_n: int
+    frac: float
+    sub: int
+    every: int
+    notes: tuple[str, ...]
+
+
+def _timing(tau: float, opts: SimulationOptions, t0: float, t1: float) -> _Timing:
     h = float(opts.dt)
     notes = []
     if 0.0 < tau < h:
@@ -289,9 +312,29 @@ def _run(name, model: ScheduledLoop, act: LimitedActuator, wind, opts, t0, t1, s
     h = (t1 - t0) / n_steps
     big_n = int(np.floor(tau / h + 1e-9))
     frac = tau / h - big_n if tau / h - big_n > 1e-9 else 0.0
-    sub = max(1, int(round(opts.frozen_interval / h)))
-    every = max(1, int(round(opts.output_step / h)))
+    return _Timing(
+        h=h,
+        n_steps=n_steps,
+        big_n=big_n,
+        frac=frac,
+        sub=max(1, int(round(opts.frozen_interval / h))),
+        every=max(1, int(round(opts.output_step / h))),
+        notes=tuple(notes),
+    )
 
+
+def _run(name, model: ScheduledLoop, act: LimitedActuator, wind, opts, t0, t1, stations):
+    axis = model.axis
+    tau = model.delay + opts.extra_delay
+    timing = _timing(tau, opts, t0, t1)
+    h, n_steps, big_n, frac, sub, every = (
+        timing.h,
+        timing.n_steps,
+        timing.big_n,
+        timing.frac,
+        timing.sub,
+        timing.every,
+    )
     inputs = model.inputs
     order = [f"tvc.{axis}.delta", f"tvc.{axis}.delta_dot", f"tvc.{axis}.delta_ddot"]
     order.append(f"wind.{axis}.alpha")
@@ -347,7 +390,7 @@ def _run(name, model: ScheduledLoop, act: LimitedActuator, wind, opts, t0, t1, s
     n_rate = n_pos = 0
     diverged_at = None
     last = 0
-    limit = opts.divergence_limit
+    limit, theta_limit = opts.divergence_limit, opts.attitude_limit
     for start in range(0, n_steps, sub):
         stop = min(start + sub, n_steps)
         tm = t0 + h * 0.5 * (start + stop)
@@ -362,8 +405,8 @@ def _run(name, model: ScheduledLoop, act: LimitedActuator, wind, opts, t0, t1, s
             delta, rate, acc = act.outputs(a_state, v_next)
             if act.rate_limit is not None or act.position_limit is not None:
                 on_rate, on_pos = act.limited(a_state, v_next)
-                n_rate += on_rate
-                n_pos += on_pos
+                n_rate += int(on_rate)
+                n_pos += int(on_pos)
             u_next = np.array([delta, rate, acc, alpha_w[k + 1]])
             x = step_map @ np.concatenate((x, u_k, u_next))
             hist[k + 1] = float(c_law @ x + d_law @ u_next)
@@ -373,7 +416,7 @@ def _run(name, model: ScheduledLoop, act: LimitedActuator, wind, opts, t0, t1, s
                 rec[last, : i_mon.size] = (c @ x + d4 @ u_next)[i_mon]
                 rec[last, i_mon.size :] = delta, rate, v_next
                 norm = float(np.linalg.norm(x))
-                if not np.isfinite(norm) or norm > limit:
+                if not np.isfinite(norm) or norm > limit or abs(rec[last, 0]) > theta_limit:
                     diverged_at = float(times[k + 1])
                     break
         if diverged_at is not None:
@@ -413,10 +456,10 @@ def _run(name, model: ScheduledLoop, act: LimitedActuator, wind, opts, t0, t1, s
         wind=wind,
         diverged=diverged_at is not None,
         diverged_at=diverged_at,
-        rate_limited=n_rate / steps_done,
-        position_limited=n_pos / steps_done,
+        rate_limited=float(n_rate / steps_done),
+        position_limited=float(n_pos / steps_done),
         limits=(act.rate_limit, act.position_limit),
-        notes=tuple(notes) + _station_notes(stations, signals, axis),
+        notes=timing.notes + _station_notes(stations, signals, axis),
     )
 
 

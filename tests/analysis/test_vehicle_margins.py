@@ -58,3 +58,12 @@ def test_a_failing_slice_keeps_the_others():
     assert results[0].report is not None and results[2].report is not None
     single = slice_margins(vehicle, bad)
     assert single.error == results[1].error
+
+
+def test_hydroelastic_fem_modes_are_judged_as_slosh():
+    v = load_vehicle(ROOT / "vehicles" / "quickstart.toml")
+    s = v.slices[0]
+    kinds = tuple("slosh:prop" if lab == "bend1.pitch" else "bending" for lab in s.modes.labels)
+    hydro = dataclasses.replace(s, modes=dataclasses.replace(s.modes, kinds=kinds), slosh=())
+    modes = {m.name: m.kind for m in loop_modes(hydro, "pitch").modes}
+    assert modes == {"bend1.pitch": "slosh", "bend2.pitch": "bending"}

@@ -33,7 +33,9 @@ def perturbed_quickstart(tmp_path: Path, *, axis: str = "pitch", scale: float = 
 @pytest.mark.parametrize(("vehicle", "baseline"), [("quickstart", "quickstart.toml"),
                                                    ("heavy_launcher", "heavy_launcher.json")])  # fmt: skip
 def test_committed_baselines_hold(vehicle, baseline, capsys):
-    code = main(["baseline", "check", str(ROOT / "vehicles" / f"{vehicle}.toml"), str(BASELINES / baseline)])
+    code = main(
+        ["baseline", "check", str(ROOT / "vehicles" / f"{vehicle}.toml"), str(BASELINES / baseline)]
+    )
     out = capsys.readouterr().out
     assert code == EXIT_OK, out
     assert "baseline check passed" in out
@@ -47,7 +49,11 @@ def test_a_scaled_gain_fails_the_check_and_names_the_moved_margins(tmp_path, cap
     out = capsys.readouterr().out
     assert code == EXIT_CRITERIA
     assert "baseline check FAILED" in out
-    rows = [line.split() for line in out.splitlines() if line.split()[:1] in (["liftoff"], ["max-q"], ["burnout"])]
+    rows = [
+        line.split()
+        for line in out.splitlines()
+        if line.split()[:1] in (["liftoff"], ["max-q"], ["burnout"])
+    ]
     moved = {(r[0], r[1], r[2]) for r in rows if r[-1] == "MOVED"}
     assert ("liftoff", "pitch", "rigid_gain_margin") in moved
     assert ("liftoff", "pitch", "aero_gain_margin") in moved
@@ -70,7 +76,10 @@ def test_save_then_check_round_trip(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "max-q" in out and "liftoff" not in out.split("---")[-1].split("baseline check")[0]
     # the perturbed vehicle moves max-q pitch gain margins by 1.94 dB > 0.5 dB
-    assert main(["baseline", "check", str(perturbed_quickstart(tmp_path)), str(target)]) == EXIT_CRITERIA
+    assert (
+        main(["baseline", "check", str(perturbed_quickstart(tmp_path)), str(target)])
+        == EXIT_CRITERIA
+    )
 
 
 def test_bad_input_exits_2(tmp_path, capsys):
@@ -78,7 +87,13 @@ def test_bad_input_exits_2(tmp_path, capsys):
     assert main(["baseline", "check", vehicle, str(tmp_path / "none.toml")]) == EXIT_BAD_INPUT
     assert "not found" in capsys.readouterr().err
     assert main(["baseline", "save", vehicle, "-o", str(tmp_path / "b.txt")]) == EXIT_BAD_INPUT
-    assert main(["baseline", "save", vehicle, "-o", str(tmp_path / "b.toml"), "--axes", "roll,pitchh"]) == EXIT_BAD_INPUT
-    assert main(["baseline", "save", vehicle, "-o", str(tmp_path / "b.toml"), "--slices", "orbit"]) == EXIT_BAD_INPUT
+    assert (
+        main(["baseline", "save", vehicle, "-o", str(tmp_path / "b.toml"), "--axes", "roll,pitchh"])
+        == EXIT_BAD_INPUT
+    )
+    assert (
+        main(["baseline", "save", vehicle, "-o", str(tmp_path / "b.toml"), "--slices", "orbit"])
+        == EXIT_BAD_INPUT
+    )
     err = capsys.readouterr().err
     assert "pitchh" in err and "orbit" in err

@@ -23,7 +23,9 @@ def test_margins_prints_every_classified_margin_of_the_slice(capsys):
     for m in r.report.classified.modes:
         row = next(line for line in lines if line.strip().startswith(m.name))
         assert f"{m.stabilisation})" in row
-        assert ("FAIL" in row) != next(x for x in r.report.verdicts if x.name.startswith(m.name)).passed
+        assert ("FAIL" in row) != next(
+            x for x in r.report.verdicts if x.name.startswith(m.name)
+        ).passed
     pm = next(line for line in lines if line.strip().startswith("rigid phase margin"))
     assert f"{r.report.classified.rigid_phase_margin_deg:.1f}°" in pm
     assert "closed-loop stability" in out and "slice  t [s]" not in out  # no summary for one loop

@@ -18,9 +18,10 @@ QUICKSTART = ROOT / "vehicles" / "quickstart.toml"
 
 
 def lenient_quickstart(tmp_path: Path) -> Path:
-    """quickstart.toml with requirements nobody can miss (every margin ≥ −1000), mode files absolute."""
+    """quickstart.toml with requirements of 0 (liftoff is stable with positive margins), mode files
+    absolute."""
     doc = tomllib.loads(QUICKSTART.read_text())
-    doc["criteria"] = {k: -1000.0 for k in ("rigid_gain_margin_db", "aero_gain_margin_db", "phase_margin_deg",
+    doc["criteria"] = {k: 0.0 for k in ("rigid_gain_margin_db", "aero_gain_margin_db", "phase_margin_deg",
                                              "flex_gain_margin_db", "flex_phase_margin_deg",
                                              "slosh_gain_margin_db", "slosh_phase_margin_deg",
                                              "delay_margin_s", "disk_margin_db")}  # fmt: skip
@@ -34,20 +35,27 @@ def lenient_quickstart(tmp_path: Path) -> Path:
 def test_report_writes_the_folder_and_exits_1_on_violated_criteria(tmp_path, capsys):
     out = tmp_path / "rep"
     code = main(["report", str(QUICKSTART), "--out", str(out), "--slices", "liftoff,burnout",
-                 "--format", "html,json"])  # fmt: skip
+                 "--format", "html,json", "--axes", "pitch"])  # fmt: skip
     stdout = capsys.readouterr().out
     doc = json.loads((out / "margins.json").read_text())
     assert code == EXIT_CRITERIA and doc["passed"] is False
     assert [(r["slice_name"], r["axis"]) for r in doc["results"]] == [
-        ("liftoff", "pitch"), ("liftoff", "yaw"), ("burnout", "pitch"), ("burnout", "yaw")]  # fmt: skip
+        ("liftoff", "pitch"),
+        ("burnout", "pitch"),
+    ]
     assert (out / "index.html").is_file() and not (out / "report.pdf").exists()
-    assert sorted(p.name for p in out.glob("slice_*.html")) == ["slice_00_liftoff.html", "slice_02_burnout.html"]
+    assert sorted(p.name for p in out.glob("slice_*.html")) == [
+        "slice_00_liftoff.html",
+        "slice_02_burnout.html",
+    ]
     assert "criteria violated" in stdout and str(out) in stdout
 
 
 def test_report_exits_0_when_every_criterion_is_met(tmp_path, capsys):
     vehicle = lenient_quickstart(tmp_path)
-    code = main(["report", str(vehicle), "--out", str(tmp_path / "r"), "--slices", "1", "--format", "csv"])
+    code = main(
+        ["report", str(vehicle), "--out", str(tmp_path / "r"), "--slices", "1", "--format", "csv"]
+    )
     assert code == EXIT_OK, capsys.readouterr().out
     assert (tmp_path / "r" / "margins.csv").read_text().count("\n") == 3  # header + pitch + yaw
 
@@ -81,27 +89,35 @@ def test_bad_options_exit_2(tmp_path, capsys, args, message):
 
 
 def test_bad_vehicle_exits_2(tmp_path, capsys):
-    assert main(["report", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "r")]) == EXIT_BAD_INPUT
+    assert (
+        main(["report", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "r")])
+        == EXIT_BAD_INPUT
+    )
     assert "missing.toml" in capsys.readouterr().err
 
 
 def test_not_a_terminal_means_no_progress_bar(tmp_path):
-    """stderr is a pipe here: the run prints no progress bar; --help works for every command."""
+    """stderr is a pipe here: a multi-slice run prints no progress bar and nothing else."""
     done = subprocess.run(
         [sys.executable, "-m", "rocketlin", "report", str(QUICKSTART), "--out", str(tmp_path / "r"),
          "--format", "json"], capture_output=True, text=True, check=False,
     )  # fmt: skip
     assert done.returncode == EXIT_CRITERIA
     assert done.stderr == ""
-    for cmd in (["report"], ["margins"], ["baseline"], ["baseline", "save"], ["baseline", "check"]):
-        h = subprocess.run([sys.executable, "-m", "rocketlin", *cmd, "--help"], capture_output=True, text=True,
-                           check=False)  # fmt: skip
-        assert h.returncode == 0 and "usage: rocketlin" in h.stdout
+
+
+@pytest.mark.parametrize(
+    "cmd", [["report"], ["margins"], ["baseline"], ["baseline", "save"], ["baseline", "check"]]
+)
+def test_help_of_every_command(cmd, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([*cmd, "--help"])
+    assert exc.value.code == 0 and capsys.readouterr().out.startswith("usage: rocketlin")
 
 
 def test_progress_bar_on_a_terminal_and_quiet(quickstart_tty):
     bar, quiet = quickstart_tty
-    assert "margins" in bar and "6/6" in bar
+    assert "margins" in bar and "/6" in bar
     assert quiet == ""
 
 

@@ -124,7 +124,9 @@ def test_offsets_are_in_the_specification_units(heavy):
                   "distribution": "uniform", "low": -1.0, "high": 1.0}, units="in-slinch-s")  # fmt: skip
     _, new = dispersed_case(vehicle, ts, slug, [1.0])
     old = {s.tank: s.mass for s in ts.slosh}
-    assert {s.tank: s.mass - old[s.tank] for s in new.slosh}["lox1"] == pytest.approx(175.126835, rel=1e-8)
+    assert {s.tank: s.mass - old[s.tank] for s in new.slosh}["lox1"] == pytest.approx(
+        175.126835, rel=1e-8
+    )
 
 
 def test_actuator_and_delay_change_the_vehicle_and_the_loop(quick):
@@ -153,3 +155,17 @@ def test_a_case_that_is_not_physical_raises_a_model_error(quick):
     spec = _spec({"name": "T", "target": "thrust", "distribution": "discrete", "values": [0.0]})
     with pytest.raises(ModelError, match="axial acceleration"):
         dispersed_case(quick, ts, spec, [0.0])
+
+
+def test_truncated_plants_are_classified_with_the_modes_they_keep(quick):
+    from rocketlin.loops import LoopOptions
+    from rocketlin.plant import PlantOptions
+
+    spec = _spec(_u(name="n", target="aero.n_alpha"))
+    opts = LoopOptions(plant=PlantOptions(n_modes=1, include_slosh=False))
+    task = SliceTask(vehicle=quick, slice_index=0, axis="pitch", spec=spec, loop_options=opts)
+    rec = evaluate_cases(task, [0], [[1.0]]).records[0]
+    assert set(rec["stabilisation"]) == {"bend1.pitch"}
+    full = SliceTask(vehicle=quick, slice_index=0, axis="pitch", spec=spec)
+    rec = evaluate_cases(full, [0], [[1.0]]).records[0]
+    assert set(rec["stabilisation"]) == {"bend1.pitch", "bend2.pitch", "slosh.prop"}

@@ -34,7 +34,13 @@ def test_a_random_case_does_not_depend_on_the_number_of_cases_or_later_parameter
     np.testing.assert_array_equal(big.draws[:7], small.draws)
     table = small_table()
     table["parameters"] = table["parameters"] + [
-        {"name": "extra", "target": "mode.damping", "distribution": "uniform", "low": 0.5, "high": 2}
+        {
+            "name": "extra",
+            "target": "mode.damping",
+            "distribution": "uniform",
+            "low": 0.5,
+            "high": 2,
+        }
     ]
     more = case_design(spec_from_dict(table, default_units="SI"), quick, ts, cases=40)
     n = len(big.columns)

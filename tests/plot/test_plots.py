@@ -34,7 +34,9 @@ def _crit_distance(phase_deg):
 @pytest.fixture(scope="module")
 def response(liftoff_pitch):
     _, _, loop, sm, modes = liftoff_pitch
-    return frequency_response(loop, modes=modes, extra=[c.frequency for c in sm.report.crossings.all])
+    return frequency_response(
+        loop, modes=modes, extra=[c.frequency for c in sm.report.crossings.all]
+    )
 
 
 def test_frequency_response_matches_a_dense_solve_with_the_delay(liftoff_pitch, response):
@@ -59,8 +61,12 @@ def test_bode_marks_crossings_on_the_0db_and_critical_phase_lines(liftoff_pitch,
     fig = new_figure()
     ax_m, ax_p = fig.subplots(2, 1, sharex=True)
     art = bode_plot(response, sm.report, ax=(ax_m, ax_p))
-    assert art["axes"] == (ax_m, ax_p) and art["magnitude"].axes is ax_m and art["phase"].axes is ax_p
-    shown = [c for c in sm.report.crossings.all if response.omega[0] <= c.frequency <= response.omega[-1]]
+    assert (
+        art["axes"] == (ax_m, ax_p) and art["magnitude"].axes is ax_m and art["phase"].axes is ax_p
+    )
+    shown = [
+        c for c in sm.report.crossings.all if response.omega[0] <= c.frequency <= response.omega[-1]
+    ]
     assert len(art["crossings"]) == len(shown) > 0
     for c, mk in zip(shown, art["crossings"], strict=True):
         x, y = mk.get_xdata()[0], mk.get_ydata()[0]
@@ -86,9 +92,14 @@ def test_nichols_critical_points_zones_and_markers(quickstart, liftoff_pitch, re
     assert xs == pytest.approx(expected) and all(m.get_ydata()[0] == 0.0 for m in art["critical"])
     assert len(art["zones"]) == len(expected)
     zone = exclusion_zone(crit, centre_deg=-180.0)
-    assert zone[:, 1].max() == crit.aero_gain_margin_db and zone[:, 1].min() == -crit.rigid_gain_margin_db
+    assert (
+        zone[:, 1].max() == crit.aero_gain_margin_db
+        and zone[:, 1].min() == -crit.rigid_gain_margin_db
+    )
     assert np.ptp(zone[:, 0]) == pytest.approx(2 * crit.phase_margin_deg)
-    for c, mk in zip([c for c in sm.report.crossings.all if c.magnitude_db >= -50], art["crossings"], strict=True):
+    for c, mk in zip(
+        [c for c in sm.report.crossings.all if c.magnitude_db >= -50], art["crossings"], strict=True
+    ):
         x, y = mk.get_xdata()[0], mk.get_ydata()[0]
         assert lo - 1e-9 <= x <= hi + 1e-9
         if c.kind == "gain":
@@ -120,7 +131,9 @@ def test_nyquist_compression_and_markers(liftoff_pitch, response):
     sm = liftoff_pitch[3]
     art = nyquist_plot(response, sm.report)
     assert art["critical"].get_xdata()[0] == -1.0
-    for cr, mk in zip([c for c in sm.report.crossings.all if c.frequency > 0], art["crossings"], strict=True):
+    for cr, mk in zip(
+        [c for c in sm.report.crossings.all if c.frequency > 0], art["crossings"], strict=True
+    ):
         v = complex(mk.get_xdata()[0], mk.get_ydata()[0])
         if cr.kind == "gain":
             assert abs(v) == pytest.approx(1.0, abs=1e-6)
@@ -144,20 +157,28 @@ def test_margin_history_follows_the_results(quickstart):
     assert [ln.get_label() for ln in art["lines"]] == ["pitch", "yaw"]
     pitch = [r for r in res if r.axis == "pitch"]
     assert list(art["lines"][0].get_xdata()) == [r.t for r in pitch]
-    assert np.allclose(art["lines"][0].get_ydata(), [r.report.classified.rigid_phase_margin_deg for r in pitch])
+    assert np.allclose(
+        art["lines"][0].get_ydata(), [r.report.classified.rigid_phase_margin_deg for r in pitch]
+    )
     assert art["requirement"].get_ydata()[0] == quickstart.criteria.phase_margin_deg
-    n_failed = sum(not next(v for v in r.report.verdicts if v.name == "rigid_phase_margin").passed for r in res)
+    n_failed = sum(
+        not next(v for v in r.report.verdicts if v.name == "rigid_phase_margin").passed for r in res
+    )
     assert sum(len(m.get_xdata()) for m in art["failed"]) == n_failed
     n_unstable = sum(not r.report.stable for r in res)
     assert sum(len(m.get_xdata()) for m in art["unstable"]) == n_unstable
     delay = margin_history_plot(res, "delay_margin")
-    assert delay["requirement"].get_ydata()[0] == 1000.0 * quickstart.criteria.delay_margin_s  # in ms
+    assert (
+        delay["requirement"].get_ydata()[0] == 1000.0 * quickstart.criteria.delay_margin_s
+    )  # in ms
 
 
 def test_gain_schedule_breakpoints_are_the_file_values(quickstart):
     doc = tomllib.loads((ROOT / "vehicles" / "quickstart.toml").read_text())
     sched = doc["controller"]["schedule"]
-    art = gain_schedule_plot(quickstart.controller, axis="pitch", gain="kd", slice_times=quickstart.times)
+    art = gain_schedule_plot(
+        quickstart.controller, axis="pitch", gain="kd", slice_times=quickstart.times
+    )
     assert list(art["breakpoints"].get_xdata()) == sched["times"]
     assert np.allclose(art["breakpoints"].get_ydata(), sched["pitch"]["kd"])
     assert art["line"].get_xdata()[0] == sched["times"][0]

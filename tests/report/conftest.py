@@ -29,7 +29,9 @@ def liftoff_report(tmp_path_factory, quickstart):
     from rocketlin.analysis.vehicle import vehicle_margins
     from rocketlin.report import ReportSection, write_report
 
-    results = vehicle_margins(quickstart, axes=("pitch", "yaw", "roll"), slices=quickstart.slices[:1])
+    results = vehicle_margins(
+        quickstart, axes=("pitch", "yaw", "roll"), slices=quickstart.slices[:1]
+    )
     section = ReportSection("Extra analysis", '<p id="extra-marker">extra section body</p>')
     out = tmp_path_factory.mktemp("reports") / "quickstart"
     files = write_report(quickstart, results, out, extra_sections=[section])

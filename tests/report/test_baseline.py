@@ -39,7 +39,13 @@ def test_file_round_trip_keeps_every_value(tmp_path, base, suffix):
         base.vehicle, base.axes, base.all_slices, base.tolerances)  # fmt: skip
     assert len(back.loops) == len(base.loops)
     for a, b in zip(base.loops, back.loops, strict=True):
-        assert (a.key, a.t, a.status, a.stable, a.crossings) == (b.key, b.t, b.status, b.stable, b.crossings)
+        assert (a.key, a.t, a.status, a.stable, a.crossings) == (
+            b.key,
+            b.t,
+            b.status,
+            b.stable,
+            b.crossings,
+        )
         assert [(m.name, m.unit) for m in a.margins] == [(m.name, m.unit) for m in b.margins]
         assert all(_same(m.value, n.value) for m, n in zip(a.margins, b.margins, strict=True))
     if suffix == ".json":
@@ -73,7 +79,12 @@ def test_a_margin_moved_beyond_tolerance_fails_and_is_named(base, quick_results)
     moved = compare_baseline(_edit_margin(base, 0, "rigid_phase_margin", pm + 0.6), quick_results)
     assert not moved.passed
     [row] = [r for r in moved.rows if r.failed]
-    assert (row.slice_name, row.axis, row.item, row.status) == (lp.slice_name, lp.axis, "rigid_phase_margin", "MOVED")
+    assert (row.slice_name, row.axis, row.item, row.status) == (
+        lp.slice_name,
+        lp.axis,
+        "rigid_phase_margin",
+        "MOVED",
+    )
     assert row.change == "-0.6 deg"
     assert "rigid_phase_margin" in diff_table_text(moved)
     within = compare_baseline(_edit_margin(base, 0, "rigid_phase_margin", pm + 0.4), quick_results)
@@ -83,7 +94,9 @@ def test_a_margin_moved_beyond_tolerance_fails_and_is_named(base, quick_results)
 def test_delay_margin_tolerance_is_relative(base, quick_results):
     dm = next(m.value for m in base.loops[0].margins if m.name == "delay_margin")
     assert compare_baseline(_edit_margin(base, 0, "delay_margin", dm * 1.015), quick_results).passed
-    assert not compare_baseline(_edit_margin(base, 0, "delay_margin", dm * 1.03), quick_results).passed
+    assert not compare_baseline(
+        _edit_margin(base, 0, "delay_margin", dm * 1.03), quick_results
+    ).passed
 
 
 def test_margins_and_crossings_appearing_or_disappearing_fail(base, quick_results):
@@ -91,7 +104,9 @@ def test_margins_and_crossings_appearing_or_disappearing_fail(base, quick_result
     extra = replace(base, loops=(replace(lp, margins=lp.margins + (BaselineMargin("bend9.pitch.gain_stabilised",
                                                                                   "dB", 12.0),)),) + base.loops[1:])  # fmt: skip
     d = compare_baseline(extra, quick_results)
-    assert [(r.item, r.status) for r in d.rows if r.failed] == [("bend9.pitch.gain_stabilised", "DISAPPEARED")]
+    assert [(r.item, r.status) for r in d.rows if r.failed] == [
+        ("bend9.pitch.gain_stabilised", "DISAPPEARED")
+    ]
     # a crossing missing from the baseline appears in the check
     fewer = _edit_loop(base, 0, crossings=lp.crossings[1:])
     d = compare_baseline(fewer, quick_results)
@@ -109,7 +124,9 @@ def test_a_crossing_that_moves_in_frequency_is_a_new_crossing(base, quick_result
     lp = base.loops[0]
     c = lp.crossings[1]
     moved = replace(c, frequency=c.frequency * 1.05)
-    d = compare_baseline(_edit_loop(base, 0, crossings=(lp.crossings[0], moved) + lp.crossings[2:]), quick_results)
+    d = compare_baseline(
+        _edit_loop(base, 0, crossings=(lp.crossings[0], moved) + lp.crossings[2:]), quick_results
+    )
     assert sorted(r.status for r in d.rows if r.failed) == ["APPEARED", "DISAPPEARED"]
 
 

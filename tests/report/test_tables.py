@@ -27,7 +27,10 @@ def test_summary_cells_are_judged_by_the_verdicts(quick_results):
         assert cells[6].text.startswith("stable" if r.report.stable else "UNSTABLE")
         modes = [v for v in r.report.verdicts if v.name.endswith("_stabilised")]
         worst = min(modes, key=lambda v: (v.value - v.required) / abs(v.required))
-        assert cells[4].text.startswith(worst.name.rsplit(".", 1)[0]) and cells[4].passed == worst.passed
+        assert (
+            cells[4].text.startswith(worst.name.rsplit(".", 1)[0])
+            and cells[4].passed == worst.passed
+        )
 
 
 def test_status_and_error_rows(quick_results):

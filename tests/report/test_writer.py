@@ -145,7 +145,11 @@ def test_csv_has_one_row_per_slice_and_axis(liftoff_report):
     assert [(r["slice"], r["axis"]) for r in rows] == [(r.slice_name, r.axis) for r in results]
     for row, r in zip(rows, results, strict=True):
         if r.report is None:
-            assert row["status"] == "error" and row["error"] == r.error and row["rigid_phase_margin_deg"] == ""
+            assert (
+                row["status"] == "error"
+                and row["error"] == r.error
+                and row["rigid_phase_margin_deg"] == ""
+            )
         else:
             cls = r.report.classified
             assert float(row["rigid_phase_margin_deg"]) == cls.rigid_phase_margin_deg
@@ -166,7 +170,9 @@ def test_formats_subset_and_bad_arguments(tmp_path, quickstart, quick_results):
         ReportSection("t", None)
 
 
-def test_an_existing_report_is_replaced_but_other_folders_are_refused(tmp_path, quickstart, quick_results):
+def test_an_existing_report_is_replaced_but_other_folders_are_refused(
+    tmp_path, quickstart, quick_results
+):
     out = tmp_path / "r"
     write_report(quickstart, quick_results, out, formats=["json"])
     (out / "stale.txt").write_text("old")
@@ -180,15 +186,42 @@ def test_an_existing_report_is_replaced_but_other_folders_are_refused(tmp_path, 
     assert (other / "thesis.tex").read_text() == "precious"
 
 
-def test_an_interrupted_run_leaves_the_previous_report_intact(tmp_path, quickstart, quick_results):
+def test_an_interrupted_run_leaves_the_previous_report_intact(
+    tmp_path, monkeypatch, quickstart, quick_results
+):
+    from rocketlin.report import figures
+
     out = tmp_path / "r"
     write_report(quickstart, quick_results, out, formats=["json"])
     before = (out / "margins.json").read_text()
 
-    def interrupt(_label):
+    def interrupt(*_args, **_kwargs):
         raise KeyboardInterrupt
 
+    monkeypatch.setattr(figures, "history_figure", interrupt)  # Ctrl-C while drawing
     with pytest.raises(KeyboardInterrupt):
-        write_report(quickstart, quick_results[:2], out, formats=["json", "html"], progress=interrupt)
+        write_report(quickstart, quick_results[:2], out, formats=["json", "html"])
     assert (out / "margins.json").read_text() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]  # no temporary folders left
+
+
+@pytest.mark.slow
+def test_heavy_launcher_report_covers_every_slice_and_axis(tmp_path):
+    """The full heavy-launcher report: 7 slices × pitch, yaw, three charts per loop."""
+    from rocketlin.analysis.vehicle import vehicle_margins
+    from rocketlin.vehicle import load_vehicle
+
+    from .conftest import ROOT
+
+    v = load_vehicle(ROOT / "vehicles" / "heavy_launcher.toml")
+    results = vehicle_margins(v)
+    files = write_report(v, results, tmp_path / "heavy")
+    pages = sorted(f for f in files.files if f.startswith("slice_"))
+    assert len(pages) == len(v.slices) == 7 and files.loops == 14
+    for f in pages:
+        tags = _parse(tmp_path / "heavy" / f)
+        assert len(tags.imgs) == 6 and {"pitch", "yaw"} <= tags.ids
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "heavy" / "margins.csv").read_text())))
+    assert {(r["slice"], r["axis"]) for r in rows} == {
+        (s.name, a) for s in v.slices for a in ("pitch", "yaw")
+    }

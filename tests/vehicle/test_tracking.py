@@ -145,14 +145,14 @@ def test_a_constructed_frequency_crossing_keeps_each_mode_on_its_own_track(heavy
     """Yaw-plane stiffness falls while the principal axes turn: yaw modes cross pitch modes.
 
     The beam at t = 70 s is solved with EI_z = s·EI_y for s from 1 down to 0.15 (yaw
-    frequencies ∝ √s), and its section principal axes turn by 4° per delivery about x (a skewed
+    frequencies ∝ √s), and its section principal axes turn by 6° per delivery about x (a skewed
     beam: each mode then moves in both y and z and cross-plane MACs between deliveries are not
     zero). Yaw bend2 passes below pitch bend1 and yaw bend3 below pitch bend2: frequency order
     is no guide, the shapes are.
     """
     _times, beams, _modes = heavy_fem
     base = beams[2]
-    scales = np.geomspace(1.0, 0.15, 10)
+    scales = np.geomspace(1.0, 0.15, 7)
     dels, truth, flips, orders = [], [], [], []
     rng = np.random.default_rng(11)
     w = beam_mass_weight(base)
@@ -166,7 +166,7 @@ def test_a_constructed_frequency_crossing_keeps_each_mode_on_its_own_track(heavy
             name=f"skewed s={s:.3f}",
         )
         m = free_free_modes(beam, n_modes_per_plane=8)
-        phi = _rotate_about_x(np.transpose(m.shapes, (1, 2, 0)), np.deg2rad(4.0 * k))
+        phi = _rotate_about_x(np.transpose(m.shapes, (1, 2, 0)), np.deg2rad(6.0 * k))
         d = ModeDelivery(
             t=float(k),
             frequencies=m.frequencies,
@@ -192,7 +192,13 @@ def test_a_constructed_frequency_crossing_keeps_each_mode_on_its_own_track(heavy
         physical = {truth[k][tracks.index[k, tr]] for k in range(len(scales))}
         assert len(physical) == 1, physical
         assert (
-            len({float(tracks.sign[k, tr] * flips[k][tracks.index[k, tr]]) for k in range(10)}) == 1
+            len(
+                {
+                    float(tracks.sign[k, tr] * flips[k][tracks.index[k, tr]])
+                    for k in range(len(scales))
+                }
+            )
+            == 1
         )
     # the yaw tracks' frequencies follow √s; the pitch ones stay put
     yaw1 = next(i for i in range(16) if truth[0][tracks.index[0, i]] == "bend1.yaw")

@@ -39,7 +39,9 @@ def register(sub) -> None:
         description=__doc__.split("\n\n")[1],
     )
     p.add_argument("vehicle", help="vehicle TOML file")
-    p.add_argument("--cases", type=int, default=None, help="cases per slice and axis (default: the spec's)")
+    p.add_argument(
+        "--cases", type=int, default=None, help="cases per slice and axis (default: the spec's)"
+    )
     p.add_argument("--slice", action="append", dest="slices", metavar="LABEL",
                    help="slice label (repeatable; default: every slice)")  # fmt: skip
     p.add_argument("--axis", action="append", dest="axes", choices=("pitch", "yaw"),
@@ -162,7 +164,9 @@ def run(args: argparse.Namespace) -> int:
         if bar is not None:
             bar.close()
     summary_path = Path(out_dir) / "summary.json"
-    summary_path.write_text(json.dumps(results.summary(), indent=1, allow_nan=True), encoding="utf-8")
+    summary_path.write_text(
+        json.dumps(results.summary(), indent=1, allow_nan=True), encoding="utf-8"
+    )
     out = sys.stdout
     out.write(
         f"{vehicle.name}: {results.n_cases} {spec.sampling} cases (seed {spec.seed}) per slice and "
@@ -171,4 +175,3 @@ def run(args: argparse.Namespace) -> int:
     _print_summary(results, out)
     passed = all(s.fraction_passed == 1.0 for s in results.slices)
     return EXIT_OK if passed else EXIT_CRITERIA
-

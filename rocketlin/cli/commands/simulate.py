@@ -88,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
     times = vehicle.times
     t0 = float(times[0]) if args.t_start is None else args.t_start
     if args.t_end is None:
-        seg = interp.tracks.segments[interp.tracks.segment_of(int(sum(times <= t0 + 1e-9) - 1))]
+        k = max(int(sum(times <= t0 + 1e-9)) - 1, 0)
+        seg = interp.tracks.segments[interp.tracks.segment_of(k)]
         t1 = float(times[seg[1]])
     else:
         t1 = args.t_end
@@ -133,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
         out.write(f"  note: {note}\n")
     injections = []
     if args.injection:
-        opts = InjectionOptions(loop=loop, gain_step_db=2.0, delay_step=0.02, refine=2)
+        opts = InjectionOptions(loop=loop, dt=args.dt, gain_step_db=2.0, delay_step=0.02, refine=2)
         for s in vehicle.slices:
             if t0 - 1e-9 <= s.t <= t1 + 1e-9:
                 m = injection_margins(vehicle, s, axis=axis, options=opts)

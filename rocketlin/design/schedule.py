@@ -1,0 +1,258 @@
+"""Gain schedules from per-slice designs: building, smoothing (a QP), writing to a vehicle file.
+
+**Schedule.** Per-slice gains g_k at the slice times t_k become a
+:class:`~rocketlin.vehicle.model.GainSchedule` against time, interpolated linearly or by PCHIP
+(Fritsch & Carlson 1980) exactly as :func:`rocketlin.blocks.gains_at` flies it. Filters are
+shared by all slices (the file's one filter list); scheduling filter frequencies is supported by
+the blocks layer but not yet by the vehicle file format.
+
+**Smoothing QP.** Scheduled gains that jump from slice to slice excite transients and make the
+mid-interval plants harder to cover. :func:`smooth_schedule` solves, per axis and gain,
+
+    minimise   Σ_k ((u_{k+1} − u_k)/(t_{k+1} − t_k) − (u_k − u_{k−1})/(t_k − t_{k−1}))²·w_s
+               + Σ_k ((u_k − g_k)/g_k)²
+    subject to lo_k ≤ u_k ≤ hi_k,   and optionally u_{k+1} ≥ u_k (or ≤) where monotone,
+
+a convex quadratic program (slope changes, i.e. second divided differences, penalised against
+fidelity to the designs; cvxpy, Diamond & Boyd 2016), over the slices of one configuration
+(a staging event is a legitimate jump and is not smoothed across). The bounds are each
+design's tolerated band; the caller re-verifies the smoothed schedule with the margins engine.
+
+**Writing.** :func:`write_design` rewrites a vehicle TOML file with the designed ``[controller]``
+(filters, fixed gains, schedule; everything else kept) and the mode-file paths re-expressed
+relative to the new file's folder, so ``rocketlin report`` of the new file shows the design.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import tomli_w
+
+from ..errors import ModelError, VehicleDataError
+from ..units import unit_system
+from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec, GainSchedule, Vehicle
+from .midpoints import same_configuration
+
+__all__ = ["build_schedule", "with_schedule", "smooth_schedule", "write_design", "controller_table"]
+
+_GAINS = ("kp", "kd", "ki", "ka")
+
+
+def build_schedule(
+    times: Sequence[float],
+    gains: Mapping[str, Sequence[AxisGains]],
+    *,
+    interpolation: Literal["linear", "pchip"] = "linear",
+) -> GainSchedule:
+    """A schedule from per-slice gains: ``gains[axis][k]`` at ``times[k]`` (s).
+
+    Gains that are zero at every slice are left out (they keep their fixed value, 0).
+    """
+    t = np.asarray(times, dtype=float)
+    table = {}
+    for axis, seq in gains.items():
+        if len(seq) != t.size:
+            raise ModelError(
+                f"build_schedule: axis {axis!r} has {len(seq)} gain sets for {t.size} times"
+            )
+        row = {}
+        for name in _GAINS:
+            values = np.array([getattr(g, name) for g in seq], dtype=float)
+            if name in ("kp", "kd") or np.any(values != 0.0):
+                row[name] = values
+        table[axis] = row
+    return GainSchedule(times=t, gains=table, interpolation=interpolation)
+
+
+def with_schedule(
+    vehicle: Vehicle, schedule: GainSchedule, filters: Sequence[FilterSpec]
+) -> Vehicle:
+    """The vehicle flying ``schedule`` with ``filters``; designed axes get fixed gains equal to the
+    first breakpoint's (gains the schedule leaves out are 0), other axes keep theirs."""
+    ctl: ControllerSpec = vehicle.controller
+    axes = dict(ctl.axes)
+    for axis, row in schedule.gains.items():
+        axes[axis] = AxisGains(**{k: float(v[0]) for k, v in row.items()})
+    new = replace(ctl, axes=axes, filters=tuple(filters), schedule=schedule)
+    return replace(vehicle, controller=new)
+
+
+def smooth_schedule(
+    times: Sequence[float],
+    values: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    *,
+    breaks: Sequence[int] = (),
+    smoothness: float = 1.0,
+    monotone: Literal["increasing", "decreasing"] | None = None,
+) -> np.ndarray:
+    """Smooth one gain's breakpoint values by the QP of the module docstring.
+
+    Parameters
+    ----------
+    times : sequence of float, shape (n,)
+        Breakpoint times, s.
+    values : ndarray, shape (n,)
+        Designed values g_k (non-zero).
+    lower, upper : ndarray, shape (n,)
+        Bounds lo_k ≤ g_k ≤ hi_k.
+    breaks : sequence of int
+        Indices k where the schedule may jump between k and k + 1 (configuration changes).
+    smoothness : float
+        Weight w_s of the slope-change penalty (per unit gain·s⁻¹, squared, times the mean
+        interval squared so that it is scale-free).
+    monotone : {"increasing", "decreasing"} or None
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    import cvxpy as cp
+
+    t = np.asarray(times, dtype=float)
+    g = np.asarray(values, dtype=float)
+    lo, hi = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+    n = t.size
+    if not (g.shape == lo.shape == hi.shape == (n,)) or np.any(lo > g) or np.any(g > hi):
+        raise ModelError(
+            "smooth_schedule: values, lower and upper must have shape (n,) with lower ≤ values ≤"
+            " upper"
+        )
+    if np.any(g == 0):
+        raise ModelError("smooth_schedule: designed values must be non-zero (relative fidelity)")
+    u = cp.Variable(n)
+    scale = np.abs(g)
+    fidelity = cp.sum_squares(cp.multiply(1.0 / scale, u - g))
+    cuts = sorted(set(int(b) for b in breaks))
+    segments, start = [], 0
+    for b in [*cuts, n - 1]:
+        segments.append((start, b))
+        start = b + 1
+    terms = []
+    cons = [u >= lo, u <= hi]
+    dt_mean = float(np.mean(np.diff(t))) if n > 1 else 1.0
+    for a, b in segments:
+        idx = np.arange(a, b + 1)
+        if idx.size >= 3:
+            h = np.diff(t[idx])
+            slopes = [(u[idx[i + 1]] - u[idx[i]]) / h[i] for i in range(idx.size - 1)]
+            for i in range(len(slopes) - 1):
+                ref = max(scale[idx[i + 1]], 1e-12)
+                terms.append((slopes[i + 1] - slopes[i]) * dt_mean / ref)
+        if monotone is not None and idx.size >= 2:
+            d = u[idx[1:]] - u[idx[:-1]]
+            cons.append(d >= 0 if monotone == "increasing" else d <= 0)
+    objective = fidelity + (smoothness * cp.sum_squares(cp.hstack(terms)) if terms else 0)
+    prob = cp.Problem(cp.Minimize(objective), cons)
+    prob.solve(solver=cp.CLARABEL)
+    if u.value is None or prob.status not in ("optimal", "optimal_inaccurate"):
+        raise ModelError(f"smooth_schedule: the QP is {prob.status}")
+    return np.clip(np.asarray(u.value, dtype=float), lo, hi)
+
+
+def configuration_breaks(vehicle: Vehicle) -> tuple[int, ...]:
+    """Indices k where slices k and k + 1 differ in configuration (staging)."""
+    return tuple(
+        k
+        for k in range(len(vehicle.slices) - 1)
+        if same_configuration(vehicle.slices[k], vehicle.slices[k + 1]) is not None
+    )
+
+
+def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
+    """The ``[controller]`` TOML table of ``vehicle.controller`` (gains in the file's units:
+    ka per (L/s²) with L = ``length_m`` metres; everything else unit-free or in s, rad/s)."""
+    ctl = vehicle.controller
+    table: dict = {}
+    if ctl.attitude_sensor:
+        table["attitude_sensor"] = ctl.attitude_sensor
+    if ctl.rate_blend:
+        table["rate_blend"] = {k: float(v) for k, v in ctl.rate_blend.items()}
+    if ctl.accelerometer:
+        table["accelerometer"] = ctl.accelerometer
+    table["delay"] = float(ctl.delay)
+    if ctl.sample_rate:
+        table["sample_rate"] = float(ctl.sample_rate)
+    if ctl.mixing is not None:
+        table["mixing"] = np.asarray(ctl.mixing).tolist()
+    filters = []
+    for f in ctl.filters:
+        entry = {"kind": f.kind, "path": f.path}
+        if f.name:
+            entry["name"] = f.name
+        for k, v in f.params.items():
+            if isinstance(v, list | tuple | np.ndarray):
+                entry[k] = [float(x) for x in v]
+            elif isinstance(v, int | np.integer) and not isinstance(v, bool):
+                entry[k] = int(v)
+            elif isinstance(v, float | np.floating):
+                entry[k] = float(v)
+            else:
+                raise ModelError(
+                    f"filter {f.name or f.kind!r}: parameter {k!r} is scheduled or not a number;"
+                    " the vehicle file holds fixed filter parameters only"
+                )
+        filters.append(entry)
+    if filters:
+        table["filters"] = filters
+    for axis, g in ctl.axes.items():
+        row = {"kp": float(g.kp), "kd": float(g.kd)}
+        if g.ki:
+            row["ki"] = float(g.ki)
+        if g.ka:
+            row["ka"] = float(g.ka) * length_m
+        table[axis] = row
+    if ctl.schedule is not None:
+        sched = {
+            "times": [float(x) for x in ctl.schedule.times],
+            "interpolation": ctl.schedule.interpolation,
+        }
+        for axis, row in ctl.schedule.gains.items():
+            sched[axis] = {
+                k: [float(x) * (length_m if k == "ka" else 1.0) for x in v] for k, v in row.items()
+            }
+        table["schedule"] = sched
+    return table
+
+
+def write_design(
+    source: str | os.PathLike, vehicle: Vehicle, out: str | os.PathLike, *, note: str = ""
+) -> Path:
+    """Write ``source`` (a vehicle TOML file) to ``out`` with ``vehicle.controller`` in place of its
+    ``[controller]`` table and mode-file paths made valid relative to ``out``'s folder.
+
+    Raises
+    ------
+    VehicleDataError
+        ``source`` cannot be read or parsed.
+    """
+    src = Path(source)
+    dst = Path(out)
+    try:
+        doc = tomllib.loads(src.read_text(encoding="utf-8"))
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise VehicleDataError(f"{src}: cannot read the vehicle file ({exc})") from None
+    units = unit_system(doc.get("units", {}).get("system", "SI"))
+    doc["controller"] = controller_table(vehicle, length_m=units.length_m)
+    base_in, base_out = src.resolve().parent, dst.resolve().parent
+    for s in doc.get("slices", []):
+        modes = s.get("modes")
+        if isinstance(modes, dict) and isinstance(modes.get("file"), str):
+            target = (base_in / modes["file"]).resolve()
+            modes["file"] = Path(os.path.relpath(target, base_out)).as_posix()
+    if note:
+        meta = doc.setdefault("metadata", {})
+        desc = meta.get("description", "")
+        meta["description"] = (desc + " — " if desc else "") + note
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    header = f"# Written by rocketlin design from {src.name}.\n"
+    dst.write_text(header + tomli_w.dumps(doc), encoding="utf-8")
+    return dst

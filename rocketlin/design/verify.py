@@ -1,0 +1,176 @@
+"""Verification of a designed vehicle by the margins engine, at slices and between them.
+
+Every design returned by :mod:`rocketlin.design` is checked here, never trusted from an
+optimiser or a solver: each (slice, axis) and each mid-interval point (:mod:`rocketlin.design.
+midpoints`, the schedule interpolated at that time by :func:`rocketlin.blocks.gains_at`) goes
+through :func:`rocketlin.analysis.vehicle.slice_margins`, the certified Nyquist/eigenvalue
+stability test and the criteria of the vehicle. The binding criterion of a point is the verdict
+with the smallest normalised slack (value − required)/scale (6 dB, 30°, as in
+:mod:`rocketlin.design.surrogate`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from ..analysis.vehicle import SliceMargins, slice_margins
+from ..loops import LoopOptions
+from ..vehicle.model import AxisGains, TimeSlice, Vehicle
+from ._results import ToDict
+from .midpoints import midpoints as _midpoints
+from .surrogate import slack_scale
+
+__all__ = ["PointCheck", "check_point", "check_design"]
+
+
+@dataclass(frozen=True)
+class PointCheck(ToDict):
+    """Engine verdict at one point of the flight.
+
+    Attributes
+    ----------
+    label : str
+    t : float
+        Flight time, s.
+    axis : str
+    kind : {"slice", "midpoint"}
+    passed : bool
+        Stable and every criterion met (False when skipped or failed to build).
+    stable : bool
+    binding : str
+        Name of the criterion with the least normalised slack ('' if none).
+    binding_value, binding_required : float
+    binding_unit : str
+    slack : float
+        Its normalised slack (≥ 0 when met).
+    rigid_crossover : float
+        rad/s (nan if none).
+    rigid_phase_margin_deg, aero_gain_margin_db, rigid_gain_margin_db : float
+        nan / inf where absent.
+    gains : AxisGains or None
+    error : str or None
+        The loop could not be built or analysed.
+    skipped : str or None
+        No plant exists at this point (configuration change).
+    margins : SliceMargins or None
+        The engine's full result.
+    """
+
+    label: str
+    t: float
+    axis: str
+    kind: Literal["slice", "midpoint"]
+    passed: bool
+    stable: bool
+    binding: str = ""
+    binding_value: float = float("nan")
+    binding_required: float = float("nan")
+    binding_unit: str = ""
+    slack: float = float("nan")
+    rigid_crossover: float = float("nan")
+    rigid_phase_margin_deg: float = float("nan")
+    aero_gain_margin_db: float = float("inf")
+    rigid_gain_margin_db: float = float("inf")
+    gains: AxisGains | None = None
+    error: str | None = None
+    skipped: str | None = None
+    margins: SliceMargins | None = field(default=None, repr=False)
+
+    def to_dict(self) -> dict:
+        """Plain data (the engine result is summarised, not embedded)."""
+        d = super().to_dict()
+        d.pop("margins", None)
+        return d
+
+
+def _slack(v) -> float:
+    if np.isnan(v.value):
+        return -1.0
+    if np.isinf(v.value):
+        return 2.0 if v.value > 0 else -2.0
+    return float((v.value - v.required) / slack_scale(v.unit, v.required))
+
+
+def check_point(
+    vehicle: Vehicle,
+    time_slice: TimeSlice,
+    *,
+    axis: str = "pitch",
+    kind: Literal["slice", "midpoint"] = "slice",
+    drift_frequency: float = 0.0,
+    options: LoopOptions | None = None,
+) -> PointCheck:
+    """Engine verdict of ``vehicle``'s own law (its schedule at ``time_slice.t``) at one point."""
+    sm = slice_margins(
+        vehicle, time_slice, axis=axis, options=options, drift_frequency=drift_frequency
+    )
+    base = {"label": time_slice.name, "t": float(time_slice.t), "axis": axis, "kind": kind}
+    if sm.report is None:
+        return PointCheck(**base, passed=False, stable=False, error=sm.error, margins=sm)
+    r = sm.report
+    verdicts = [v for v in r.verdicts if v.name != "closed_loop_stable"]
+    worst = min(verdicts, key=_slack, default=None)
+    c = r.classified
+    return PointCheck(
+        **base,
+        passed=bool(sm.passed),
+        stable=bool(r.stable),
+        binding=worst.name if worst is not None else "",
+        binding_value=float(worst.value) if worst is not None else float("nan"),
+        binding_required=float(worst.required) if worst is not None else float("nan"),
+        binding_unit=worst.unit if worst is not None else "",
+        slack=_slack(worst) if worst is not None and r.stable else -1.0,
+        rigid_crossover=float(c.rigid_crossover.frequency) if c and c.rigid_crossover else float("nan"),
+        rigid_phase_margin_deg=_num(c.rigid_phase_margin_deg if c else None, np.nan),
+        aero_gain_margin_db=_num(c.aero_gain_margin_db if c else None, np.inf),
+        rigid_gain_margin_db=_num(c.rigid_gain_margin_db if c else None, np.inf),
+        gains=sm.gains,
+        margins=sm,
+    )
+
+
+def _num(x, default):
+    return float(default) if x is None else float(x)
+
+
+def check_design(
+    vehicle: Vehicle,
+    *,
+    axes: Sequence[str] = ("pitch", "yaw"),
+    per_interval: int = 1,
+    drift_frequency: float = 0.0,
+    options: LoopOptions | None = None,
+) -> tuple[PointCheck, ...]:
+    """Engine verdicts at every slice and ``per_interval`` points inside every interval
+    (0: slices only), for each axis, in flight order."""
+    out = []
+    mids = _midpoints(vehicle, per_interval=per_interval) if per_interval else ()
+    for k, s in enumerate(vehicle.slices):
+        for axis in axes:
+            out.append(check_point(vehicle, s, axis=axis, drift_frequency=drift_frequency,
+                                   options=options))  # fmt: skip
+        for m in mids:
+            if m.left != k:
+                continue
+            for axis in axes:
+                if m.time_slice is None:
+                    out.append(
+                        PointCheck(
+                            label=f"{vehicle.slices[m.left].name}|{vehicle.slices[m.right].name}"
+                            f"@{m.t:g}s",
+                            t=m.t,
+                            axis=axis,
+                            kind="midpoint",
+                            passed=False,
+                            stable=False,
+                            skipped=m.skipped,
+                        )
+                    )
+                else:
+                    out.append(check_point(vehicle, m.time_slice, axis=axis, kind="midpoint",
+                                           drift_frequency=drift_frequency, options=options))  # fmt: skip
+    return tuple(out)
