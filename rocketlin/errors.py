@@ -15,6 +15,8 @@ __all__ = [
     "MassMatrixError",
     "AssemblyError",
     "AnalysisError",
+    "ReportError",
+    "BaselineError",
 ]
 
 
@@ -47,3 +49,11 @@ class AssemblyError(RocketlinError, KeyError):
 
 class AnalysisError(RocketlinError, ValueError):
     """A frequency-response or margin computation was given input it cannot serve."""
+
+
+class ReportError(RocketlinError, ValueError):
+    """A report cannot be written from the arguments given (bad folder, format, section)."""
+
+
+class BaselineError(ReportError):
+    """A regression-baseline file is missing, malformed or of an unknown format version."""

@@ -411,9 +411,11 @@ def initial_gains(
     min_frequency: float = 0.3,
     zeta_range: tuple[float, float] = (0.3, 2.0),
     max_evaluations: int = 150,
+    starts: int = 2,
 ) -> tuple[np.ndarray, GridMargins]:
-    """Best of ``candidates`` (e.g. rigid placements) on the surrogate, polished by Nelder–Mead
-    on the free gains with the filters fixed; returns (free-gain values, surrogate margins).
+    """Best of ``candidates`` (e.g. rigid placements) on the surrogate, the best ``starts`` of them
+    polished by Nelder–Mead on the free gains with the filters fixed; returns (free-gain values,
+    surrogate margins).
 
     The score is the surrogate merit, capped by the placement slacks of :func:`refine`.
     """
@@ -427,17 +429,19 @@ def initial_gains(
             m = min(m, float(placement_slacks(channels.rigid, g, min_frequency, zeta_range).min()))
         return m, gm
 
-    best = None
+    scored = []
     for cand in candidates:
         lv = np.log(np.maximum(structure.values(cand), 1e-9))
-        m, _ = score(lv)
-        if best is None or m > best[0]:
-            best = (m, lv)
-    res = minimize(
-        lambda lv: -score(lv)[0],
-        best[1],
-        method="Nelder-Mead",
-        options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4},
-    )
-    lv = res.x if -res.fun >= best[0] else best[1]
-    return np.exp(lv), score(lv)[1]
+        scored.append((score(lv)[0], lv))
+    scored.sort(key=lambda x: -x[0])
+    best = scored[0]
+    for m0, lv0 in scored[:starts]:
+        res = minimize(
+            lambda lv: -score(lv)[0],
+            lv0,
+            method="Nelder-Mead",
+            options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4},
+        )
+        if -res.fun > best[0]:
+            best = (-res.fun, res.x)
+    return np.exp(best[1]), score(best[1])[1]

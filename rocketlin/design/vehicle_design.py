@@ -264,17 +264,21 @@ def _structure(options: DesignOptions) -> GainStructure:
 
 
 def _candidates(rigid: RigidPlant, targets: DesignTargets) -> list[AxisGains]:
+    """Placements to start from: the target (ω_c, ζ), or a grid of ω_c from
+    max(ω_min, 1.1√μ_α) to 4 rad/s and ζ ∈ {0.5, 0.8, 1.1} when no ω_c is given."""
     if targets.omega_c is not None:
-        freqs = [targets.omega_c]
+        pairs = [(targets.omega_c, targets.zeta)]
     else:
         root = np.sqrt(max(rigid.mu_alpha, 0.0))
-        freqs = sorted({max(targets.min_frequency, f * root) for f in (1.2, 1.6, 2.2)} | {0.5, 1.0})
+        lo = max(targets.min_frequency * 1.2, 1.1 * root, 0.4)
+        freqs = np.geomspace(lo, max(4.0, 2 * lo), 6)
+        pairs = [(w, z) for w in freqs for z in (0.5, 0.8, 1.1)]
     out = []
-    for w in freqs:
+    for w, z in pairs:
         if targets.omega_i is not None:
-            out.append(place_pid(rigid, omega_c=w, zeta=targets.zeta, omega_i=targets.omega_i))
+            out.append(place_pid(rigid, omega_c=w, zeta=z, omega_i=targets.omega_i))
         else:
-            out.append(place_pd(rigid, omega_c=w, zeta=targets.zeta))
+            out.append(place_pd(rigid, omega_c=w, zeta=z))
     return out
 
 

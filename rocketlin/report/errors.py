@@ -1,15 +1,5 @@
-"""Errors of the report layer (to move into :mod:`rocketlin.errors` with the next core change)."""
+"""Errors of the report layer (defined in :mod:`rocketlin.errors`, re-exported here)."""
 
-from __future__ import annotations
-
-from ..errors import RocketlinError
+from ..errors import BaselineError, ReportError
 
 __all__ = ["ReportError", "BaselineError"]
-
-
-class ReportError(RocketlinError, ValueError):
-    """A report cannot be written from the arguments given (bad folder, format, section)."""
-
-
-class BaselineError(ReportError):
-    """A regression-baseline file is missing, malformed or of an unknown format version."""

@@ -1,5 +1,12 @@
 """Vehicle data: load, validate, convert units and axes; the frozen data model."""
 
+from .interpolation import (
+    SliceInterpolator,
+    event_slices,
+    flight_events,
+    grid_slices,
+    slice_interpolator,
+)
 from .loader import load_vehicle, vehicle_from_dict
 from .modefiles import read_mode_file, to_mode_set
 from .model import (
@@ -23,6 +30,7 @@ from .model import (
     Vehicle,
 )
 from .summary import SliceSummary, slice_summary
+from .tracking import ModeDelivery, ModeTrackingWarning, ModeTracks, mac_matrix, track_modes
 from .writer import vehicle_document, write_vehicle
 
 __all__ = [
@@ -33,6 +41,16 @@ __all__ = [
     "read_mode_file",
     "to_mode_set",
     "slice_summary",
+    "slice_interpolator",
+    "SliceInterpolator",
+    "flight_events",
+    "event_slices",
+    "grid_slices",
+    "track_modes",
+    "ModeDelivery",
+    "ModeTracks",
+    "ModeTrackingWarning",
+    "mac_matrix",
     "SliceSummary",
     "DOF_NAMES",
     "ActuatorSpec",
