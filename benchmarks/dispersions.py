@@ -110,7 +110,8 @@ def executors(vehicle, spec, cases: int, workers: int, dask: bool) -> None:
             f"{'yes' if same else 'NO'}"
         )
     print(
-        "(load: 1-minute load average after the run; above the core count other work shared them)"
+        "(load: 1-minute load average after the run; above the core count other work shared "
+        f"the cores. Serial CPU time: {1e3 * cpu / cases:.1f} ms/case)"
     )
 
 

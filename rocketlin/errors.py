@@ -17,6 +17,9 @@ __all__ = [
     "AnalysisError",
     "ReportError",
     "BaselineError",
+    "DispersionSpecError",
+    "DispersionStoreError",
+    "DispersionRunError",
 ]
 
 
@@ -57,3 +60,15 @@ class ReportError(RocketlinError, ValueError):
 
 class BaselineError(ReportError):
     """A regression-baseline file is missing, malformed or of an unknown format version."""
+
+
+class DispersionSpecError(VehicleDataError):
+    """A dispersion specification is malformed or inconsistent with the vehicle."""
+
+
+class DispersionStoreError(RocketlinError, ValueError):
+    """An output folder of a dispersion run is unreadable or holds a different run."""
+
+
+class DispersionRunError(RocketlinError, RuntimeError):
+    """The executor of a run failed (a worker process died, the cluster went away)."""

@@ -408,31 +408,37 @@ def evaluate_criteria(
         raise AnalysisError(f"criteria must be a rocketlin Criteria; got {type(criteria).__name__}")
     gm_req = criteria.dispersed_gain_margin_db if dispersed else None
     pm_req = criteria.dispersed_phase_margin_deg if dispersed else None
+
+    def pick(dispersed_req: float | None, nominal: float) -> float:
+        # a dispersed requirement of 0 is a requirement, not "unset"
+        return nominal if dispersed_req is None else dispersed_req
+
     items: list[tuple[str, float, float, str, str]] = []
     items.append(("closed_loop_stable", 1.0 if stable else 0.0, 1.0, "-", ""))
     if classified is not None:
         aero = classified.aero_gain_margin_db
         items.append(("aero_gain_margin", np.inf if aero is None else aero,
-                      gm_req or criteria.aero_gain_margin_db, "dB",
+                      pick(gm_req, criteria.aero_gain_margin_db), "dB",
                       "no low-frequency gain-reduction crossing" if aero is None else ""))  # fmt: skip
         rgm = classified.rigid_gain_margin_db
         items.append(("rigid_gain_margin", np.inf if rgm is None else rgm,
-                      gm_req or criteria.rigid_gain_margin_db, "dB",
+                      pick(gm_req, criteria.rigid_gain_margin_db), "dB",
                       "no phase crossover above the rigid crossover" if rgm is None else ""))  # fmt: skip
         rpm = classified.rigid_phase_margin_deg
         items.append(("rigid_phase_margin", np.nan if rpm is None else rpm,
-                      pm_req or criteria.phase_margin_deg, "deg",
+                      pick(pm_req, criteria.phase_margin_deg), "deg",
                       "no rigid gain crossover found" if rpm is None else ""))  # fmt: skip
         for m in classified.modes:
             bend = m.kind == "bending"
             if m.stabilisation == "gain":
-                req = gm_req or (
-                    criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db
+                req = pick(
+                    gm_req, criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db
                 )
                 items.append((f"{m.name}.gain_stabilised", m.margin, req, "dB", ""))
             else:
-                req = pm_req or (
-                    criteria.flex_phase_margin_deg if bend else criteria.slosh_phase_margin_deg
+                req = pick(
+                    pm_req,
+                    criteria.flex_phase_margin_deg if bend else criteria.slosh_phase_margin_deg,
                 )
                 items.append((f"{m.name}.phase_stabilised", m.margin, req, "deg", ""))
     if delay_margin is not None:

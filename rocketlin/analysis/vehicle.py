@@ -14,6 +14,7 @@ dynamics live at a_x/V and below — a few hundredths of a rad/s over most of th
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
@@ -110,10 +111,18 @@ def slice_margins(
     """Margins of ``axis`` at ``time_slice``; a rocketlin error is recorded, not raised."""
     try:
         loop = tvc_loop(vehicle, time_slice, axis=axis, options=options)
+        modes = loop_modes(time_slice, axis, drift_frequency=drift_frequency)
+        # classify only the modes the plant kept (mode truncation, slosh switched off)
+        kept = [
+            m
+            for m in modes.modes
+            if any(c.startswith(f"{m.name}.") for c in loop.plant.coordinates)
+        ]
+        modes = dataclasses.replace(modes, modes=tuple(kept))
         report = stability_margins(
             loop.system,
             delay=loop.delay,
-            modes=loop_modes(time_slice, axis, drift_frequency=drift_frequency),
+            modes=modes,
             criteria=vehicle.criteria,
             dispersed=dispersed,
         )

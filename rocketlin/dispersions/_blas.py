@@ -6,10 +6,10 @@ spends more on waking its threads than on the work (measured on the heavy launch
 oversubscribe the cores, and the thread count changes the rounding of some kernels — results
 of the same case would differ in the last bits between a serial and a pooled run.
 
-How: :mod:`threadpoolctl` when it is installed; otherwise the OpenBLAS builds loaded in the
-process (NumPy's and SciPy's bundled ``scipy_openblas``, a system ``libopenblas``) are found in
-``/proc/self/maps`` and set through their documented ``openblas_set_num_threads`` entry points
-(with the symbol prefixes and suffixes those builds use). Other BLAS builds are left alone.
+How: the OpenBLAS builds loaded in the process (NumPy's and SciPy's bundled
+``scipy_openblas``, a system ``libopenblas``) are found in ``/proc/self/maps`` and set through their documented ``openblas_set_num_threads`` entry points
+(with the symbol prefixes and suffixes those builds use); other BLAS builds through
+:mod:`threadpoolctl` when it is installed, else they are left alone.
 
 The thread count is process-wide, so nested and concurrent users (Dask worker threads) share one
 reference count under a lock: the first one in sets one thread, the last one out restores the
@@ -61,15 +61,22 @@ def _openblas_controls() -> list[tuple]:
 
 
 def _limit() -> object:
-    """Set one thread; return what restores the previous setting."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        controls = _openblas_controls()
+    """Set one thread; return what restores the previous setting.
+
+    The OpenBLAS entry points come first: with them serial, pooled and Dask-thread runs give
+    bit-identical results (checked by the tests), which threadpoolctl 3.8 did not on this
+    machine. threadpoolctl serves other BLAS builds when it is installed.
+    """
+    controls = _openblas_controls()
+    if controls:
         saved = [(setter, getter()) for getter, setter in controls]
         for _, setter in controls:
             setter(1)
         return lambda: [setter(n) for setter, n in saved]
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return lambda: None
     limiter = threadpool_limits(limits=1)
     return limiter.restore_original_limits
 

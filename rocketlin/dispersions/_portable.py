@@ -1,7 +1,7 @@
 """Send frozen rocketlin objects to other processes (process pools, Dask workers).
 
-The frozen data model stores mappings as :class:`types.MappingProxyType`, which :mod:`pickle`
-refuses. :class:`Portable` wraps any object built of dataclasses, mappings, tuples, lists and
+Plain pickling of the frozen data model would restore objects without running their
+``__post_init__``, so arrays would come back writeable. :class:`Portable` wraps any object built of dataclasses, mappings, tuples, lists and
 plain values and pickles it as a tree of (class, constructor arguments): unpickling calls each
 dataclass's constructor again, so ``__post_init__`` re-freezes arrays and mappings and validates,
 exactly as when the object was first built. Nothing global is registered with :mod:`copyreg`.
@@ -10,7 +10,7 @@ exactly as when the object was first built. Nothing global is registered with :m
 from __future__ import annotations
 
 import dataclasses
-from types import MappingProxyType
+from collections.abc import Mapping
 from typing import Any
 
 __all__ = ["Portable", "pack", "unpack"]
@@ -22,7 +22,7 @@ def pack(obj: Any) -> Any:
         init = {f.name: pack(getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.init}
         rest = {f.name: pack(getattr(obj, f.name)) for f in dataclasses.fields(obj) if not f.init}
         return ("dc", type(obj), init, rest)
-    if isinstance(obj, MappingProxyType | dict):
+    if isinstance(obj, Mapping):
         return ("map", [(k, pack(v)) for k, v in obj.items()])
     if isinstance(obj, tuple):
         return ("tuple", [pack(v) for v in obj])

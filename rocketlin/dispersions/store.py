@@ -8,9 +8,10 @@ Layout of an output folder::
     <slice>.<axis>.jsonl           one JSON object per finished case (keys of
                                    :class:`~rocketlin.dispersions.engine.BatchResult` records;
                                    non-finite numbers as NaN / Infinity / -Infinity)
-    <slice>.<axis>.nichols/        open-loop responses, one ``.npz`` per batch: ``case`` (m,),
-        <first>-<last>-<m>.npz     ``offsets`` (m+1,), ``omega`` (K,) rad/s, ``response`` (K,)
-                                   complex; case j's points are ``[offsets[j]:offsets[j+1]]``
+    <slice>.<axis>.nichols/        open-loop responses, one ``.npz`` per batch (``nominal.npz``
+        <first>-<last>-<m>.npz     for case −1): ``case`` (m,), ``offsets`` (m+1,), ``omega``
+                                   (K,) rad/s, ``response`` (K,) complex; case j's points are
+                                   ``[offsets[j]:offsets[j+1]]``
 
 A batch is written when it finishes: its responses first (to a temporary file renamed into
 place), then its records appended and flushed. A case counts as finished once its record line is
@@ -192,7 +193,11 @@ class RunStore:
             folder.mkdir(exist_ok=True)
             cases = sorted(batch.nichols)
             sizes = [batch.nichols[c][0].size for c in cases]
-            name = f"{cases[0]:06d}-{cases[-1]:06d}-{len(cases)}.npz"
+            name = (
+                "nominal.npz"
+                if cases == [-1]
+                else f"{cases[0]:06d}-{cases[-1]:06d}-{len(cases)}.npz"
+            )
             tmp = folder / (name + ".tmp.npz")
             np.savez(
                 tmp,

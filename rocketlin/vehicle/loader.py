@@ -181,6 +181,7 @@ class _Loader:
                 raise VehicleDataError(
                     f"{self.source}: slices[{i}].t: slice times must increase; {times[i]:g} s follows {times[i - 1]:g} s"
                 )
+        root.raw("dispersions", None)  # read by rocketlin.dispersions, not part of the vehicle
         root.finish()
         return Vehicle(
             name=name,

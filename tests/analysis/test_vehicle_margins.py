@@ -67,3 +67,13 @@ def test_hydroelastic_fem_modes_are_judged_as_slosh():
     hydro = dataclasses.replace(s, modes=dataclasses.replace(s.modes, kinds=kinds), slosh=())
     modes = {m.name: m.kind for m in loop_modes(hydro, "pitch").modes}
     assert modes == {"bend1.pitch": "slosh", "bend2.pitch": "bending"}
+
+
+def test_only_the_modes_the_plant_keeps_are_classified():
+    from rocketlin.loops import LoopOptions
+    from rocketlin.plant import PlantOptions
+
+    v = load_vehicle(ROOT / "vehicles" / "quickstart.toml")
+    opts = LoopOptions(plant=PlantOptions(n_modes=1, include_slosh=False))
+    r = slice_margins(v, v.slices[0], options=opts)
+    assert [m.name for m in r.report.classified.modes] == ["bend1.pitch"]

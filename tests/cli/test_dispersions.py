@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import io
 import json
 import logging
+import sys
 from pathlib import Path
 
 import pytest
@@ -82,3 +84,22 @@ def test_scheduler_address_runs_on_dask_with_the_serial_results(tmp_path, capsys
         .get("liftoff")
         .equals(load_results(tmp_path / "s").get("liftoff"))
     )
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bar_on_a_terminal_and_quiet(tmp_path, monkeypatch, capsys):
+    args = ["dispersions", str(HEAVY), "--cases", "3", "--slice", "liftoff", "--serial",
+            "--no-nichols", "--fresh", "--out", str(tmp_path / "r")]  # fmt: skip
+    term = _Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    main(args)
+    assert "dispersions: 100%" in term.getvalue() and "3/3" in term.getvalue()
+    term = _Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    main([*args, "--quiet"])
+    assert term.getvalue() == ""
+    capsys.readouterr()

@@ -13,8 +13,8 @@ from rocketlin.dispersions._portable import Portable
 
 
 def test_vehicle_round_trips_through_pickle(quick):
-    with pytest.raises(TypeError):
-        pickle.dumps(quick)  # read-only mappings do not pickle: why Portable exists
+    # plain pickling skips __post_init__: arrays come back writeable; why Portable exists
+    assert pickle.loads(pickle.dumps(quick)).slices[0].modes.shapes.flags.writeable
     back = pickle.loads(pickle.dumps(Portable(quick))).value
     assert type(back) is type(quick) and back.name == quick.name
     for a, b in zip(quick.slices, back.slices, strict=True):
@@ -25,6 +25,7 @@ def test_vehicle_round_trips_through_pickle(quick):
     assert r1.classified.rigid_phase_margin_deg == r2.classified.rigid_phase_margin_deg
     with pytest.raises(TypeError):
         back.stations["x"] = None  # still frozen
+    assert not back.slices[0].modes.shapes.flags.writeable
 
 
 def test_single_blas_thread_sets_one_and_restores():
