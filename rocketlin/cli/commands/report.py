@@ -77,6 +77,16 @@ def register(sub) -> None:
     )
     p.add_argument("vehicle", help="vehicle TOML file")
     p.add_argument("-o", "--out", help="report folder (default reports/<vehicle name>)")
+    p.add_argument(
+        "--dispersions",
+        metavar="DIR",
+        help="add a dispersions section from a `rocketlin dispersions` output folder",
+    )
+    p.add_argument(
+        "--simulate",
+        action="store_true",
+        help="add a time-domain section: `rocketlin simulate`'s default run (pitch)",
+    )
     p.add_argument("--format", default="html,pdf,json,csv",
                    help="comma-separated outputs: html, pdf, json, csv (default all)")  # fmt: skip
     add_selection_arguments(p)
@@ -110,7 +120,14 @@ def run(args: argparse.Namespace) -> int:
     results = compute(vehicle, slices, axes, quiet=args.quiet)
     out = args.out or default_report_folder(vehicle)
     with progress_bar(len(slices), description="report", quiet=args.quiet) as advance:
-        files = write_report(vehicle, results, out, formats=formats, progress=advance)
+        files = write_report(
+            vehicle,
+            results,
+            out,
+            formats=formats,
+            progress=advance,
+            extra_sections=_extra_sections(vehicle, args),
+        )
     counts = {
         k: sum(status_of(r) == k for r in results) for k in ("pass", "fail", "unstable", "error")
     }
@@ -125,3 +142,32 @@ def run(args: argparse.Namespace) -> int:
             sys.stdout.write(f"  {r.slice_name} {r.axis}: ERROR: {r.error}\n")
     sys.stdout.write("all criteria met\n" if files.passed else "criteria violated\n")
     return EXIT_OK if files.passed else EXIT_CRITERIA
+
+
+def _extra_sections(vehicle, args) -> tuple:
+    """Dispersion and simulation sections asked for on the command line."""
+    sections = []
+    if getattr(args, "dispersions", None):
+        from ...dispersions import load_results
+        from ...report.dispersions import dispersion_section
+
+        sections.append(dispersion_section(load_results(args.dispersions)))
+    if getattr(args, "simulate", False):
+        from ...report.simulation import simulation_section
+        from ...simulation import simulate
+        from .simulate import simulation_window
+
+        window = simulation_window(vehicle)
+        if isinstance(window, str):
+            from ...errors import ReportError
+
+            raise ReportError(f"--simulate: {window}")
+        interp, t0, t1, wind, _note = window
+        sections.append(
+            simulation_section(
+                simulate(
+                    vehicle, t_start=t0, t_end=t1, axis="pitch", wind=wind, interpolator=interp
+                )
+            )
+        )
+    return tuple(sections)

@@ -63,49 +63,19 @@ def run(args: argparse.Namespace) -> int:
 
     from ...loops import LoopOptions
     from ...plant import PlantOptions
-    from ...simulation import (
-        Gust,
-        InjectionOptions,
-        SimulationOptions,
-        WindProfile,
-        injection_margins,
-        load_wind,
-        simulate,
-    )
+    from ...simulation import InjectionOptions, SimulationOptions, injection_margins, simulate
     from ...vehicle import load_vehicle
-    from ...vehicle.interpolation import flight_events, slice_interpolator
 
     err = sys.stderr
     vehicle = load_vehicle(args.vehicle)
     if args.modes is not None and args.modes < 0:
         err.write("rocketlin: error: --modes must be ≥ 0\n")
         return EXIT_BAD_INPUT
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        interp = slice_interpolator(vehicle)
-    for w in caught:
-        err.write(f"warning: {w.message}\n")
-    times = vehicle.times
-    t0 = float(times[0]) if args.t_start is None else args.t_start
-    if args.t_end is None:
-        k = max(int(sum(times <= t0 + 1e-9)) - 1, 0)
-        seg = interp.tracks.segments[interp.tracks.segment_of(k)]
-        t1 = float(times[seg[1]])
-    else:
-        t1 = args.t_end
-    if not t1 > t0:
-        err.write(f"rocketlin: error: need --to > --from; got {t0:g} … {t1:g} s\n")
+    window = simulation_window(vehicle, t_start=args.t_start, t_end=args.t_end, wind_file=args.wind)
+    if isinstance(window, str):
+        err.write(f"rocketlin: error: {window}\n")
         return EXIT_BAD_INPUT
-    if args.wind:
-        wind = load_wind(args.wind)
-        wind_note = f"wind file {args.wind}"
-    else:
-        events = {e.name: e.t for e in flight_events(vehicle, events=("max_qbar",))}
-        t_gust = events.get("max_qbar", 0.5 * (t0 + t1))
-        if not t0 <= t_gust - 1.0 <= t_gust + 1.0 <= t1:
-            t_gust = 0.5 * (t0 + t1)
-        wind = WindProfile(gusts=(Gust(start=t_gust - 1.0, duration=2.0, amplitude=10.0),))
-        wind_note = f"default 1-cosine gust 10 m/s over 2 s centred at t = {t_gust:g} s"
+    interp, t0, t1, wind, wind_note = window
     loop = LoopOptions(plant=PlantOptions(n_modes=args.modes))
     options = SimulationOptions(loop=loop, dt=args.dt, limits=not args.no_limits)
     result = simulate(
@@ -160,3 +130,43 @@ def run(args: argparse.Namespace) -> int:
     out.write(f"{status}\n")
     ok = not result.diverged and all(m.agrees for m in injections)
     return EXIT_OK if ok else EXIT_CRITERIA
+
+
+def simulation_window(vehicle, *, t_start=None, t_end=None, wind_file=None):
+    """Interpolator, window (t0, t1), wind and a note on it; or an error message (str).
+
+    Defaults: from the first slice to the last slice of the same configuration (tracked-mode
+    segment), and a 10 m/s, 2 s 1-cosine gust at max q̄ (or mid-window).
+    """
+    from ...simulation import Gust, WindProfile, load_wind
+    from ...vehicle.interpolation import flight_events, slice_interpolator
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        interp = slice_interpolator(vehicle)
+    for w in caught:
+        sys.stderr.write(f"warning: {w.message}\n")
+    times = vehicle.times
+    t0 = float(times[0]) if t_start is None else t_start
+    if t_end is None:
+        k = max(int(sum(times <= t0 + 1e-9)) - 1, 0)
+        seg = interp.tracks.segments[interp.tracks.segment_of(k)]
+        t1 = float(times[seg[1]])
+    else:
+        t1 = t_end
+    if not t1 > t0:
+        return f"need --to > --from; got {t0:g} … {t1:g} s"
+    if wind_file:
+        return interp, t0, t1, load_wind(wind_file), f"wind file {wind_file}"
+    events = {e.name: e.t for e in flight_events(vehicle, events=("max_qbar",))}
+    t_gust = events.get("max_qbar", 0.5 * (t0 + t1))
+    if not t0 <= t_gust - 1.0 <= t_gust + 1.0 <= t1:
+        t_gust = 0.5 * (t0 + t1)
+    wind = WindProfile(gusts=(Gust(start=t_gust - 1.0, duration=2.0, amplitude=10.0),))
+    return (
+        interp,
+        t0,
+        t1,
+        wind,
+        f"default 1-cosine gust 10 m/s over 2 s centred at t = {t_gust:g} s",
+    )
