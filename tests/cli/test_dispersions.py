@@ -58,7 +58,16 @@ def test_bad_specification_exits_2_naming_the_key_before_any_work(tmp_path, caps
 
 
 def test_vehicle_without_a_specification_exits_2(tmp_path, capsys):
-    rc = main(["dispersions", str(QUICK), "--out", str(tmp_path / "run")])
+    import tomllib
+
+    import tomli_w
+
+    doc = tomllib.loads(QUICK.read_text())  # a copy with no spec beside it
+    for s in doc["slices"]:
+        s["modes"]["file"] = str(QUICK.parent / s["modes"]["file"])
+    bare = tmp_path / "bare.toml"
+    bare.write_text(tomli_w.dumps(doc))
+    rc = main(["dispersions", str(bare), "--out", str(tmp_path / "run")])
     assert rc == EXIT_BAD_INPUT and "no dispersion specification" in capsys.readouterr().err
 
 
