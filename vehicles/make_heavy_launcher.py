@@ -105,6 +105,9 @@ ENGINES = [
 ]
 FIXED_THRUST_SL, FIXED_THRUST_VAC = 4 * 0.89e6, 4 * 1.0e6  # four inboard fixed engines
 BURN1, BURN2, STAGING, IGNITION2 = 145.0, 470.0, 147.0, 150.0
+# slosh damping (fraction of critical): bare first-stage cluster tanks 0.3 %, baffled upper-stage
+# tanks 0.5 % (Abramson, NASA SP-106, ch. 4: ring baffles give 0.5–2 %)
+SLOSH_DAMPING = {"fuel1": 0.003, "lox1": 0.003, "lh2": 0.005, "lox2": 0.005}
 SENSORS = [
     ("imu", "attitude", 29.5),
     ("gyro_fwd", "rate_gyro", 29.0),
@@ -128,8 +131,14 @@ class TrajectoryPoint:
 
 
 # --------------------------------------------------------------------------- atmosphere and aero
+KARMAN = 100e3  # m: above it the atmosphere is taken as vacuum (q̄, drag and aero exactly 0)
+
+
 def _atmosphere(h: float) -> tuple[float, float, float]:
-    """Density kg/m³, pressure Pa, speed of sound m/s (exponential fit, isothermal above 11 km)."""
+    """Density kg/m³, pressure Pa, speed of sound m/s (exponential fit, isothermal above 11 km,
+    vacuum above 100 km so upper-stage slices carry no vanishing-but-nonzero aero coupling)."""
+    if h > KARMAN:
+        return 0.0, 0.0, 295.0
     rho = 1.225 * np.exp(-h / 8500.0)
     p = 101325.0 * np.exp(-h / 7400.0)
     a = 340.3 - 0.0041 * min(h, 11000.0)
@@ -545,7 +554,7 @@ def build(
                 "mass": c(st["mass"], "mass"),
                 "x": c(sign * (-st["station"]), "length"),
                 "omega": st["omega"],
-                "damping": 0.003,
+                "damping": SLOSH_DAMPING[name],
             }
             for name, st in slosh.items()
         }

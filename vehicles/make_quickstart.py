@@ -8,7 +8,10 @@ whole-vehicle mass properties add them back. The flight conditions of the three 
 stated, not integrated (the heavy launcher's generator integrates a trajectory). Slosh: the
 flat-bottom cylinder model of ``make_heavy_launcher.py`` (Abramson, NASA SP-106).
 
-Written in SI with x forward and station-shape mode files. Run: ``python vehicles/make_quickstart.py``.
+Written in SI with x forward and station-shape mode files. The preliminary rigid-body PD
+placement is then replaced by the controller ``rocketlin design`` produces (gain schedule plus
+bending/slosh filters), checked against the vehicle's criteria at every slice and mid-point.
+Run: ``python vehicles/make_quickstart.py``.
 """
 
 from __future__ import annotations
@@ -177,5 +180,25 @@ def build(out: Path) -> Path:
     return out
 
 
+def build_designed(out: Path) -> Path:
+    """:func:`build`, then replace the preliminary controller by ``rocketlin design``'s schedule
+    and filters (so the quick start shows a vehicle that meets its criteria)."""
+    from rocketlin.design import design_vehicle, write_design
+    from rocketlin.vehicle import load_vehicle
+
+    build(out)
+    design = design_vehicle(load_vehicle(out))
+    if not design.passed:
+        raise RuntimeError(
+            f"the quick-start design does not meet its criteria:\n{design.summary()}"
+        )
+    return write_design(
+        out,
+        design.vehicle,
+        out,
+        note="controller designed by rocketlin design (make_quickstart.py)",
+    )
+
+
 if __name__ == "__main__":
-    print(build(Path(__file__).with_name("quickstart.toml")))
+    print(build_designed(Path(__file__).with_name("quickstart.toml")))

@@ -111,11 +111,21 @@ class LoopChannels:
         """H_k(jω) at other frequencies ``omega`` (rad/s, shape (m,)); shape (3, m), no delay."""
         w = np.atleast_1d(np.asarray(omega, dtype=float))
         out = np.zeros((3, w.size), dtype=complex)
-        for k, name in enumerate(CHANNELS):
-            if name in self.available:
-                pl = prepare_loop((self.A, self.B[:, None], self.C[k][None, :], [[self.D[k]]]))
-                out[k] = pl.response(w)
+        for k, pl in self._prepared():
+            out[k] = pl.response(w)
         return out
+
+    def _prepared(self):
+        """(row, PreparedLoop) of each available channel, prepared once and kept."""
+        cached = self.__dict__.get("_prepared_cache")
+        if cached is None:
+            cached = tuple(
+                (k, prepare_loop((self.A, self.B[:, None], self.C[k][None, :], [[self.D[k]]])))
+                for k, name in enumerate(CHANNELS)
+                if name in self.available
+            )
+            object.__setattr__(self, "_prepared_cache", cached)
+        return cached
 
 
 def loop_channels(
@@ -176,9 +186,7 @@ def loop_channels(
     def build(gains: AxisGains):
         return tvc_loop(bare, time_slice, axis=axis, options=replace(base, gains=gains))
 
-    ref_gains = AxisGains(
-        kp=1.0, kd=1.0, ka=1.0 if "accel" in want else 0.0
-    )
+    ref_gains = AxisGains(kp=1.0, kd=1.0, ka=1.0 if "accel" in want else 0.0)
     ref = build(ref_gains)
     sys = ref.system
     states = sys.states
@@ -256,6 +264,4 @@ def loop_channels(
     H0 = np.full(3, np.nan)
     if np.linalg.cond(A) < 1e12:
         H0 = (C @ np.linalg.solve(-A, B) + D).real
-    return replace(
-        channels, H=frozen_array(H, dtype=complex), H0=frozen_array(H0)
-    )
+    return replace(channels, H=frozen_array(H, dtype=complex), H0=frozen_array(H0))

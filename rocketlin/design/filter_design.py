@@ -151,9 +151,14 @@ def design_lowpass(
     max_phase_loss_deg: float = 20.0,
     path: str = "command",
     name: str = "lowpass",
+    limit_loss: bool = False,
 ) -> FilterDesign:
     """Low-pass gain-stabilising every mode above ``above`` rad/s at every slice (module
-    docstring). ``laws`` are the current laws (their filters stay in the loop)."""
+    docstring). ``laws`` are the current laws (their filters stay in the loop).
+
+    With ``limit_loss`` a corner costing more than ``max_phase_loss_deg`` of rigid PM is raised
+    until it costs exactly that (the modes are then not all met: ``feasible`` is False).
+    """
     _check(channels, laws)
     if not above > 0:
         raise ModelError(f"design_lowpass: above must be > 0 rad/s; got {above!r}")
@@ -187,6 +192,23 @@ def design_lowpass(
             else:
                 hi = mid
         wf = np.exp(lo)
+    if limit_loss:
+        crossings = [_crossover(ch, law, criteria) for ch, law in zip(channels, laws, strict=True)]
+
+        def loss(w):
+            spec = spec_at(w)
+            vals = [_phase_loss(spec, wc, ch.t) for wc, ch in zip(crossings, channels, strict=True)]
+            return max((x for x in vals if np.isfinite(x)), default=0.0)
+
+        if loss(wf) > max_phase_loss_deg:
+            lo, hi = np.log(wf), np.log(wf * 1e3)
+            for _ in range(40):
+                mid = 0.5 * (lo + hi)
+                if loss(np.exp(mid)) > max_phase_loss_deg:
+                    lo = mid
+                else:
+                    hi = mid
+            wf = np.exp(hi)
     return _result(spec_at(wf), channels, laws, criteria, lambda m: m.frequency >= above,
                    max_phase_loss_deg, worst(wf)[0] >= 0)  # fmt: skip
 
@@ -199,9 +221,15 @@ def _result(spec, channels, laws, criteria, select, max_loss, modes_ok, note="")
         peaks = _band_peaks(ch, lv, select)
         if peaks:
             n, p, _, _ = max(peaks, key=lambda x: x[1])
-            effects.append(FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch.t), n, -p))
+            effects.append(
+                FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch.t), n, -p)
+            )
         else:
-            effects.append(FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch.t), "", np.inf))
+            effects.append(
+                FilterSliceEffect(
+                    ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch.t), "", np.inf
+                )
+            )
     losses = [e.phase_loss_deg for e in effects if np.isfinite(e.phase_loss_deg)]
     worst_loss = max(losses, default=0.0)
     return FilterDesign(
@@ -261,6 +289,7 @@ def design_notch(
 
         def select(m):
             return abs(np.log(m.frequency / w0)) < 0.2
+
     need = 0.0
     for ch, law in zip(channels, laws, strict=True):
         lv = loop_response(ch, law)
@@ -331,7 +360,9 @@ def design_lead_lag(
         if mm is not None:
             req = {"gain": criteria.flex_gain_margin_db, "phase": criteria.flex_phase_margin_deg}
             ok = ok and margin >= req[mm[1]]
-        effects.append(FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch.t), mode, margin))
+        effects.append(
+            FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch.t), mode, margin)
+        )
     losses = [e.phase_loss_deg for e in effects if np.isfinite(e.phase_loss_deg)]
     worst_loss = max(losses, default=0.0)
     return FilterDesign(spec, bool(ok and worst_loss <= max_phase_loss_deg), float(worst_loss),

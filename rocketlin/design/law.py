@@ -56,8 +56,9 @@ class DesignLaw(ToDict):
 
 
 def _key(spec: FilterSpec, t: float | None):
-    params = tuple(sorted((k, tuple(v) if isinstance(v, list | tuple) else v)
-                          for k, v in spec.params.items()))
+    params = tuple(
+        sorted((k, tuple(v) if isinstance(v, list | tuple) else v) for k, v in spec.params.items())
+    )
     return spec.kind, params, t
 
 

@@ -178,7 +178,9 @@ def midpoints(vehicle: Vehicle, *, per_interval: int = 1) -> tuple[Midpoint, ...
     (λ = i/(per_interval + 1)); intervals across a configuration change are skipped (their
     points come back with ``time_slice=None`` and the reason)."""
     if int(per_interval) != per_interval or per_interval < 1:
-        raise ModelError(f"midpoints: per_interval must be a positive integer; got {per_interval!r}")
+        raise ModelError(
+            f"midpoints: per_interval must be a positive integer; got {per_interval!r}"
+        )
     out = []
     for k in range(len(vehicle.slices) - 1):
         s0, s1 = vehicle.slices[k], vehicle.slices[k + 1]

@@ -1,4 +1,4 @@
-"""Numerical refinement of gains and shared filters over several loops at once (scipy SLSQP).
+"""Numerical refinement of gains and shared filters over several loops at once (scipy).
 
 Decision variables: the free filter parameters (:class:`FilterParameters`, shared by every
 loop: the vehicle file has one filter list) and a table of free gains, one row per (axis, slice)
@@ -9,21 +9,27 @@ for a point between slices (how the schedule will be flown).
 For a candidate y the surrogate (:mod:`rocketlin.design.surrogate`) gives every point's
 normalised criterion slacks s_i(y) and rigid crossover ω_c(y). Two stages:
 
-1. **margin** (maximin): maximise t subject to s_i(y) − r_p ≥ t for every criterion of every
-   point (r_p a per-point reserve), plus, at slice points, bounds on the rigid closed loop of
+1. **margin**: maximise Σ_p min(t_p, 0) + w·min_p t_p, where t_p = min_i s_i(y) − r_p is the
+   worst slack of point p (r_p a per-point reserve) — the sum of the points' violations, so that
+   one hopeless point does not freeze the others, plus a weight w = 0.2 on the overall worst slack
+   (a maximin once every point is met) — over every criterion of every point plus, at slice points, bounds on the rigid closed loop of
    :mod:`rocketlin.design.rigid` (natural frequency ω_n = √(μ_c kp − μ_α) ≥ ω_min as
    log(ω_n/ω_min)/log 2 ≥ t, damping ratio ζ = μ_c kd/(2ω_n) within [ζ_min, ζ_max]) so that the
-   robust optimum is not a degenerate law (rate damping alone, or no control). If the optimum t* is
-   negative the targets are infeasible for this structure: the result is the closest design (the
+   robust optimum is not a degenerate law (rate damping alone, or no control). If the worst slack t*
+   stays negative the targets are infeasible for this structure: the result is the closest design (the
    one whose worst violation is smallest) and its binding criterion.
 2. **bandwidth**: maximise the mean of log ω_c over the slice points subject to
    s_i(y) − r_p ≥ min(reserve, t*) — the widest rigid bandwidth that still meets the criteria.
 
-Both are solved by SLSQP (Kraft 1988, *A software package for sequential quadratic
-programming*, DFVLR-FB 88-28) with forward-difference Jacobians exploiting the sparsity (a gain
-row only moves the points that use it). The slacks are piecewise smooth (a mode switching from
-gain to phase stabilisation changes its formula), so the solver's output is always re-verified by
-the margins engine by the caller.
+Both are solved by sequential linear programming with a trust region (each step the linear
+program of the linearised problem, ``scipy.optimize.linprog`` with HiGHS; the step is accepted
+when the true improvement is at least a tenth of the predicted one, the region grows after good
+steps and shrinks after bad ones: the classical SLP for minimax problems, e.g. Fletcher,
+*Practical Methods of Optimization*, 2nd ed., ch. 14). Jacobians are forward differences that
+exploit the sparsity (a gain row only moves the points that use it). Each mode keeps the
+stabilisation (gain or phase) it has at the start of a refinement, which keeps the slacks
+continuous (:func:`rocketlin.design.surrogate.grid_margins` ``intents``); the slacks are still
+only piecewise smooth, so the result is always re-verified by the margins engine by the caller.
 """
 
 from __future__ import annotations
@@ -73,7 +79,9 @@ class DesignPoint:
     @classmethod
     def at_row(cls, channels: LoopChannels, row: int, *, label: str = "") -> DesignPoint:
         """A slice point using table row ``row``."""
-        return cls(channels, (row,), lambda table: table[row], "slice", label or channels.slice_name)
+        return cls(
+            channels, (row,), lambda table: table[row], "slice", label or channels.slice_name
+        )
 
 
 @dataclass(frozen=True)
@@ -136,7 +144,9 @@ class _Problem:
         self.cache: dict = {}
         self.evaluations = 0
         law0 = [self.law(p, fparams.x0, np.log(table0)) for p in self.points]
-        gm0 = [grid_margins(p.channels, lw, criteria) for p, lw in zip(self.points, law0, strict=True)]
+        gm0 = [
+            grid_margins(p.channels, lw, criteria) for p, lw in zip(self.points, law0, strict=True)
+        ]
         # each mode keeps the stabilisation it has at the start (continuous slacks)
         self.intents = [{name: stab for name, stab, _, _ in g.modes} for g in gm0]
         self.sizes = [
@@ -271,7 +281,7 @@ def refine(
     zeta_range : (float, float)
         Bounds on the rigid closed-loop damping ratio μ_c·kd/(2ω_n) at slice points.
     max_iterations : int
-        SLSQP iterations per stage.
+        SLP iterations per stage.
     """
     table0 = np.asarray(table0, dtype=float)
     if table0.ndim != 2 or table0.shape[1] != structure.size or np.any(table0 <= 0):
@@ -289,7 +299,6 @@ def refine(
     )
     lg0 = np.log(table0)
     y0 = np.concatenate([filters.x0, lg0.ravel()])
-    nv = y0.size
     bounds = list(zip(filters.lower, filters.upper, strict=True)) + [
         (v - _GAIN_SPAN, v + _GAIN_SPAN) for v in lg0.ravel()
     ]
@@ -318,19 +327,38 @@ def refine(
     )
 
 
-def _lp_step(J, s, floor_or_none, grad, rho, lo, hi):
-    """Solve the trust-region LP of one SLP iteration; returns (step, predicted value)."""
+_GLOBAL_WEIGHT = 0.2  # weight of the worst slack beside the sum of per-point violations
+
+
+def _merit(s: np.ndarray, offsets: np.ndarray) -> float:
+    """Σ_p min(worst slack of point p, 0) + w·(worst slack overall) (module docstring)."""
+    worst = np.array([s[a:b].min() for a, b in zip(offsets[:-1], offsets[1:], strict=True)])
+    return float(np.minimum(worst, 0.0).sum() + _GLOBAL_WEIGHT * worst.min())
+
+
+def _lp_step(J, s, floor_or_none, grad, rho, lo, hi, offsets=None):
+    """Solve the trust-region LP of one SLP iteration; returns (step, predicted merit)."""
     n = J.shape[1]
     dlo = np.maximum(-rho, lo)
     dhi = np.minimum(rho, hi)
-    if floor_or_none is None:  # maximin: max τ s.t. s + JΔ ≥ τ
-        c = np.r_[np.zeros(n), -1.0]
-        A = np.hstack([-J, np.ones((J.shape[0], 1))])
-        res = linprog(c, A_ub=A, b_ub=s, bounds=[*zip(dlo, dhi, strict=True), (None, None)],
-                      method="highs")  # fmt: skip
+    if floor_or_none is None:
+        # max Σ_p v_p + w·τ s.t. v_p ≤ s_i + J_iΔ (i of point p), v_p ≤ 0, τ ≤ s_i + J_iΔ
+        P = len(offsets) - 1
+        m = J.shape[0]
+        owner = np.zeros((m, P))
+        for p in range(P):
+            owner[offsets[p] : offsets[p + 1], p] = 1.0
+        c = np.r_[np.zeros(n), -np.ones(P), -_GLOBAL_WEIGHT]
+        A = np.vstack([
+            np.hstack([-J, owner, np.zeros((m, 1))]),
+            np.hstack([-J, np.zeros((m, P)), np.ones((m, 1))]),
+        ])  # fmt: skip
+        b = np.concatenate([s, s])
+        bounds = [*zip(dlo, dhi, strict=True)] + [(None, 0.0)] * P + [(None, None)]
+        res = linprog(c, A_ub=A, b_ub=b, bounds=bounds, method="highs")
         if res.status != 0:
-            return np.zeros(n), float(s.min())
-        return res.x[:n], float(res.x[n])
+            return np.zeros(n), _merit(s, offsets)
+        return res.x[:n], float(-res.fun)
     # bandwidth: max grad·Δ s.t. s + JΔ ≥ floor
     res = linprog(-grad, A_ub=-J, b_ub=s - floor_or_none, bounds=list(zip(dlo, dhi, strict=True)),
                   method="highs")  # fmt: skip
@@ -340,33 +368,32 @@ def _lp_step(J, s, floor_or_none, grad, rho, lo, hi):
 
 
 def _slp_maximin(prob: _Problem, y0, lower, upper, max_iterations):
-    """Sequential linear programming with a trust region for max_y min_i s_i(y)."""
+    """Sequential linear programming with a trust region on the merit Σ_p min(t_p, 0) + w·t
+    (t_p the worst slack of point p, t the worst overall); returns (y, t, iterations)."""
     y = np.asarray(y0, dtype=float)
-    t = float(prob.evaluate(y)[0].min())
+    off = prob.offsets
+    phi = _merit(prob.evaluate(y)[0], off)
     rho = 0.25
     it = 0
-    for it in range(1, max_iterations + 1):
+    for it in range(1, max_iterations + 1):  # noqa: B007 (it is returned)
         s, _ = prob.evaluate(y)
         J, _ = prob.jacobian(y)
-        step, tau = _lp_step(J, s, None, None, rho, lower - y, upper - y)
-        predicted = tau - t
+        step, pred = _lp_step(J, s, None, None, rho, lower - y, upper - y, off)
+        predicted = pred - phi
         if predicted <= 1e-6:
             break
         y_new = np.clip(y + step, lower, upper)
-        t_new = float(prob.evaluate(y_new)[0].min())
-        actual = t_new - t
-        import os
-        if os.environ.get("DH7_DEBUG"):
-            print("SLP", it, round(t, 4), round(predicted, 4), round(actual, 4), rho)
+        phi_new = _merit(prob.evaluate(y_new)[0], off)
+        actual = phi_new - phi
         if actual > 0.1 * predicted:
-            y, t = y_new, t_new
+            y, phi = y_new, phi_new
             if actual > 0.6 * predicted:
                 rho = min(2.0 * rho, 1.0)
         else:
             rho *= 0.3
         if rho < 1e-4:
             break
-    return y, t, it
+    return y, float(prob.evaluate(y)[0].min()), it
 
 
 def _slp_bandwidth(prob: _Problem, y0, lower, upper, slice_idx, floor, max_iterations):
@@ -380,7 +407,7 @@ def _slp_bandwidth(prob: _Problem, y0, lower, upper, slice_idx, floor, max_itera
     f, _ = value(y)
     rho = 0.1
     it = 0
-    for it in range(1, max_iterations + 1):
+    for it in range(1, max_iterations + 1):  # noqa: B007 (it is returned)
         s, _ = prob.evaluate(y)
         J, W = prob.jacobian(y)
         grad = np.mean(W[slice_idx], axis=0)
@@ -435,7 +462,7 @@ def initial_gains(
         scored.append((score(lv)[0], lv))
     scored.sort(key=lambda x: -x[0])
     best = scored[0]
-    for m0, lv0 in scored[:starts]:
+    for _, lv0 in scored[:starts]:
         res = minimize(
             lambda lv: -score(lv)[0],
             lv0,

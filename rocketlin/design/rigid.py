@@ -43,10 +43,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._results import ToDict
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
+from ._results import ToDict
 
 __all__ = [
     "RigidPlant",

@@ -6,6 +6,8 @@ about a millisecond, from L(jω) on the channels' pole-aware grid (:mod:`rocketl
 * **crossings** from sign changes of log|L| (gain) and of Im L with Re L < 0 (phase) between
   grid points, interpolated linearly (log-frequency for gain crossings); ω = 0 is checked when
   L(0) is finite;
+* **mode bands** resampled around each peak and each smallest phase distance (the engine
+  refines those extrema; a grid alone is optimistic for lightly damped lobes);
 * **classification** by the margins engine's documented rule (:mod:`rocketlin.analysis.classify`:
   mode bands, rigid region below the lowest band, aero gain margin below the rigid crossover,
   rigid gain margin the first gain-increase phase crossover above it, gain- or
@@ -146,6 +148,35 @@ def _crossings(w: np.ndarray, lv: np.ndarray, l0: complex | None):
     return gains, phases
 
 
+def _band_samples(channels, law, w, lv, bands, refine):
+    """(L, |L|) samples of each band, with extra points around its peak and its smallest phase
+    distance when ``refine`` (one response evaluation for all bands)."""
+    base, extra = [], []
+    for _, lo, hi in bands:
+        sel = (w >= lo) & (w <= hi)
+        wb, lb = w[sel], lv[sel]
+        mb = np.abs(lb)
+        base.append((lb, mb))
+        pts = []
+        if refine and lb.size:
+            dist = np.where(mb >= 1.0, _phase_distance(lb), np.inf)
+            for i in {int(np.argmax(mb)), int(np.argmin(dist))}:
+                a, b = wb[max(i - 1, 0)], wb[min(i + 1, wb.size - 1)]
+                if b > a:
+                    pts.append(np.linspace(a, b, 18)[1:-1])
+        extra.append(np.concatenate(pts) if pts else np.zeros(0))
+    sizes = [e.size for e in extra]
+    if not sum(sizes):
+        return base
+    le = loop_response(channels, law, np.concatenate(extra))
+    out, off = [], 0
+    for (lb, _), n in zip(base, sizes, strict=True):
+        l2 = np.concatenate([lb, le[off : off + n]])
+        out.append((l2, np.abs(l2)))
+        off += n
+    return out
+
+
 def _phase_distance(lv: np.ndarray) -> np.ndarray:
     ph = np.degrees(np.angle(lv))
     return np.abs((ph + 360.0) % 360.0 - 180.0)
@@ -201,6 +232,7 @@ def grid_margins(
     response: np.ndarray | None = None,
     intents: dict[str, str] | None = None,
     stability: bool = True,
+    refine: bool = True,
 ) -> GridMargins:
     """Surrogate margins and criteria of ``law`` on ``channels`` (module docstring).
 
@@ -220,6 +252,9 @@ def grid_margins(
     stability : bool
         Compute the closed-loop eigenvalues; False assumes a stable closed loop (finite
         differences around a point already known to be stable).
+    refine : bool
+        Resample each mode band around its peak and its smallest phase distance (16 points
+        between the neighbouring grid points), as the engine refines its extrema.
     """
     w = np.asarray(channels.omega)
     lv = loop_response(channels, law) if response is None else np.asarray(response)
@@ -260,9 +295,8 @@ def grid_margins(
         elif f > w_c and db < 0 and not np.isfinite(rgm):
             rgm = -db
     modes = []
-    for mode, lo, hi in bands:
-        sel = (w >= lo) & (w <= hi)
-        lb, mb = lv[sel], np.abs(lv[sel])
+    samples = _band_samples(channels, law, w, lv, bands, refine)
+    for (mode, lo, hi), (lb, mb) in zip(bands, samples, strict=True):
         if lb.size == 0:
             continue
         peak = float(mb.max())
@@ -313,7 +347,9 @@ def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv):
         bend = kind == "bending"
         peak_of[f"{name}.{stab}_stabilised"] = peak_db
         if stab == "gain":
-            req = gm_req or (criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db)
+            req = gm_req or (
+                criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db
+            )
             items.append((f"{name}.gain_stabilised", margin, req, "dB"))
         else:
             req = pm_req or (
@@ -342,8 +378,11 @@ def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv):
         peak = peak_of.get(name)
         if name.endswith(".phase_stabilised") and peak is not None:
             slack = min(slack, (peak - _PHASE_PEAK_DB) / 6.0)
-        ok = stable and bool(value >= req) and not (
-            name.endswith(".gain_stabilised") and peak_of.get(name, -np.inf) >= 0.0
-        ) and not (name.endswith(".phase_stabilised") and peak_of.get(name, 1.0) < 0.0)
+        ok = (
+            stable
+            and bool(value >= req)
+            and not (name.endswith(".gain_stabilised") and peak_of.get(name, -np.inf) >= 0.0)
+            and not (name.endswith(".phase_stabilised") and peak_of.get(name, 1.0) < 0.0)
+        )
         out.append(GridVerdict(name, value, float(req), unit, ok, float(slack)))
     return tuple(out)

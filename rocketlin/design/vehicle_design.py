@@ -14,14 +14,21 @@
    cannot be gain-stabilised with the placement gains, a notch at that mode's coupled frequency;
    ``"keep"`` starts from the vehicle's filters; an explicit tuple is used as given.
 4. **Refinement** of all gains and the shared filter parameters together
-   (:func:`~rocketlin.design.refine.refine` for ``method="pd"``, :func:`~rocketlin.design.convex.
-   convex_design` for ``method="convex"``), maximising ``objective``.
+   (:func:`~rocketlin.design.refine.refine`), maximising ``objective``; several starts are
+   tried in turn (the first filter set after a global search on its hardest loop, then the
+   starting sets as they are) until one meets every criterion on the surrogate.
 5. **Schedule and verification.** The gains become a schedule against time
    (:mod:`rocketlin.design.schedule`); the margins engine checks every slice and mid-interval
    point (:mod:`rocketlin.design.verify`). Points the surrogate passed but the engine did not get
    an extra reserve equal to the discrepancy; failing mid-points join the design as constraints
    (their gains the schedule's interpolation of their neighbours'); this repeats up to
    ``rounds`` times.
+
+6. **Convex stage** (``method="convex"``): with the refined filters, the convex multi-slice
+   gain design of :mod:`rocketlin.design.convex`, started from per-slice PD designs (each slice
+   tuned on its own) with every mid-point a constraint. It is kept unless the engine finds it
+   failing where the refinement passes; a note compares per-slice PD, convex and refinement
+   (loops passing, worst slack, mean rigid crossover), all as measured by the engine.
 
 Targets that cannot be met with the chosen structure are reported, not hidden: the design
 returned is the closest one found (the smallest worst violation), with the binding criterion.
@@ -31,7 +38,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -42,12 +49,12 @@ from ..loops import LoopOptions
 from ..vehicle.model import AxisGains, FilterSpec, GainSchedule, Vehicle
 from ._results import ToDict
 from .channels import LoopChannels, loop_channels
-from .filter_design import design_lowpass, design_notch
 from .law import DesignLaw
 from .midpoints import midpoints as _midpoints
 from .refine import DesignPoint, RefineResult, initial_gains, refine
-from .rigid import RigidPlant, place_pd, place_pid
+from .rigid import RigidPlant, place_pd
 from .schedule import build_schedule, with_schedule
+from .starts import auto_filters, global_filters, placement_candidates
 from .surrogate import grid_margins
 from .tuning import FilterParameters, GainStructure
 from .variants import DriftMinimum, LoadRelief
@@ -88,7 +95,8 @@ class DesignOptions:
     Attributes
     ----------
     method : {"pd", "convex"}
-        Per-slice numerical refinement (scipy) or the convex multi-slice design (cvxpy).
+        Placement + numerical refinement (scipy), or that followed by the convex multi-slice
+        gain design (cvxpy) from per-slice PD designs (module docstring, step 6).
     objective : {"bandwidth", "margin"}
         Maximise the rigid crossover subject to the criteria, or the worst normalised margin.
     axes : tuple of str
@@ -105,7 +113,12 @@ class DesignOptions:
     per_interval : int
         Verification points inside each interval (0: none).
     drift_frequency : float
-        rad/s; crossings below it belong to the drift loop (classification).
+        rad/s; crossings below it belong to the drift (translation) loop and are not rigid
+        margins (the classification of :mod:`rocketlin.analysis.classify`). Drift-loop
+        crossovers sit near 0.01–0.02 rad/s (lateral-velocity time constants of minutes), the
+        aero phase crossover of an aero-unstable loop at 0.1–0.5 rad/s; 0.05 rad/s separates
+        them for the example vehicles. The same value must be given to the margins engine
+        (``slice_margins(..., drift_frequency=)``) when the design is re-analysed.
     reserve : float
         Normalised slack kept on the surrogate (0.02 ≈ 0.12 dB, 0.6°).
     rounds : int
@@ -124,7 +137,7 @@ class DesignOptions:
     load_relief_ratio: float = 0.5
     interpolation: Literal["linear", "pchip"] = "linear"
     per_interval: int = 1
-    drift_frequency: float = 0.01
+    drift_frequency: float = 0.05
     reserve: float = 0.02
     rounds: int = 3
     loop: LoopOptions | None = None
@@ -233,9 +246,13 @@ class VehicleDesign(ToDict):
         return {
             "vehicle": self.vehicle.name,
             "options": {
-                k: v for k, v in self.options.__dict__.items() if isinstance(v, str | int | float | tuple)
+                k: v
+                for k, v in self.options.__dict__.items()
+                if isinstance(v, str | int | float | tuple)
             },
-            "filters": [dict(kind=f.kind, path=f.path, name=f.name, **dict(f.params)) for f in self.filters],
+            "filters": [
+                dict(kind=f.kind, path=f.path, name=f.name, **dict(f.params)) for f in self.filters
+            ],
             "slices": [s.to_dict() for s in self.slices],
             "checks": [c.to_dict() for c in self.checks],
             "feasible": self.feasible,
@@ -261,79 +278,6 @@ def _structure(options: DesignOptions) -> GainStructure:
     elif options.variant == "load_relief":
         rule = LoadRelief(options.load_relief_ratio)
     return GainStructure(names, rule)
-
-
-def _candidates(rigid: RigidPlant, targets: DesignTargets) -> list[AxisGains]:
-    """Placements to start from: the target (ω_c, ζ), or a grid of ω_c from
-    max(ω_min, 1.1√μ_α) to 4 rad/s and ζ ∈ {0.5, 0.8, 1.1} when no ω_c is given."""
-    if targets.omega_c is not None:
-        pairs = [(targets.omega_c, targets.zeta)]
-    else:
-        root = np.sqrt(max(rigid.mu_alpha, 0.0))
-        lo = max(targets.min_frequency * 1.2, 1.1 * root, 0.4)
-        freqs = np.geomspace(lo, max(4.0, 2 * lo), 6)
-        pairs = [(w, z) for w in freqs for z in (0.5, 0.8, 1.1)]
-    out = []
-    for w, z in pairs:
-        if targets.omega_i is not None:
-            out.append(place_pid(rigid, omega_c=w, zeta=z, omega_i=targets.omega_i))
-        else:
-            out.append(place_pd(rigid, omega_c=w, zeta=z))
-    return out
-
-
-def auto_filters(
-    channels: Sequence[LoopChannels],
-    placements: Sequence[AxisGains],
-    criteria,
-    *,
-    structure: GainStructure,
-    max_loss: float = 15.0,
-) -> tuple[tuple[FilterSpec, ...], tuple[str, ...]]:
-    """Starting filter set (module docstring) and notes on what was chosen."""
-    notes = []
-    laws = [
-        DesignLaw(structure.gains(structure.values(g), ch.rigid), ())
-        for ch, g in zip(channels, placements, strict=True)
-    ]
-    filters: tuple[FilterSpec, ...] = ()
-    bend = sorted({round(m.frequency, 9) for ch in channels for m in ch.modes.modes
-                   if m.kind == "bending"})  # fmt: skip
-    if bend:
-        # gain-stabilise every bending mode if the low-pass costs at most max_loss of rigid PM;
-        # otherwise leave the lowest modes to phase stabilisation, one more at a time
-        lp = None
-        lowest = min(bend)
-        for above in [0.6 * lowest, *(0.9 * f for f in bend if f > 1.5 * lowest)]:
-            lp = design_lowpass(channels, laws, criteria, above=above, name="bending")
-            if lp.max_phase_loss_deg <= max_loss:
-                break
-        if lp.max_phase_loss_deg > max_loss:
-            lp = None
-        if lp is not None:
-            filters = (lp.spec,)
-            notes.append(
-                f"low-pass {lp.spec.params['omega']:.2f} rad/s (max rigid PM loss"
-                f" {lp.max_phase_loss_deg:.1f}°, modes above {above:.1f} rad/s"
-                f" {'met' if lp.feasible else 'not all met'})"
-            )
-    laws = [DesignLaw(law.gains, filters) for law in laws]
-    worst: dict[str, float] = {}
-    for ch, law in zip(channels, laws, strict=True):
-        gm = grid_margins(ch, law, criteria)
-        kinds = {m.name: m.kind for m in ch.modes.modes}
-        for v in gm.verdicts:
-            name = v.name.rsplit(".", 1)[0]
-            if kinds.get(name) == "slosh" and v.slack < 0:
-                worst[name] = min(worst.get(name, 0.0), v.slack)
-    if worst:
-        mode = min(worst, key=worst.get)
-        use = [(ch, law) for ch, law in zip(channels, laws, strict=True)
-               if any(m.name == mode for m in ch.modes.modes)]  # fmt: skip
-        nd = design_notch([c for c, _ in use], [lw for _, lw in use], criteria, mode=mode, name="slosh")
-        filters = (*filters, nd.spec)
-        notes.append(f"notch on {mode}: {nd.note}")
-    return filters, tuple(notes)
 
 
 def _blend_linear(left: int, right: int, lam: float):
@@ -373,72 +317,109 @@ def design_vehicle(vehicle: Vehicle, *, options: DesignOptions | None = None) ->
     K = len(vehicle.slices)
     chans: dict[str, list[LoopChannels]] = {
         a: [
-            loop_channels(vehicle, s, axis=a, options=opt.loop, accelerometer=need_accel,
-                          drift_frequency=opt.drift_frequency)  # fmt: skip
+            loop_channels(
+                vehicle,
+                s,
+                axis=a,
+                options=opt.loop,
+                accelerometer=need_accel,
+                drift_frequency=opt.drift_frequency,
+            )  # fmt: skip
             for s in vehicle.slices
         ]
         for a in opt.axes
     }
     flat = [ch for a in opt.axes for ch in chans[a]]
-    cands = [_candidates(ch.rigid, opt.targets) for ch in flat]
+    cands = [placement_candidates(ch.rigid, opt.targets) for ch in flat]
     notes: list[str] = []
-    if opt.filters == "keep":
-        filters0 = tuple(vehicle.controller.filters)
-    elif opt.filters == "auto":
-        first = [c[len(c) // 2] for c in cands]
-        filters0, fnotes = auto_filters(flat, first, crit, structure=structure)
-        notes.extend(fnotes)
-    else:
-        filters0 = tuple(opt.filters)
     t_ = opt.targets
-    rows = []
-    for ch, cand in zip(flat, cands, strict=True):
-        g, _ = initial_gains(ch, filters0, structure, crit, cand, min_frequency=t_.min_frequency,
-                             zeta_range=t_.zeta_range)  # fmt: skip
-        rows.append(g)
-    table0 = np.array(rows)
-    placements = [structure.gains(r, ch.rigid) for r, ch in zip(table0, flat, strict=True)]
-    points = [DesignPoint.at_row(ch, r) for r, ch in enumerate(flat)]
+    if opt.filters == "keep":
+        start_filters = [(tuple(vehicle.controller.filters), ("filters: the vehicle's",))]
+    elif opt.filters == "auto":
+        typical = [
+            place_pd(ch.rigid, omega_c=max(1.5 * np.sqrt(max(ch.rigid.mu_alpha, 0.0)), 1.0),
+                     zeta=0.7)
+            for ch in flat
+        ]  # fmt: skip
+        start_filters = [
+            auto_filters(flat, typical, crit, structure=structure, keep_phase_stabilised=n)
+            for n in (0, 1)
+        ]
+    else:
+        start_filters = [(tuple(opt.filters), ("filters: as given",))]
+
+    def start_gains(filters):
+        rows, merits = [], []
+        for ch, cand in zip(flat, cands, strict=True):
+            g, gm = initial_gains(ch, filters, structure, crit, cand,
+                                  min_frequency=t_.min_frequency, zeta_range=t_.zeta_range)  # fmt: skip
+            rows.append(g)
+            merits.append(gm.merit)
+        return np.array(rows), np.array(merits)
+
     mids = _midpoints(vehicle, per_interval=opt.per_interval) if opt.per_interval else ()
-    mid_pool = {}
-    reserves = [0.0] * len(points)
-    fparams = FilterParameters.tune_all(filters0) if opt.tune_filters else FilterParameters.fixed(filters0)
-    result: RefineResult | None = None
-    designed = vehicle
+    runs = []
+
+    def attempt(filters, what, table=None, merits=None):
+        if table is None:
+            table, merits = start_gains(filters)
+        run = _Run(opt, vehicle, flat, structure, crit, mids, times, K, filters, table)
+        run.solve()
+        run.what, run.merits = what, merits
+        runs.append(run)
+        return run.result.worst_slack >= 0.0
+
+    # starts in order: the first set with its filters searched globally (differential
+    # evolution) on its hardest loop, then the starting sets as they are
+    queue = []
+    first, first_notes = start_filters[0]
+    table, merits = start_gains(first)
+    if opt.tune_filters and first and merits.min() < opt.reserve:
+        k = int(np.argmin(merits))
+        fde = global_filters(flat[k], FilterParameters.tune_all(first), structure, crit,
+                             table[k], min_frequency=t_.min_frequency,
+                             zeta_range=t_.zeta_range)  # fmt: skip
+        queue.append((fde, f"{'; '.join(first_notes)}; then searched globally on"
+                           f" {flat[k].slice_name} {flat[k].axis}", None, None))  # fmt: skip
+    queue.append((first, "; ".join(first_notes) or "no filters", table, merits))
+    queue += [(f, "; ".join(n) or "no filters", None, None) for f, n in start_filters[1:]]
+    seen = set()
+    for filters, what, tab, mer in queue:
+        key = tuple((f.kind, tuple(sorted(f.params.items()))) for f in filters)
+        if key in seen:
+            continue
+        seen.add(key)
+        if attempt(filters, what, tab, mer):
+            break
+    run = max(runs, key=lambda r: r.result.worst_slack)
+    notes.append(f"start kept ({runs.index(run) + 1} of {len(runs)} tried): {run.what}")
     checks: tuple[PointCheck, ...] = ()
     rounds = 0
-    table = table0
     for rounds in range(1, max(1, opt.rounds) + 1):
-        result = _solve(opt, points, fparams, structure, table, crit, reserves)
-        table = result.table
-        filters = result.filters
-        schedule = _schedule(opt, times, flat, structure, table, K)
-        designed = with_schedule(vehicle, schedule, filters)
-        # surrogate check of the mid-points: failing ones join the design
-        added = _add_midpoints(opt, vehicle, designed, mids, mid_pool, points, reserves, flat, K,
-                               times, structure, crit)  # fmt: skip
-        if added:
-            result = _solve(opt, points, fparams.rebase(filters), structure, table, crit, reserves)
-            table, filters = result.table, result.filters
-            schedule = _schedule(opt, times, flat, structure, table, K)
-            designed = with_schedule(vehicle, schedule, filters)
-        checks = check_design(designed, axes=opt.axes, per_interval=opt.per_interval,
+        checks = check_design(run.designed, axes=opt.axes, per_interval=opt.per_interval,
                               drift_frequency=opt.drift_frequency, options=opt.loop)  # fmt: skip
         bad = [c for c in checks if c.skipped is None and not c.passed]
-        if not bad or rounds == opt.rounds:
+        if not bad or rounds == opt.rounds or not run.raise_reserves(bad):
             break
-        grew = _raise_reserves(bad, points, reserves, result, vehicle, mids, mid_pool, flat, K,
-                               times, structure, opt)  # fmt: skip
-        if not grew:
-            break
-        fparams = fparams.rebase(filters)
+        run.solve()
+    if opt.method == "convex":
+        run, checks, cnote = _convex_stage(opt, run, checks, cands)
+        notes.append(cnote)
+    result, table, designed = run.result, run.table, run.designed
+    placements = [structure.gains(r, ch.rigid) for r, ch in zip(run.table0, flat, strict=True)]
     slices = []
     for r, ch in enumerate(flat):
         slices.append(
-            SliceDesign(ch.slice_name, ch.t, ch.axis, ch.rigid, placements[r],
-                        structure.gains(table[r], ch.rigid))  # fmt: skip
+            SliceDesign(
+                ch.slice_name,
+                ch.t,
+                ch.axis,
+                ch.rigid,
+                placements[r],
+                structure.gains(table[r], ch.rigid),
+            )  # fmt: skip
         )
-    feasible = bool(result is not None and result.stage1_slack >= 0.0)
+    feasible = bool(result is not None and result.worst_slack >= -opt.reserve)
     if not feasible:
         notes.append(
             "targets infeasible for this structure on the surrogate: closest design returned"
@@ -459,12 +440,6 @@ def design_vehicle(vehicle: Vehicle, *, options: DesignOptions | None = None) ->
 
 def _solve(opt, points, fparams, structure, table, crit, reserves):
     t_ = opt.targets
-    if opt.method == "convex":
-        from .convex import convex_refine
-
-        return convex_refine(points, fparams, structure, table, crit, reserve=opt.reserve,
-                             point_reserves=reserves, min_frequency=t_.min_frequency,
-                             zeta_range=t_.zeta_range, objective=opt.objective)  # fmt: skip
     return refine(points, fparams, structure, table, crit, objective=opt.objective,
                   reserve=opt.reserve, point_reserves=reserves, min_frequency=t_.min_frequency,
                   zeta_range=t_.zeta_range)  # fmt: skip
@@ -479,70 +454,175 @@ def _schedule(opt, times, flat, structure, table, K) -> GainSchedule:
     return build_schedule(times, per_axis, interpolation=opt.interpolation)
 
 
-def _mid_point(opt, m, axis, a_i, K, times, vehicle, mid_pool):
-    key = (m.t, axis)
-    if key in mid_pool:
-        return mid_pool[key]
-    ch = loop_channels(vehicle, m.time_slice, axis=axis, options=opt.loop,
-                       accelerometer=opt.variant != "attitude",
-                       drift_frequency=opt.drift_frequency)  # fmt: skip
-    if opt.interpolation == "linear":
-        rows = (a_i * K + m.left, a_i * K + m.right)
-        blend = _blend_linear(a_i * K + m.left, a_i * K + m.right, m.fraction)
-    else:
-        rows = tuple(range(a_i * K, (a_i + 1) * K))
-        blend = _blend_pchip(rows, times, m.t)
-        near = range(max(0, m.left - 1), min(K, m.right + 2))
-        rows = tuple(a_i * K + k for k in near)
-    point = DesignPoint(ch, rows, blend, "midpoint", ch.slice_name)
-    mid_pool[key] = point
-    return point
+def _worst(checks) -> float:
+    vals = [c.slack if np.isfinite(c.slack) else -1.0 for c in checks if c.skipped is None]
+    return float(min(vals, default=0.0))
 
 
-def _add_midpoints(opt, vehicle, designed, mids, mid_pool, points, reserves, flat, K, times,
-                   structure, crit) -> bool:  # fmt: skip
-    added = False
-    in_design = {id(p) for p in points}
-    for m in mids:
+def _convex_stage(opt, run, checks, cands):
+    """The convex multi-slice gain design (:mod:`rocketlin.design.convex`) with the refined
+    filters, started from the per-slice PD designs (each slice on its own) and with every
+    mid-point a constraint. Returns the run kept (convex unless the engine finds it worse than
+    the joint refinement), its checks, and a comparison of per-slice PD, convex and joint
+    refinement as measured by the engine."""
+    import copy
+
+    from .convex import convex_refine
+
+    t_ = opt.targets
+    rows = []
+    for ch, cand in zip(run.flat, cands, strict=True):
+        g, _ = initial_gains(ch, run.filters, run.structure, run.crit, cand,
+                             min_frequency=t_.min_frequency, zeta_range=t_.zeta_range)  # fmt: skip
+        rows.append(g)
+    per_slice = np.array(rows)
+    crun = copy.copy(run)
+    crun.points = [DesignPoint.at_row(ch, r) for r, ch in enumerate(run.flat)]
+    crun.reserves = [0.0] * len(crun.points)
+    for m in run.mids:
         if m.time_slice is None:
             continue
-        for a_i, axis in enumerate(opt.axes):
-            p = _mid_point(opt, m, axis, a_i, K, times, vehicle, mid_pool)
-            if id(p) in in_design:
+        for axis in opt.axes:
+            crun.points.append(crun.mid_point(m, axis))
+            crun.reserves.append(0.0)
+
+    def verify(table):
+        sched = _schedule(opt, run.times, run.flat, run.structure, table, run.K)
+        designed = with_schedule(run.vehicle, sched, run.filters)
+        return designed, check_design(designed, axes=opt.axes, per_interval=opt.per_interval,
+                                      drift_frequency=opt.drift_frequency, options=opt.loop)  # fmt: skip
+
+    _, ps_checks = verify(per_slice)
+    res = convex_refine(crun.points, FilterParameters.fixed(run.filters), run.structure,
+                        per_slice, run.crit, reserve=opt.reserve, point_reserves=crun.reserves,
+                        min_frequency=t_.min_frequency, zeta_range=t_.zeta_range,
+                        objective=opt.objective)  # fmt: skip
+    crun.result, crun.table, crun.filters = res, res.table, res.filters
+    crun.designed, cchecks = verify(res.table)
+
+    def describe(name, cs):
+        n_ok = sum(c.passed for c in cs if c.skipped is None)
+        n = sum(c.skipped is None for c in cs)
+        bad = [f"{c.label} {c.axis} {c.binding} {c.binding_value:.2f}" for c in cs
+               if c.skipped is None and not c.passed][:3]  # fmt: skip
+        return (f"{name} {n_ok}/{n} loops pass, worst slack {_worst(cs):+.3f},"
+                f" mean rigid crossover {np.exp(_mean_log_crossover(cs)):.3f} rad/s"
+                + (f" (failing: {', '.join(bad)})" if bad else ""))  # fmt: skip
+
+    text = "; ".join([describe("per-slice PD:", ps_checks), describe("convex:", cchecks),
+                      describe("joint refinement:", checks)])  # fmt: skip
+    ok_new = all(c.passed for c in cchecks if c.skipped is None)
+    ok_old = all(c.passed for c in checks if c.skipped is None)
+    if ok_new or not ok_old:
+        return crun, cchecks, f"convex design kept ({res.message}). {text}"
+    return (
+        run,
+        checks,
+        f"convex design not kept (engine: fails where the refinement passes). {text}",
+    )
+
+
+def _mean_log_crossover(checks) -> float:
+    vals = [np.log(c.rigid_crossover) for c in checks
+            if c.skipped is None and c.kind == "slice" and np.isfinite(c.rigid_crossover)]  # fmt: skip
+    return float(np.mean(vals)) if vals else -np.inf
+
+
+class _Run:
+    """One design run from a starting filter set and gain table (module docstring, steps 4–5)."""
+
+    def __init__(self, opt, vehicle, flat, structure, crit, mids, times, K, filters, table):
+        self.opt, self.vehicle, self.flat = opt, vehicle, flat
+        self.structure, self.crit, self.mids, self.times, self.K = structure, crit, mids, times, K
+        self.table0 = np.asarray(table)
+        self.table = self.table0
+        self.filters = tuple(filters)
+        self.points = [DesignPoint.at_row(ch, r) for r, ch in enumerate(flat)]
+        self.reserves = [0.0] * len(self.points)
+        self.fparams = (
+            FilterParameters.tune_all(filters)
+            if opt.tune_filters
+            else FilterParameters.fixed(filters)
+        )
+        self.mid_pool: dict = {}
+        self.result: RefineResult | None = None
+        self.designed = vehicle
+
+    def _solve_once(self):
+        opt = self.opt
+        try:
+            fparams = self.fparams.rebase(self.filters)
+        except ModelError:  # the convex numerator step replaced the command filters
+            fparams = FilterParameters.fixed(self.filters)
+        self.result = _solve(opt, self.points, fparams, self.structure, self.table, self.crit,
+                             self.reserves)  # fmt: skip
+        self.table, self.filters = self.result.table, self.result.filters
+        schedule = _schedule(opt, self.times, self.flat, self.structure, self.table, self.K)
+        self.designed = with_schedule(self.vehicle, schedule, self.filters)
+
+    def solve(self):
+        """Refine, then add the mid-points the surrogate finds failing and refine again."""
+        self._solve_once()
+        if self._add_midpoints():
+            self._solve_once()
+
+    def mid_point(self, m, axis):
+        key = (m.t, axis)
+        if key in self.mid_pool:
+            return self.mid_pool[key]
+        opt, K = self.opt, self.K
+        a_i = opt.axes.index(axis)
+        ch = loop_channels(self.vehicle, m.time_slice, axis=axis, options=opt.loop,
+                           accelerometer=opt.variant != "attitude",
+                           drift_frequency=opt.drift_frequency)  # fmt: skip
+        if opt.interpolation == "linear":
+            rows = (a_i * K + m.left, a_i * K + m.right)
+            blend = _blend_linear(a_i * K + m.left, a_i * K + m.right, m.fraction)
+        else:
+            blend = _blend_pchip(tuple(range(a_i * K, (a_i + 1) * K)), self.times, m.t)
+            near = range(max(0, m.left - 1), min(K, m.right + 2))
+            rows = tuple(a_i * K + k for k in near)
+        point = DesignPoint(ch, rows, blend, "midpoint", ch.slice_name)
+        self.mid_pool[key] = point
+        return point
+
+    def _add_midpoints(self) -> bool:
+        from ..blocks import gains_at
+
+        added = False
+        in_design = {id(p) for p in self.points}
+        for m in self.mids:
+            if m.time_slice is None:
                 continue
-            from ..blocks import gains_at
+            for axis in self.opt.axes:
+                p = self.mid_point(m, axis)
+                if id(p) in in_design:
+                    continue
+                g = gains_at(self.designed.controller, axis, t=m.t, outside="hold")
+                law = DesignLaw(g, self.designed.controller.filters)
+                if grid_margins(p.channels, law, self.crit).merit < self.opt.reserve:
+                    self.points.append(p)
+                    self.reserves.append(0.0)
+                    added = True
+        return added
 
-            g = gains_at(designed.controller, axis, t=m.t, outside="hold")
-            law = DesignLaw(g, designed.controller.filters)
-            if grid_margins(p.channels, law, crit).merit < opt.reserve:
-                points.append(p)
-                reserves.append(0.0)
-                added = True
-    return added
-
-
-def _raise_reserves(bad, points, reserves, result, vehicle, mids, mid_pool, flat, K, times,
-                    structure, opt) -> bool:  # fmt: skip
-    grew = False
-    by_key = {}
-    for k, p in enumerate(points):
-        by_key[(p.channels.slice_name, p.channels.axis)] = k
-    for c in bad:
-        k = by_key.get((c.label, c.axis))
-        if k is None and c.kind == "midpoint":
-            m = next((m for m in mids if abs(m.t - c.t) < 1e-9), None)
-            if m is None or m.time_slice is None:
+    def raise_reserves(self, bad) -> bool:
+        """Points the engine fails: more reserve where the surrogate was optimistic; failing
+        mid-points not yet in the design join it. True when anything changed."""
+        grew = False
+        index = {(p.channels.slice_name, p.channels.axis): k for k, p in enumerate(self.points)}
+        for c in bad:
+            k = index.get((c.label, c.axis))
+            if k is None:
+                m = next((m for m in self.mids if abs(m.t - c.t) < 1e-9), None)
+                if m is not None and m.time_slice is not None:
+                    self.points.append(self.mid_point(m, c.axis))
+                    self.reserves.append(0.0)
+                    grew = True
                 continue
-            a_i = opt.axes.index(c.axis)
-            p = _mid_point(opt, m, c.axis, a_i, K, times, vehicle, mid_pool)
-            points.append(p)
-            reserves.append(0.0)
+            margins = self.result.margins
+            sur = margins[k].worst.slack if k < len(margins) and margins[k].worst else 0.0
+            gap = max(0.0, sur - (c.slack if np.isfinite(c.slack) else -1.0))
+            self.reserves[k] += gap + 0.01
             grew = True
-            continue
-        if k is None:
-            continue
-        sur = result.margins[k].worst.slack if k < len(result.margins) and result.margins[k].worst else 0.0
-        gap = max(0.0, sur - (c.slack if np.isfinite(c.slack) else -1.0))
-        reserves[k] = reserves[k] + gap + 0.01
-        grew = True
-    return grew
+        return grew

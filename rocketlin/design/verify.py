@@ -124,7 +124,9 @@ def check_point(
         binding_required=float(worst.required) if worst is not None else float("nan"),
         binding_unit=worst.unit if worst is not None else "",
         slack=_slack(worst) if worst is not None and r.stable else -1.0,
-        rigid_crossover=float(c.rigid_crossover.frequency) if c and c.rigid_crossover else float("nan"),
+        rigid_crossover=float(c.rigid_crossover.frequency)
+        if c and c.rigid_crossover
+        else float("nan"),
         rigid_phase_margin_deg=_num(c.rigid_phase_margin_deg if c else None, np.nan),
         aero_gain_margin_db=_num(c.aero_gain_margin_db if c else None, np.inf),
         rigid_gain_margin_db=_num(c.rigid_gain_margin_db if c else None, np.inf),

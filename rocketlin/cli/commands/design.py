@@ -58,7 +58,9 @@ def run(args: argparse.Namespace) -> int:
 
     axes = tuple(dict.fromkeys(a.strip() for a in args.axes.split(",") if a.strip()))
     if not axes or any(a not in ("pitch", "yaw") for a in axes):
-        sys.stderr.write(f"rocketlin design: --axes: pitch and/or yaw expected; got {args.axes!r}\n")
+        sys.stderr.write(
+            f"rocketlin design: --axes: pitch and/or yaw expected; got {args.axes!r}\n"
+        )
         return EXIT_BAD_INPUT
     if args.midpoints < 0:
         sys.stderr.write("rocketlin design: --midpoints must be ≥ 0\n")
