@@ -5,8 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from rocketlin.analysis.vehicle import slice_margins
-from rocketlin.cli import EXIT_BAD_INPUT, EXIT_CRITERIA, main
+from rocketlin.cli import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK, main
 from rocketlin.vehicle import load_vehicle
+
+from ._vehicles import strict_quickstart
 
 ROOT = Path(__file__).resolve().parents[2]
 QUICKSTART = ROOT / "vehicles" / "quickstart.toml"
@@ -31,12 +33,17 @@ def test_margins_prints_every_classified_margin_of_the_slice(capsys):
     assert "closed-loop stability" in out and "slice  t [s]" not in out  # no summary for one loop
 
 
-def test_margins_all_slices_with_summary(capsys):
-    code = main(["margins", str(QUICKSTART), "-q"])
+def test_margins_all_slices_with_summary(capsys, tmp_path):
+    code = main(["margins", str(strict_quickstart(tmp_path)), "-q"])
     out = capsys.readouterr().out
     assert code == EXIT_CRITERIA
     assert out.count("(t = ") == 6 and "('!': criterion violated)" in out
     assert out.rstrip().endswith("criteria violated")
+
+
+def test_the_committed_quickstart_meets_its_criteria(capsys):
+    assert main(["margins", str(QUICKSTART), "-q"]) == EXIT_OK
+    assert capsys.readouterr().out.rstrip().endswith("all criteria met")
 
 
 def test_unknown_slice_exits_2(capsys):

@@ -13,6 +13,8 @@ import tomli_w
 
 from rocketlin.cli import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK, main
 
+from ._vehicles import strict_quickstart
+
 ROOT = Path(__file__).resolve().parents[2]
 QUICKSTART = ROOT / "vehicles" / "quickstart.toml"
 
@@ -34,8 +36,8 @@ def lenient_quickstart(tmp_path: Path) -> Path:
 
 def test_report_writes_the_folder_and_exits_1_on_violated_criteria(tmp_path, capsys):
     out = tmp_path / "rep"
-    code = main(["report", str(QUICKSTART), "--out", str(out), "--slices", "liftoff,burnout",
-                 "--format", "html,json", "--axes", "pitch"])  # fmt: skip
+    code = main(["report", str(strict_quickstart(tmp_path)), "--out", str(out), "--slices",
+                 "liftoff,burnout", "--format", "html,json", "--axes", "pitch"])  # fmt: skip
     stdout = capsys.readouterr().out
     doc = json.loads((out / "margins.json").read_text())
     assert code == EXIT_CRITERIA and doc["passed"] is False
@@ -102,7 +104,7 @@ def test_not_a_terminal_means_no_progress_bar(tmp_path):
         [sys.executable, "-m", "rocketlin", "report", str(QUICKSTART), "--out", str(tmp_path / "r"),
          "--format", "json"], capture_output=True, text=True, check=False,
     )  # fmt: skip
-    assert done.returncode == EXIT_CRITERIA
+    assert done.returncode == EXIT_OK  # the committed quick-start vehicle meets its criteria
     assert done.stderr == ""
 
 

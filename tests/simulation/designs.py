@@ -2,7 +2,9 @@
 
 The example vehicles' controllers are preliminary; here every slice gets the rigid-body PD
 placement of domain.md §7, K_P = (ω_c² + μ_α)/μ_c, K_D = 2ζω_c/μ_c with ω_c = 2.5 rad/s and
-ζ = 0.7, scheduled linearly in time, and the bending modes are truncated (n_modes = 0).
+ζ = 0.7, scheduled linearly in time, a 40 rad/s (ζ 0.7) command low-pass as the only filter
+(independent of whatever controller the committed vehicle file carries), and the bending modes
+are truncated (n_modes = 0).
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from pathlib import Path
 
 from rocketlin.loops import LoopOptions
 from rocketlin.plant import PlantOptions
-from rocketlin.vehicle import GainSchedule, load_vehicle, slice_summary
+from rocketlin.vehicle import FilterSpec, GainSchedule, load_vehicle, slice_summary
 
 ROOT = Path(__file__).resolve().parents[2]
 QUICKSTART = ROOT / "vehicles" / "quickstart.toml"
@@ -35,4 +37,5 @@ def scheduled_quickstart(*, scale: float = 1.0, **kw):
     kp, kd = placed_gains(v, scale=scale, **kw)
     table = {"kp": kp, "kd": kd}
     sched = GainSchedule(times=v.times, gains={"pitch": table, "yaw": table})
-    return replace(v, controller=replace(v.controller, schedule=sched))
+    lowpass = FilterSpec(kind="lowpass2", params={"omega": 40.0, "zeta": 0.7}, path="command")
+    return replace(v, controller=replace(v.controller, schedule=sched, filters=(lowpass,)))
