@@ -1,8 +1,9 @@
-"""``to_dict`` support for the frozen result objects of the analysis layer."""
+"""``to_dict`` support for the frozen result objects (analysis and the layers below it)."""
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -26,7 +27,7 @@ def plain(value: Any) -> Any:
         return {"real": float(value.real), "imag": float(value.imag)}
     if isinstance(value, np.generic):
         return value.item()
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):
         return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, tuple | list):
         return [plain(v) for v in value]

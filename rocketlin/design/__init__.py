@@ -2,11 +2,10 @@
 
 Typical use::
 
-    from rocketlin.design import design_vehicle, DesignOptions, write_design
-
-    design = design_vehicle(vehicle, options=DesignOptions(method="pd"))
-    print(design.summary())            # gains, margins per slice and mid-point, binding criteria
-    write_design("vehicle.toml", design.vehicle, "designed.toml")
+    >>> from rocketlin.design import design_vehicle, DesignOptions, write_design
+    >>> design = design_vehicle(vehicle, options=DesignOptions(method="pd"))
+    >>> design.summary()   # gains, margins per slice and mid-point, binding criteria
+    >>> write_design("vehicle.toml", design.vehicle, "designed.toml")
 
 Building blocks: rigid placement and closed-form margins (:mod:`.rigid`), drift-minimum and
 load-relief laws (:mod:`.variants`), the loop split into sensor channels (:mod:`.channels`) with

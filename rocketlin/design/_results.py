@@ -1,42 +1,5 @@
-"""``to_dict`` for the frozen result objects of the design layer (private)."""
+"""``to_dict`` for the frozen result objects of the design layer: the analysis layer's helpers."""
 
-from __future__ import annotations
+from ..analysis._results import ToDict, plain
 
-import dataclasses
-from collections.abc import Mapping
-from typing import Any
-
-import numpy as np
-
-
-def plain(value: Any) -> Any:
-    """Plain Python data (dict, list, float, int, str, bool, None) for a result value."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        if hasattr(value, "to_dict"):
-            return value.to_dict()
-        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, np.ndarray):
-        if np.iscomplexobj(value):
-            return {"real": value.real.tolist(), "imag": value.imag.tolist()}
-        return value.tolist()
-    if isinstance(value, complex | np.complexfloating):
-        return {"real": float(value.real), "imag": float(value.imag)}
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, Mapping):
-        return {str(k): plain(v) for k, v in value.items()}
-    if isinstance(value, tuple | list):
-        return [plain(v) for v in value]
-    return value
-
-
-class ToDict:
-    """Mixin: ``to_dict()`` returns the public fields as plain data."""
-
-    def to_dict(self) -> dict[str, Any]:
-        """The public fields as plain Python data (JSON-ready apart from inf/nan)."""
-        return {
-            f.name: plain(getattr(self, f.name))
-            for f in dataclasses.fields(self)
-            if not f.name.startswith("_")
-        }
+__all__ = ["ToDict", "plain"]
