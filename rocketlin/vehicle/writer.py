@@ -229,7 +229,10 @@ def write_vehicle(
     for k, s in enumerate(vehicle.slices):
         mode_path = mode_dir / f"slice{k:02d}.toml"
         write_station_modes(mode_path, s.modes, units=unit_system(units), frame=frame)
-        tables.append({"file": str(mode_path.relative_to(path.parent)), "format": "stations"})
+        table: dict = {"file": str(mode_path.relative_to(path.parent)), "format": "stations"}
+        if s.modes.hydroelastic:
+            table["hydroelastic"] = {tank: list(labels) for tank, labels in s.modes.hydroelastic.items()}
+        tables.append(table)
     doc = vehicle_document(vehicle, units=units, frame=frame, modes_tables=tables)
     path.write_text(tomli_w.dumps(doc), encoding="utf-8")
     return path

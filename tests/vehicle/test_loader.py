@@ -301,3 +301,16 @@ def test_mutated_files_fail_only_with_rocketlin_errors(index, value):
         _load(doc)
     except RocketlinError as exc:
         assert "bad.toml" in str(exc) or "quickstart" in str(exc), str(exc)
+
+
+def test_hydroelastic_declarations_survive_write_and_reload(tmp_path):
+    import dataclasses
+
+    v = load_vehicle(QUICKSTART)
+    s = v.slices[0]
+    kinds = tuple("slosh:prop" if lab == "bend1.pitch" else "bending" for lab in s.modes.labels)
+    hydro = dataclasses.replace(s, modes=dataclasses.replace(s.modes, kinds=kinds), slosh=())
+    v2 = dataclasses.replace(v, slices=(hydro, *v.slices[1:]))
+    back = load_vehicle(write_vehicle(v2, tmp_path / "h.toml"))
+    assert back.slices[0].modes.kinds == kinds
+    assert dict(back.slices[0].modes.hydroelastic) == {"prop": ("bend1.pitch",)}
