@@ -137,6 +137,20 @@ def closed_loop_matrix(pl: PreparedLoop, *, omega_top: float, pade_tol_deg: floa
     return A - np.outer(b, c) / (1.0 + d), extra
 
 
+def _closed_loop_count(pl: PreparedLoop, omega_top: float, tol_deg: float):
+    """(closed-loop poles, marginal count, unstable count, Padé states) at a Padé tolerance."""
+    Acl, extra = closed_loop_matrix(pl, omega_top=omega_top, pade_tol_deg=tol_deg)
+    lam = np.linalg.eigvals(Acl).astype(complex) if Acl.size else np.zeros(0, complex)
+    if pl.dt is None:
+        dist = lam.real
+        scale = 1e-3 * max(float(np.max(np.abs(lam), initial=0.0)), 1e-12)
+        marginal_mask = np.abs(dist) <= _CL_TOL * np.maximum(np.abs(lam), scale)
+    else:
+        dist = np.abs(lam) - 1.0
+        marginal_mask = np.abs(dist) <= _CL_TOL
+    return lam, int(np.sum(marginal_mask)), int(np.sum((dist > 0) & ~marginal_mask)), extra
+
+
 def certify(
     pl: PreparedLoop, crossings: Crossings, scan: Scan, *, pade_tol_deg: float = _PADE_TOL_DEG
 ) -> StabilityCertificate:
@@ -147,17 +161,15 @@ def certify(
     N = int(np.round(raw))
     resolved = abs(raw - N) < 0.05 and scan.nyquist_resolved
     omega_top = float(max(crossings.gain_frequencies, default=0.0))
-    Acl, extra = closed_loop_matrix(pl, omega_top=omega_top, pade_tol_deg=pade_tol_deg)
-    lam = np.linalg.eigvals(Acl).astype(complex) if Acl.size else np.zeros(0, complex)
-    if pl.dt is None:
-        dist = lam.real
-        scale = 1e-3 * max(float(np.max(np.abs(lam), initial=0.0)), 1e-12)
-        marginal_mask = np.abs(dist) <= _CL_TOL * np.maximum(np.abs(lam), scale)
-    else:
-        dist = np.abs(lam) - 1.0
-        marginal_mask = np.abs(dist) <= _CL_TOL
-    marginal = int(np.sum(marginal_mask))
-    z_eig = int(np.sum((dist > 0) & ~marginal_mask))
+    # The Padé cascade is sized for the axis up to the highest gain crossover; unstable roots
+    # off the axis can need more. When the counts disagree, tighten the tolerance (more
+    # sections) before calling it a disagreement.
+    for tol in (pade_tol_deg, pade_tol_deg / 10.0, pade_tol_deg / 100.0):
+        lam, marginal, z_eig, extra = _closed_loop_count(pl, omega_top, tol)
+        if not (resolved and pl.delay and pl.dt is None) or z_eig <= N + P <= z_eig + marginal:
+            break
+    if tol != pade_tol_deg:
+        notes.append(f"Padé tolerance tightened to {tol:g}° for the eigenvalue count")
     z_nyq = N + P
     if extra:
         notes.append(f"delay {pl.delay} s replaced by {extra}-state Padé cascade for eigenvalues")

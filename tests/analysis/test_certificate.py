@@ -108,3 +108,16 @@ def test_disagreement_raises():
     forged = type(scan)(**{**scan.__dict__, "winding_half": scan.winding_half + 2 * np.pi})
     with pytest.raises(AnalysisError, match="disagrees"):
         certify(pl, crossings, forged)
+
+
+def test_a_too_coarse_pade_is_tightened_before_a_disagreement_is_declared():
+    """L = k·ω_n²/(s² + 2ζω_n s + ω_n²)·e^{−s}, ω_n = 20 rad/s: the mode lobe near ωτ = 20 needs
+    many Padé sections. With a 60° tolerance the first cascade miscounts; the certificate tightens
+    the tolerance and agrees with the count at the default tolerance (2 unstable poles)."""
+    wn, z, k = 20.0, 0.02, 0.05
+    loop = ([[0.0, 1.0], [-(wn**2), -2 * z * wn]], [[0.0], [1.0]], [[k * wn**2, 0.0]], [[0.0]])
+    reference = nyquist_certificate(loop, delay=1.0)
+    coarse = nyquist_certificate(loop, delay=1.0, pade_tol_deg=60.0)
+    assert reference.eigen_unstable == reference.nyquist_unstable == 2
+    assert (coarse.eigen_unstable, coarse.nyquist_unstable, coarse.stable) == (2, 2, False)
+    assert any("tightened" in n for n in coarse.notes)
