@@ -32,7 +32,7 @@ __all__ = ["SliceMargins", "loop_modes", "slice_margins", "vehicle_margins", "DR
 DRIFT_FREQUENCY = 0.1
 """rad/s: default boundary below which crossings belong to the drift loop."""
 
-_PLANE_DOFS = {"pitch": (2, 4), "yaw": (1, 5)}
+_PLANE_DOFS = {"pitch": (2, 4), "yaw": (1, 5), "roll": (3,)}
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,9 @@ def loop_modes(
     """Modes with content in the ``axis`` plane plus the slice's slosh tanks.
 
     FEM modes declared hydroelastic (``ModeSet.kinds`` ``'slosh:<tank>'``) are judged as slosh
-    modes, the others as bending modes.
+    modes, the others as bending modes. For roll: modes with torsion content (r_x), and no
+    lateral slosh modes (they do not enter the roll loop of an axisymmetric vehicle; an
+    asymmetric one shows their coupling in the loop itself, unclassified).
     """
     dofs = _PLANE_DOFS[axis]
     ms = time_slice.modes

@@ -32,16 +32,19 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..blocks import ExactDelay, actuator, control_law, gains_at, sensor_dynamics
+from ..blocks import ExactDelay, actuator, control_law, gains_at, sensor_dynamics, sensor_signal
 from ..errors import ModelError
 from ..linsys import LinearSystem
-from ..plant import PlantModel, PlantOptions, build_plant
+from ..plant import PlantModel, PlantOptions, build_plant, with_axis_inputs
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from .breaking import OpenLoop, break_loop
 
 __all__ = ["LoopOptions", "TVCLoop", "tvc_loop", "drop_unread_states"]
 
 _PLANAR_AXES = ("pitch", "yaw")
+_AXES = ("pitch", "yaw", "roll")
+_CLOSED_CHANNEL_PADE_ORDER = 6
+"""Padé order of the delays of the pitch and yaw loops closed while the roll loop is broken."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -115,8 +118,11 @@ def tvc_loop(
     ----------
     vehicle : Vehicle
     time_slice : TimeSlice
-    axis : {"pitch", "yaw"}
-        Planar loop (the three-axis loop-at-a-time analysis uses :func:`rocketlin.loops.loop_at_a_time`).
+    axis : {"pitch", "yaw", "roll"}
+        Pitch and yaw use the planar plant. Roll uses the coupled three-axis plant with axis-level
+        engine inputs (mixing matrix, :func:`rocketlin.plant.with_axis_inputs`), all three
+        channels' actuators, laws and delays, and is broken at ``cmd.roll`` with the pitch and
+        yaw loops closed (loop-at-a-time; their delays as 6th-order Padé, the roll delay exact).
     options : LoopOptions, optional
 
     Raises
@@ -124,31 +130,63 @@ def tvc_loop(
     ModelError
         Unknown axis or inconsistent data; AssemblyError for wiring problems.
     """
-    if axis not in _PLANAR_AXES:
-        raise ModelError(f"tvc_loop: axis must be one of {_PLANAR_AXES}, got {axis!r}")
+    if axis not in _AXES:
+        raise ModelError(f"tvc_loop: axis must be one of {_AXES}, got {axis!r}")
     options = options or LoopOptions()
     engine = "torque" if vehicle.actuator.model == "hydraulic" else options.plant.engine
-    plant_options = replace(options.plant, plane=axis, engine=engine)
-    plant = build_plant(vehicle, time_slice, options=plant_options)
     ctl = vehicle.controller
     gains = options.gains or gains_at(ctl, axis, t=time_slice.t, outside="hold")
-    law = control_law(ctl, axis, t=time_slice.t, gains=gains)
-    blocks = [plant.system, actuator(vehicle.actuator, channel=axis), law]
+    if axis == "roll":
+        plant_options = replace(options.plant, plane="three_axis", engine=engine)
+        plant = with_axis_inputs(build_plant(vehicle, time_slice, options=plant_options))
+        if plant.mixing is None or not np.any(np.asarray(plant.mixing)[:, 2]):
+            raise ModelError(
+                f"tvc_loop: {vehicle.name} has no TVC roll authority at {time_slice.name} "
+                "(the gimballed engines' thrust lines pass through the axis)"
+            )
+        channels = _AXES
+    else:
+        plant_options = replace(options.plant, plane=axis, engine=engine)
+        plant = build_plant(vehicle, time_slice, options=plant_options)
+        channels = (axis,)
+    blocks = [plant.system]
+    unread_law_inputs: list[str] = []
     used = set(ctl.rate_blend) | ({ctl.attitude_sensor} if ctl.attitude_sensor else set())
-    if ctl.accelerometer and gains.ka:
-        used.add(ctl.accelerometer)
+    hold = 0.5 / ctl.sample_rate if (options.sampling and ctl.sample_rate) else 0.0
+    delay = float(ctl.delay + hold)
+    for ch in channels:
+        ch_gains = gains if ch == axis else gains_at(ctl, ch, t=time_slice.t, outside="hold")
+        blocks.append(actuator(vehicle.actuator, channel=ch))
+        law = control_law(ctl, ch, t=time_slice.t, gains=ch_gains)
+        blocks.append(law)
+        missing = [u for u in law.inputs if u not in plant.system.outputs]
+        if missing and ch_gains.ka:
+            raise ModelError(
+                f"tvc_loop: the {ch} law reads {missing}, which the plant does not output"
+            )
+        unread_law_inputs.extend(missing)  # only unused channels (accelerometer in roll, gain 0)
+        if ctl.accelerometer and ch_gains.ka:
+            used.add(ctl.accelerometer)
+        element = ExactDelay(tau=delay, input=f"cmd.{ch}", output=f"cmd.{ch}")
+        # the delays of the channels closed around the broken one sit inside L: Padé there
+        blocks.append(element if ch == axis else element.pade(_CLOSED_CHANNEL_PADE_ORDER))
     if options.sensor_dynamics:
         for sensor in vehicle.sensors:
             if sensor.name in used and sensor.bandwidth is not None:
-                blocks.append(sensor_dynamics(sensor, axis=axis))
-    hold = 0.5 / ctl.sample_rate if (options.sampling and ctl.sample_rate) else 0.0
-    delay = float(ctl.delay + hold)
+                for ch in channels:
+                    if sensor_signal(sensor, ch) in plant.system.outputs:
+                        blocks.append(sensor_dynamics(sensor, axis=ch))
     model = f"transport {ctl.delay * 1e3:.1f} ms" + (
         f" + ZOH T/2 = {hold * 1e3:.1f} ms at {ctl.sample_rate:g} Hz" if hold else ""
     )
     command = f"cmd.{axis}"
-    blocks.append(ExactDelay(tau=delay, input=command, output=command))
     zero = [name for name in plant.system.inputs if name.startswith("wind.")]
+    unused = [
+        u
+        for u in plant.system.inputs
+        if u.startswith("tvc.") and not any(u.startswith(f"tvc.{ch}.") for ch in channels)
+    ]
+    zero += unused + unread_law_inputs
     ol = break_loop(blocks, at=command, zero_inputs=zero, name=f"L.{axis}")
     if ol.delay is None or abs(ol.delay - delay) > 1e-12:
         raise ModelError(

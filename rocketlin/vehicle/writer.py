@@ -231,7 +231,9 @@ def write_vehicle(
         write_station_modes(mode_path, s.modes, units=unit_system(units), frame=frame)
         table: dict = {"file": str(mode_path.relative_to(path.parent)), "format": "stations"}
         if s.modes.hydroelastic:
-            table["hydroelastic"] = {tank: list(labels) for tank, labels in s.modes.hydroelastic.items()}
+            table["hydroelastic"] = {
+                tank: list(labels) for tank, labels in s.modes.hydroelastic.items()
+            }
         tables.append(table)
     doc = vehicle_document(vehicle, units=units, frame=frame, modes_tables=tables)
     path.write_text(tomli_w.dumps(doc), encoding="utf-8")

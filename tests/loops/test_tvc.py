@@ -65,3 +65,20 @@ def test_gain_override_and_bad_axis():
     assert loop.gains == g
     with pytest.raises(ModelError, match="axis"):
         tvc_loop(v, v.slices[0], axis="roll")
+
+
+def test_roll_loop_is_broken_with_pitch_and_yaw_closed():
+    """Roll: three-axis plant through the mixing matrix; at low frequency L → −kp·μ_roll/s², so
+    ω²·L(jω) tends to −kp·(roll control effectiveness) < 0; a single on-axis engine has none."""
+    v = load_vehicle(ROOT / "vehicles" / "heavy_launcher.toml")
+    s = v.slices[0]
+    loop = tvc_loop(v, s, axis="roll")
+    assert loop.open_loop.at == ("cmd.roll",)
+    # the pitch and yaw loops are closed inside L: their actuator states are L's states
+    assert any(x.startswith("act.pitch") for x in loop.system.states)
+    assert any(x.startswith("act.yaw") for x in loop.system.states)
+    w = np.array([1e-3, 2e-3])
+    lw = loop.open_loop.response(w)[:, 0, 0] * w**2
+    assert np.all(lw.real < 0) and abs(lw[0] - lw[1]) < 1e-3 * abs(lw[0])
+    with pytest.raises(ModelError, match="roll authority"):
+        tvc_loop(v, v.slices[-1], axis="roll")  # upper stage: one gimballed engine on the axis

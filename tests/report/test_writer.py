@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import csv
+import html
 import io
 import json
 import re
@@ -97,7 +98,7 @@ def test_failed_loop_is_shown_with_its_reason_and_the_others_are_complete(liftof
     roll = next(r for r in results if r.axis == "roll")
     assert roll.report is None and roll.error
     index = (out / "index.html").read_text(encoding="utf-8")
-    assert "Failed analyses" in index and roll.error.split(":")[0] in index
+    assert "Failed analyses" in index and html.escape(roll.error.split(":")[0]) in index
     page = (out / [f for f in files.files if f.startswith("slice_")][0]).read_text(encoding="utf-8")
     assert "analysis failed" in page and "Classified margins" in page
 
