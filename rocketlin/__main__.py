@@ -1,7 +1,6 @@
-"""``python -m rocketlin`` runs the command line."""
-
-import sys
+"""``python -m rocketlin``: the same as the ``rocketlin`` command."""
 
 from .cli import main
 
-sys.exit(main())
+if __name__ == "__main__":
+    raise SystemExit(main())
