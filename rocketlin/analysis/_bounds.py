@@ -79,6 +79,16 @@ def markov_bounds(mk, a: np.ndarray):
 def interval_bounds(pl: PreparedLoop, a: np.ndarray, b: np.ndarray, absr: np.ndarray, mk=None):
     """Bounds (M0, M1, M2) on |L|, |dL/dω|, |d²L/dω²| over each interval (modal path), plus the
     term-by-term sums Σ|rᵢ|/δᵢ and its ω-derivative bound used for error allowances."""
+    m0, g1, g2, s1 = rational_bounds(pl, a, b, absr, mk)
+    tau = pl.delay
+    m1 = g1 + tau * m0
+    m2 = g2 + 2.0 * tau * g1 + tau**2 * m0
+    return m0, m1, m2, s1, g1
+
+
+def rational_bounds(pl: PreparedLoop, a: np.ndarray, b: np.ndarray, absr: np.ndarray, mk=None):
+    """Bounds (G0, G1, G2) on |G|, |dG/dω|, |d²G/dω²| of the delay-free part G over each
+    interval (modal path), and the term-by-term sum Σ|rᵢ|/δᵢ; each shape (k,)."""
     k = a.size
     s1, s2, s3 = np.empty(k), np.empty(k), np.empty(k)
     n = max(pl.nstates, 1)
@@ -91,7 +101,6 @@ def interval_bounds(pl: PreparedLoop, a: np.ndarray, b: np.ndarray, absr: np.nda
         inv2 = inv * inv
         s2[sl] = inv2 @ absr
         s3[sl] = (inv2 * inv) @ absr
-    tau = pl.delay
     m0 = abs(pl.d) + s1
     if pl.dt is None:
         g1, g2 = s2, 2.0 * s3
@@ -101,6 +110,4 @@ def interval_bounds(pl: PreparedLoop, a: np.ndarray, b: np.ndarray, absr: np.nda
             g1, g2 = np.minimum(g1, b1), np.minimum(g2, b2)
     else:
         g1, g2 = pl.dt * s2, pl.dt**2 * (s2 + 2.0 * s3)
-    m1 = g1 + tau * m0
-    m2 = g2 + 2.0 * tau * g1 + tau**2 * m0
-    return m0, m1, m2, s1, g1
+    return m0, g1, g2, s1

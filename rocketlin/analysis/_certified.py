@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._bounds import _distances, interval_bounds, markov_bounds, markov_data
+from ._bounds import _distances, markov_bounds, markov_data, rational_bounds
 from ._scan import (
     Scan,
     _arc_winding,
@@ -123,10 +123,11 @@ def certified_scan(
         m = 0.5 * (a + b)
         h = 0.5 * (b - a)
         lm, dlm = pl.response_derivative(m)
-        m0, m1, m2, s1, g1 = interval_bounds(pl, a, b, absr, mk)
+        g0, g1, g2, s1 = rational_bounds(pl, a, b, absr, mk)
         eps_v = tol * (abs(pl.d) + s1)
         eps_d = tol * g1 + pl.delay * eps_v
-        rho = m1 * h * (1 + 1e-9) + eps_v
+        m0, m1, m2 = _taylor_tighten(pl.delay, h, lm, dlm, g0, g1, g2, eps_v, eps_d)
+        rho = np.minimum(m1 * h, h * (np.abs(dlm) + eps_d) + 0.5 * h * h * m2) * (1 + 1e-9) + eps_v
         mag = np.abs(lm)
         lmax = np.minimum(mag + rho, m0)
         # gain: |L| = 1
@@ -204,6 +205,22 @@ def certified_scan(
         proven=True,
         cells=tuple(np.concatenate([c[k] for c in cells]) for k in range(5)) if cells else None,
     )
+
+
+def _taylor_tighten(tau, h, lm, dlm, g0, g1, g2, eps_v, eps_d):
+    """Bounds (M0, M1, M2) on |L|, |L'|, |L''| over each interval (midpoint m, half-width h).
+
+    The term-by-term bounds (G0, G1, G2) of the delay-free part G (:mod:`._bounds`) lose the
+    cancellation between residues (large residues of low poles that cancel at high ω); the
+    values at m keep it. With L = G·e^{−jωτ}: |G(m)| = |L(m)| and |G'(m)| = |L'(m) + jτL(m)|
+    (each up to its evaluation allowance), so on the interval |G'| ≤ |G'(m)| + h·G2 and
+    |G| ≤ |G(m)| + h·max|G'| (mean value theorem); the product rule then gives
+    |L'| ≤ max|G'| + τ max|G| and |L''| ≤ G2 + 2τ max|G'| + τ² max|G|. Each bound is the
+    smaller of the term-by-term one and the midpoint one, so it stays rigorous."""
+    dg_m = np.abs(dlm + 1j * tau * lm) + eps_d + tau * eps_v if tau else np.abs(dlm) + eps_d
+    g1t = np.minimum(g1, dg_m + h * g2)
+    g0t = np.minimum(g0, np.abs(lm) + eps_v + h * g1t)
+    return g0t, g1t + tau * g0t, g2 + 2.0 * tau * g1t + tau * tau * g0t
 
 
 def _tail(pl: PreparedLoop, absr: np.ndarray, mk, wmax: float, floor: float, nyquist: bool):
