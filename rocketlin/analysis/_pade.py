@@ -27,6 +27,11 @@ def _coefficients(p: int) -> np.ndarray:
     )  # fmt: skip
 
 
+def pade_coefficients(p: int = SECTION_ORDER) -> np.ndarray:
+    """Coefficients c₀ … c_p of the Padé denominator D(x) = Σₖ cₖ xᵏ (lowest power first)."""
+    return _coefficients(p)
+
+
 def section_phase_error(y: float, p: int = SECTION_ORDER) -> float:
     """|phase error| in rad of one [p/p] section at normalised frequency y = ωτ/q."""
     c = _coefficients(p)

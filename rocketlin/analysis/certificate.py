@@ -17,6 +17,13 @@ for discrete loops, and by cascaded [4/4] Padé sections for continuous ones
 (:mod:`rocketlin.analysis._pade`: the order is chosen so the phase error stays below 0.5° up to
 the highest gain crossover, which keeps the unstable-pole count of the exact delay).
 
+From ``SECULAR_MIN_ORDER`` closed-loop states on, a modal loop's eigenvalues come from the
+secular equation instead (:mod:`rocketlin.analysis._secular`): closing the loop is a rank-one
+update of the open loop's modal form, so its poles are the zeros of 1 + L (times the Padé
+denominators), found by the Aberth iteration in O(n²) and proven by inclusion discs. When a disc
+touches the boundary band, or the iteration fails, the dense solve above decides; the dense
+solve stays the oracle of the tests.
+
 Both counts must agree: Z_eig ≤ Z_Nyquist ≤ Z_eig + (closed-loop poles on the boundary);
 otherwise :class:`~rocketlin.errors.AnalysisError` is raised. ``stable`` means asymptotically
 stable: no closed-loop pole on or beyond the boundary (relative tolerance 1e-8).
@@ -30,7 +37,8 @@ import numpy as np
 
 from .._frozen import frozen_array
 from ..errors import AnalysisError
-from ._pade import SECTION_ORDER, choose_sections, pade_state_space, series
+from ._pade import SECTION_ORDER, choose_sections, pade_coefficients, pade_state_space, series
+from ._secular import secular_roots
 from ._results import ToDict
 from ._scan import Scan
 from .crossings import Crossings, crossings_and_scan
@@ -39,6 +47,9 @@ from .response import PreparedLoop, prepare_loop
 __all__ = ["StabilityCertificate", "nyquist_certificate"]
 
 _CL_TOL = 1e-8
+SECULAR_MIN_ORDER = 100
+"""Closed-loop states from which the certificate counts poles by the secular equation (the
+dense eigenvalue solve below; measured crossover, benchmarks/README.md)."""
 _PADE_TOL_DEG = 0.5
 
 
@@ -139,6 +150,9 @@ def closed_loop_matrix(pl: PreparedLoop, *, omega_top: float, pade_tol_deg: floa
 
 def _closed_loop_count(pl: PreparedLoop, omega_top: float, tol_deg: float):
     """(closed-loop poles, marginal count, unstable count, Padé states) at a Padé tolerance."""
+    found = _secular_count(pl, omega_top, tol_deg)
+    if found is not None:
+        return found
     Acl, extra = closed_loop_matrix(pl, omega_top=omega_top, pade_tol_deg=tol_deg)
     lam = np.linalg.eigvals(Acl).astype(complex) if Acl.size else np.zeros(0, complex)
     if pl.dt is None:
@@ -149,6 +163,35 @@ def _closed_loop_count(pl: PreparedLoop, omega_top: float, tol_deg: float):
         dist = np.abs(lam) - 1.0
         marginal_mask = np.abs(dist) <= _CL_TOL
     return lam, int(np.sum(marginal_mask)), int(np.sum((dist > 0) & ~marginal_mask)), extra
+
+
+def _secular_count(pl: PreparedLoop, omega_top: float, tol_deg: float):
+    """The closed-loop count from the secular equation (module docstring), or None.
+
+    Used on the modal path from ``SECULAR_MIN_ORDER`` closed-loop states (below it the dense
+    solve is as fast); None (dense fallback) for a discrete loop with a delay, or when an
+    inclusion disc touches the boundary band, so that every count it gives is proven.
+    """
+    if pl.path != "modal" or (pl.dt is not None and pl.delay_samples):
+        return None
+    pade, extra = None, 0
+    if pl.dt is None and pl.delay:
+        q = choose_sections(pl.delay, omega_top, tol_deg=tol_deg)
+        pade, extra = (pade_coefficients(), pl.delay / q, q), q * SECTION_ORDER
+    if pl.nstates + extra < SECULAR_MIN_ORDER:
+        return None
+    found = secular_roots(pl.poles, pl.residues, pl.d, pade=pade)
+    if found is None:
+        return None
+    z, r = found.roots, found.radii
+    if pl.dt is None:
+        band = _CL_TOL * np.maximum(np.abs(z) + r, 1e-3 * float(np.max(np.abs(z), initial=1e-12)))
+        left, right = z.real + r < -band, z.real - r > band
+    else:
+        left, right = np.abs(z) + r < 1.0 - _CL_TOL, np.abs(z) - r > 1.0 + _CL_TOL
+    if not np.all(left | right):
+        return None
+    return z, 0, int(np.sum(right)), extra
 
 
 def certify(
