@@ -240,12 +240,15 @@ def match(ref, got, rtol=1e-2):
 
 
 def best_of(fun, repeat):
-    times, out = [], None
+    """(best wall time, best CPU time of this process, last result); CPU time is what a loaded
+    machine does not inflate by the other processes' share of the cores."""
+    walls, cpus, out = [], [], None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         out = fun()
-        times.append(time.perf_counter() - t)
-    return min(times), out
+        cpus.append(time.process_time() - c)
+        walls.append(time.perf_counter() - t)
+    return (min(walls), min(cpus)), out
 
 
 def python_control_margins(sys, *, frd=False):
@@ -272,6 +275,7 @@ def main(args) -> None:
         rows.append(measure(n, args))
         print(f"  N = {n} done", file=sys.stderr, flush=True)
     report(rows, args)
+    _accuracy(rows)
 
 
 def measure(n: int, args) -> dict:
@@ -281,20 +285,20 @@ def measure(n: int, args) -> dict:
     (A, B, C, D), modes = pitch_loop(n)
     loop = (A, B, C, D)
     pc_sys = control.ss(A, B, C, D)
-    t_rl_fr, _ = best_of(lambda: prepare_loop(loop).response(OMEGA_2000), args.repeat)
-    t_rl, rep = best_of(lambda: stability_margins(loop, modes=modes, criteria=Criteria()),
-                        args.repeat)  # fmt: skip
-    t_rl_delay, _ = best_of(
+    (t_rl_fr, c_rl_fr), _ = best_of(lambda: prepare_loop(loop).response(OMEGA_2000), args.repeat)
+    (t_rl, c_rl), rep = best_of(lambda: stability_margins(loop, modes=modes, criteria=Criteria()),
+                                args.repeat)  # fmt: skip
+    (t_rl_delay, c_rl_delay), _ = best_of(
         lambda: stability_margins(loop, delay=0.02, modes=modes, criteria=Criteria()),
         args.repeat,
     )
-    t_pc_fr, resp = best_of(lambda: control.frequency_response(pc_sys, OMEGA_2000),
-                            max(1, min(args.repeat, 3)))  # fmt: skip
+    (t_pc_fr, c_pc_fr), resp = best_of(lambda: control.frequency_response(pc_sys, OMEGA_2000),
+                                       max(1, min(args.repeat, 3)))  # fmt: skip
     lw_pc = np.asarray(resp.complex).ravel()
     t_poly, poly, poly_err = python_control_margins(pc_sys)
     t_frd, frd, frd_err = python_control_margins(pc_sys, frd=True)
     row = dict(n=n, states=A.shape[0], t_rl_fr=t_rl_fr, t_rl=t_rl, t_rl_delay=t_rl_delay,
-               t_pc_fr=t_pc_fr,
+               t_pc_fr=t_pc_fr, c_rl_fr=c_rl_fr, c_rl=c_rl, c_rl_delay=c_rl_delay, c_pc_fr=c_pc_fr,
                t_poly=t_poly, poly_err=poly_err, t_frd=t_frd, frd_err=frd_err,
                stable=rep.stable, certified=rep.crossings.certified and rep.certificate.certified,
                n_gain=len(rep.crossings.gain), n_phase=len(rep.crossings.phase))  # fmt: skip
@@ -322,9 +326,31 @@ def measure(n: int, args) -> dict:
     return row
 
 
+def _python_control_setup() -> str:
+    import control
+
+    try:
+        import slycot
+
+        sly = f"slycot {slycot.__version__}"
+    except ImportError:
+        sly = "NO slycot"
+    used = "used" if control.exception.slycot_check() else "not used"
+    return f"python-control {control.__version__}, {sly} ({used})"
+
+
 def report(rows, args) -> None:
-    print(f"BLAS threads: {args.threads}; times are best of {args.repeat} (python-control FR best"
-          f" of {max(1, min(args.repeat, 3))}), seconds; ratio = pc FR2000 / rl full")  # fmt: skip
+    print(f"{_python_control_setup()}; BLAS threads: {args.threads} for both; load average"
+          f" {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(f"times are best of {args.repeat} (python-control FR best of"
+          f" {max(1, min(args.repeat, 3))}), seconds; ratio = pc FR2000 / rl full")  # fmt: skip
+    print("wall clock:")
+    _table(rows, "t")
+    print("CPU time of the process (time.process_time; not inflated by other processes' load):")
+    _table(rows, "c")
+
+
+def _table(rows, k) -> None:
     head = (
         f"{'N':>4} {'states':>6} | {'rl FR2000':>9} {'rl full':>8} {'+20 ms':>7} |"
         f" {'pc FR2000':>9} {'ratio':>6} | {'pc margins (poly)':>18} {'pc margins (FRD)':>17}"
@@ -335,14 +361,18 @@ def report(rows, args) -> None:
     for r in rows:
         poly = r["poly_err"] or f"{r['t_poly']:.3f}"
         frd = r["frd_err"] or f"{r['t_frd']:.3f}"
-        print(f"{r['n']:>4} {r['states']:>6} | {r['t_rl_fr']:>9.4f} {r['t_rl']:>8.4f}"
-              f" {r['t_rl_delay']:>7.4f} |"
-              f" {r['t_pc_fr']:>9.3f} {r['t_pc_fr'] / r['t_rl']:>5.0f}x | {poly:>18} {frd:>17} |"
+        print(f"{r['n']:>4} {r['states']:>6} | {r[k + '_rl_fr']:>9.4f} {r[k + '_rl']:>8.4f}"
+              f" {r[k + '_rl_delay']:>7.4f} |"
+              f" {r[k + '_pc_fr']:>9.3f} {r[k + '_pc_fr'] / r[k + '_rl']:>5.0f}x |"
+              f" {poly:>18} {frd:>17} |"
               f" {r['n_gain']:>2}+{r['n_phase']:<3} {'yes' if r['certified'] else 'no'}")  # fmt: skip
     if len(rows) > 1:
-        by_n = {r["n"]: r["t_rl"] for r in rows}
+        by_n = {r["n"]: r[k + "_rl"] for r in rows}
         if 50 in by_n and 200 in by_n:
             print(f"rocketlin complete analysis, N 50 → 200: ×{by_n[200] / by_n[50]:.1f}")
+
+
+def _accuracy(rows) -> None:
     if "acc_rl" not in rows[0]:
         return
     print()
