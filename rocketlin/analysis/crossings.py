@@ -278,8 +278,7 @@ def _refine_gain(pl: PreparedLoop, br: np.ndarray) -> list[Crossing]:
     a, b = br[:, 0].copy(), br[:, 1].copy()
     fa, fb = np.log(np.abs(pl.response(a))), np.log(np.abs(pl.response(b)))
     w, ok = refine_roots(_log_gain(pl), a, b, fa, fb)
-    w = _dedupe_frequencies(w[ok])
-    return [_crossing(pl, "gain", wi) for wi in w]
+    return _crossings(pl, "gain", _dedupe_frequencies(w[ok]))
 
 
 def _refine_phase(pl: PreparedLoop, br: np.ndarray, floor: float) -> list[Crossing]:
@@ -291,7 +290,7 @@ def _refine_phase(pl: PreparedLoop, br: np.ndarray, floor: float) -> list[Crossi
     w = w[ok]
     lv = pl.response(w) if w.size else np.zeros(0, complex)
     keep = (lv.real < 0) & (np.abs(lv) >= floor)
-    return [_crossing(pl, "phase", wi) for wi in _dedupe_frequencies(w[keep])]
+    return _crossings(pl, "phase", _dedupe_frequencies(w[keep]))
 
 
 def _symmetry_point_crossings(pl: PreparedLoop, floor: float) -> list[Crossing]:
@@ -308,8 +307,19 @@ def _symmetry_point_crossings(pl: PreparedLoop, floor: float) -> list[Crossing]:
     return out
 
 
-def _crossing(pl: PreparedLoop, kind, w: float, *, direction=None, value=None) -> Crossing:
-    lv, dl = pl.response_derivative(np.array([w]))
+def _crossings(pl: PreparedLoop, kind, w: np.ndarray) -> list[Crossing]:
+    """One crossing per frequency, all evaluated in one vectorised response call."""
+    if w.size == 0:
+        return []
+    lv, dl = pl.response_derivative(w)
+    return [_crossing(pl, kind, float(wi), at=(lv[i], dl[i])) for i, wi in enumerate(w)]
+
+
+def _crossing(pl: PreparedLoop, kind, w: float, *, direction=None, value=None, at=None) -> Crossing:
+    if at is None:
+        lv, dl = pl.response_derivative(np.array([w]))
+    else:
+        lv, dl = np.array([at[0]]), np.array([at[1]])
     lv0 = lv[0] if value is None else value
     mag_db = float(20.0 * np.log10(abs(lv0)))
     ph = float(wrap_phase_deg(np.degrees(np.angle(lv0))))
