@@ -1,33 +1,64 @@
-"""Classify crossings into the margins a launch-vehicle control engineer reports (domain.md §6).
+"""Classify crossings into the margins a launch-vehicle control engineer signs (domain.md §6).
 
-Given the loop's bending and slosh modes (frequency, damping) and the frequency below which
-crossings belong to the drift (translation) loop:
+**Every crossing is judged.** Each gain and phase crossover of the loop belongs to exactly one
+item, listed in ``ClassifiedMargins.categories``:
 
-* **drift**: crossings below ``drift_frequency`` (flagged, never reported as rigid margins);
-* each mode i owns the band ω_i(1 ± β) (β = ``band``, at least 5ζ_i, cut at the geometric mean of
-  neighbouring mode frequencies). In its band the mode is **gain stabilised** when the peak of
-  |L| stays below 0 dB (margin = −peak, dB) and **phase stabilised** otherwise (margin = smallest
-  distance of ∠L from the critical phases −180° + k·360° over the band's frequencies where
-  |L| ≥ 1, degrees). Slosh modes alike;
-* the **rigid region** runs from ``drift_frequency`` to the lowest mode band. Its gain
-  crossovers give the **rigid phase margin** (the smallest PM there) at the **rigid crossover**
-  (the highest of them);
-* **aero gain margin**: the low-frequency gain-reduction margin, min 20·log10|L| (dB) over phase
-  crossovers with |L| > 1 between ``drift_frequency`` and the rigid crossover (for an
-  aero-unstable rigid loop at ω = 0);
-* **rigid gain margin**: the first gain-increase margin above the rigid crossover, −20·log10|L|
-  at the lowest phase crossover with |L| < 1 above it that lies in no mode band.
+* ``'drift'``: below ``drift_frequency`` (the translation loop; flagged, never a rigid margin);
+* ``'rigid'``: the rigid crossover, the other gain crossovers outside the mode lobes below the
+  first mode lobe above it, and the phase crossovers between the rigid crossover and that lobe
+  (the **rigid gain margin**, gain increase);
+* ``'aero'``: phase crossovers with |L| > 1 below the rigid crossover (the **aero gain margin**,
+  gain reduction; at ω = 0 for an aero-unstable rigid loop). A loop with an integrator has
+  |L(0)| = ∞: its ω = 0 point is listed as ``'aero'`` with an infinite margin, stated as such;
+* a **mode** name: the crossings inside the mode's own lobe (below);
+* ``'flex'``: everything else above the first mode lobe (**high-frequency flex**: modes not
+  listed, truncated, or the gaps between lobes), judged with the bending criteria.
 
-Criteria verdicts compare these against :class:`rocketlin.vehicle.model.Criteria`. A closed loop
-that is not stable fails every criterion: its "margins" are not margins.
+**The mode's own lobe.** Each listed mode is identified with one open-loop pole pair of L — its
+loaded (coupled) resonance, which can sit far from the data frequency — by the pole's
+participation in the mode's generalised coordinates (the states named ``<mode>.…``):
+``p_ij = |v_ij w̄_ij| / Σ_i |v_ij w̄_ij|`` from the right and left eigenvectors (Pérez-Arriaga,
+Verghese & Schweppe, IEEE TPAS 101, 1982; invariant to state scaling). Pairs are assigned greedily
+by decreasing participation, one pole pair per mode (the pair with the larger share owns the
+lobe when two modes couple: lobe ownership). Without state names the nearest lightly damped pole
+pair in frequency is used (a documented fallback). The lobe is the true local maximum of |L|
+nearest the pole's damped frequency, extended on each side to the valley (smallest |L|) before
+the neighbouring feature (another mode's peak, or the rigid crossover, which always stays rigid)
+and at most a factor 1.5 from the peak.
+
+* **gain stabilised** (peak < 0 dB): margin = −peak (dB) at the local maximum;
+* **phase stabilised** (peak ≥ 0 dB): the lobe's arcs with |L| ≥ 1 (between its 0 dB crossings,
+  or the lobe edges). An arc whose continuous phase passes a critical phase −180° + k·360° between
+  its ends encircles the critical point: its margin is **negative**, −(the phase rotation that
+  brings the nearer end back to that critical phase). Otherwise the margin is the smallest phase
+  distance of the arc from the critical phases (degrees, ≥ 0). The lobe's margin is the smallest
+  over its arcs; its phase crossovers with |L| < 1 give the lobe's gain margin (also judged).
+* **mode-frequency uncertainty** (relative ±u per mode kind, from the criteria): the mode's pole
+  pair term r/(s − λ) + r̄/(s − λ̄) of the exact partial-fraction form of L is replaced by the
+  frequency-scaled term at s/(1 + δ) (same peak and shape, moved against the rest of the loop) and
+  the margin is minimised over δ ∈ [−u, u] by bounded Brent search on each side of 0 plus the
+  ends; each evaluation is exact (no frequency grid interpolation).
+
+The **rigid crossover** is the gain crossover of L nearest the 0 dB crossing of the loop with the
+identified mode terms removed (the highest falling one below the first bending resonance), so a
+slosh lobe at or below it never swallows it.
+
+**No false pass** (:func:`evaluate_criteria`): each verdict has a ``status`` 'pass', 'fail' or
+'n/a'. A required margin that is absent or not finite fails with its reason; 'n/a' is used only
+where the criterion cannot apply, and the note names the rule. An unstable closed loop fails
+``closed_loop_stable`` and the others are marked descriptive; :func:`explain_instability` names
+the unstable closed-loop poles and the item whose lobe holds them.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+import scipy.linalg as sla
+from scipy.optimize import brentq, minimize_scalar
 
 from ..errors import AnalysisError
 from ..vehicle.model import Criteria, ModeSet
@@ -39,11 +70,19 @@ __all__ = [
     "LoopMode",
     "LoopModes",
     "ModeMargin",
+    "ItemMargin",
+    "UnstablePole",
     "ClassifiedMargins",
     "CriterionVerdict",
     "classify_margins",
     "evaluate_criteria",
+    "explain_instability",
 ]
+
+_LIGHT = 0.3  # largest damping ratio of a pole pair that can be a mode's loaded resonance
+_MIN_SHARE = 0.05  # smallest participation share that associates a pole with a mode
+_LOBE_SPAN = 1.5  # a lobe reaches at most this factor from its peak
+_N_LOBE = 600  # samples per lobe (then refined)
 
 
 @dataclass(frozen=True)
@@ -53,9 +92,11 @@ class LoopMode(ToDict):
     Attributes
     ----------
     name : str
+        Also the prefix of its generalised coordinates in the loop's state names
+        (``<name>.q``, ``<name>.pitch.x``, …).
     kind : {'bending', 'slosh'}
     frequency : float
-        ω_i in rad/s.
+        Data (uncoupled) ω_i in rad/s.
     damping : float
         ζ_i.
     """
@@ -88,15 +129,21 @@ class LoopModes(ToDict):
     drift_frequency : float
         rad/s; crossings below it belong to the drift loop (0: no drift loop).
     band : float
-        Relative half-width β of each mode's band (module docstring).
+        Kept for compatibility; the lobes come from the loop's own poles (module docstring).
+    states : tuple of str or None
+        State names of the loop, in its state order (a LinearSystem's are taken automatically by
+        :func:`~rocketlin.analysis.stability_margins`); None: identify modes by frequency.
     """
 
     modes: tuple[LoopMode, ...] = ()
     drift_frequency: float = 0.0
     band: float = 0.1
+    states: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "modes", tuple(self.modes))
+        if self.states is not None:
+            object.__setattr__(self, "states", tuple(str(s) for s in self.states))
         if not (np.isfinite(self.drift_frequency) and self.drift_frequency >= 0):
             raise AnalysisError(f"drift_frequency must be ≥ 0 rad/s; got {self.drift_frequency}")
         if not (np.isfinite(self.band) and 0 < self.band < 1):
@@ -126,25 +173,40 @@ class LoopModes(ToDict):
 
 @dataclass(frozen=True)
 class ModeMargin(ToDict):
-    """Margin of one bending or slosh mode.
+    """Margin of one bending or slosh mode, judged at its own lobe (module docstring).
 
     Attributes
     ----------
     name, kind : str
     frequency : float
-        ω_i, rad/s.
+        Data (uncoupled) ω_i, rad/s.
     band : tuple of float
-        (lower, upper) frequencies of the mode's band, rad/s.
+        (lower, upper) frequencies of the mode's lobe, rad/s ((nan, nan) without a lobe).
     peak_db : float
-        Peak of 20·log10|L| over the band, dB.
+        20·log10|L| at the lobe's local maximum, dB (nan without a lobe).
     peak_frequency : float
         rad/s.
-    stabilisation : {'gain', 'phase'}
+    stabilisation : {'gain', 'phase', 'none'}
+        'none': no pole pair of the loop belongs to the mode, or it makes no local maximum.
     margin : float
-        −peak_db (dB) when gain stabilised; smallest phase distance from −180° + k·360° where
-        |L| ≥ 1 (degrees) when phase stabilised.
+        −peak_db (dB) when gain stabilised; signed phase margin of the lobe (degrees, negative
+        when it encircles) when phase stabilised; nan for 'none'.
     margin_frequency : float
         rad/s where the margin is attained.
+    loaded_frequency, loaded_damping : float
+        |λ| (rad/s) and −Re λ/|λ| of the mode's pole pair in the loop (nan when none).
+    participation : float
+        Share of the pole's participation in the mode's coordinates (0–1; nan by frequency).
+    gain_margin_db : float
+        Phase stabilised: smallest −20·log10|L| over the lobe's phase crossovers with |L| < 1
+        (inf when none); gain stabilised: equal to ``margin``.
+    uncertainty : float
+        Relative frequency uncertainty u applied (0: none).
+    worst_margin : float
+        Smallest margin (same unit) over δ ∈ [−u, u]; equal to ``margin`` when u = 0.
+    worst_scale : float
+        1 + δ at the worst case.
+    note : str
     """
 
     name: str
@@ -153,9 +215,61 @@ class ModeMargin(ToDict):
     band: tuple[float, float]
     peak_db: float
     peak_frequency: float
-    stabilisation: Literal["gain", "phase"]
+    stabilisation: Literal["gain", "phase", "none"]
     margin: float
     margin_frequency: float
+    loaded_frequency: float = float("nan")
+    loaded_damping: float = float("nan")
+    participation: float = float("nan")
+    gain_margin_db: float = float("inf")
+    uncertainty: float = 0.0
+    worst_margin: float = float("nan")
+    worst_scale: float = 1.0
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class ItemMargin(ToDict):
+    """High-frequency flex crossings outside every mode lobe.
+
+    Attributes
+    ----------
+    phase_margin_deg : float or None
+        Smallest PM over its gain crossovers (None when it has none).
+    phase_frequency : float or None
+    gain_margin_db : float or None
+        Smallest GM over its phase crossovers (dB; None when none).
+    gain_frequency : float or None
+    count : int
+        Crossings in the item.
+    """
+
+    phase_margin_deg: float | None
+    phase_frequency: float | None
+    gain_margin_db: float | None
+    gain_frequency: float | None
+    count: int
+
+
+@dataclass(frozen=True)
+class UnstablePole(ToDict):
+    """One unstable closed-loop pole (upper half plane) and the item that causes it.
+
+    Attributes
+    ----------
+    pole : complex
+        rad/s (s-plane; log(z)/Δt for discrete loops).
+    frequency : float
+        |Im| rad/s (|pole| for a real pole).
+    item : str
+        Category whose frequency range holds it ('aero', 'rigid', a mode, 'flex', 'drift').
+    explanation : str
+    """
+
+    pole: complex
+    frequency: float
+    item: str
+    explanation: str
 
 
 @dataclass(frozen=True)
@@ -167,15 +281,25 @@ class ClassifiedMargins(ToDict):
     rigid_crossover : Crossing or None
     rigid_phase_margin_deg : float or None
     aero_gain_margin_db : float or None
-        Gain reduction available, dB (positive when the loop tolerates a reduction).
+        Gain reduction available, dB (positive when the loop tolerates a reduction; inf for an
+        integrator at DC).
     aero_frequency : float or None
     rigid_gain_margin_db : float or None
     rigid_gm_frequency : float or None
     modes : tuple of ModeMargin
     drift_crossings : tuple of Crossing
     categories : tuple of str
-        Category of each crossing of ``Crossings.all`` (same order): 'drift', 'rigid', 'aero',
-        'rigid_gm', a mode name, or 'other'.
+        Item of each crossing of ``Crossings.all`` (same order): 'drift', 'rigid', 'aero', a mode
+        name or 'flex' (never unjudged).
+    flex : ItemMargin
+        The high-frequency flex item.
+    integrator : bool
+        The loop has a pole at s = 0 (|L(0)| infinite).
+    phase_crossovers_above_crossover : int
+        Phase crossovers above the rigid crossover, all items.
+    instability : tuple of UnstablePole
+        Filled by :func:`explain_instability` (empty for a stable loop).
+    notes : tuple of str
     """
 
     rigid_crossover: Crossing | None
@@ -187,11 +311,25 @@ class ClassifiedMargins(ToDict):
     modes: tuple[ModeMargin, ...]
     drift_crossings: tuple[Crossing, ...]
     categories: tuple[str, ...]
+    flex: ItemMargin = ItemMargin(None, None, None, None, 0)
+    integrator: bool = False
+    phase_crossovers_above_crossover: int = 0
+    instability: tuple[UnstablePole, ...] = ()
+    notes: tuple[str, ...] = ()
+
+    def item_of(self, frequency: float) -> str:
+        """Item owning a frequency (rad/s), by the same rules as the crossings."""
+        return _Partition.from_classified(self).item(frequency)
 
 
 @dataclass(frozen=True)
 class CriterionVerdict(ToDict):
-    """One criterion checked: ``passed`` when ``value`` meets ``required`` (both in ``unit``)."""
+    """One criterion checked.
+
+    ``status`` is 'pass' (``value`` meets ``required``, both in ``unit``), 'fail' or 'n/a' (the
+    criterion cannot apply to this loop; ``note`` names the rule). ``passed`` is True only for
+    'pass'.
+    """
 
     name: str
     value: float
@@ -199,112 +337,299 @@ class CriterionVerdict(ToDict):
     unit: str
     passed: bool
     note: str = ""
+    status: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.status:
+            object.__setattr__(self, "status", "pass" if self.passed else "fail")
+        if self.status not in ("pass", "fail", "n/a"):
+            raise AnalysisError(f"verdict status must be pass, fail or n/a; got {self.status!r}")
+
+    @property
+    def failed(self) -> bool:
+        """True when the criterion fails (n/a does not fail)."""
+        return self.status == "fail"
 
 
-# --------------------------------------------------------------------- classification
-def _bands(modes: LoopModes) -> list[tuple[LoopMode, float, float]]:
-    ms = sorted(modes.modes, key=lambda m: m.frequency)
-    out = []
-    for i, m in enumerate(ms):
-        beta = max(modes.band, 5.0 * m.damping)
-        lo, hi = m.frequency * (1 - beta), m.frequency * (1 + beta)
-        if i > 0:
-            lo = max(lo, np.sqrt(ms[i - 1].frequency * m.frequency))
-        if i + 1 < len(ms):
-            hi = min(hi, np.sqrt(ms[i + 1].frequency * m.frequency))
-        out.append((m, lo, hi))
+# --------------------------------------------------------------------- modal decomposition
+@dataclass(frozen=True)
+class _Modal:
+    """Poles (s-plane, rad/s), residues of G in x, right/left eigenvectors' participation."""
+
+    lam_x: np.ndarray  # eigenvalues of A (s or z)
+    lam_s: np.ndarray  # as s-plane values
+    res: np.ndarray
+    part: np.ndarray  # (n_states, n_poles) participation shares
+
+
+def _modal(pl: PreparedLoop) -> _Modal:
+    A = np.asarray(pl.A, dtype=float)
+    n = A.shape[0]
+    if n == 0:
+        e = np.zeros(0, complex)
+        return _Modal(e, e, e, np.zeros((0, 0)))
+    lam, vl, vr = sla.eig(A, left=True, right=True)
+    norm = np.einsum("ij,ij->j", vl.conj(), vr)
+    norm = np.where(np.abs(norm) > 1e-300, norm, 1e-300)
+    res = (np.asarray(pl.c) @ vr) * (vl.conj().T @ np.asarray(pl.b)) / norm
+    p = np.abs(vr * vl.conj())
+    p = p / np.maximum(p.sum(axis=0, keepdims=True), 1e-300)
+    if pl.dt is None:
+        lam_s = lam
+    else:
+        lam_s = np.log(np.where(np.abs(lam) > 1e-300, lam, 1e-300)) / pl.dt
+    return _Modal(lam, lam_s, res, p)
+
+
+@dataclass(frozen=True)
+class _Resonance:
+    index: int  # pole index (upper half plane)
+    share: float
+
+
+def _identify(modes: LoopModes, md: _Modal, n_states: int) -> dict[str, _Resonance]:
+    ls = md.lam_s
+    cand = np.flatnonzero(
+        (ls.imag > 0) & (np.abs(ls) > 0) & (-ls.real / np.maximum(np.abs(ls), 1e-300) < _LIGHT)
+    )
+    out: dict[str, _Resonance] = {}
+    if cand.size == 0 or not modes.modes:
+        return out
+    states = modes.states if modes.states is not None and len(modes.states) == n_states else None
+    if states is not None:
+        pairs = []
+        for m in modes.modes:
+            rows = [i for i, s in enumerate(states) if s.startswith(f"{m.name}.")]
+            if not rows:
+                continue
+            share = md.part[rows][:, cand].sum(axis=0)
+            pairs += [(float(sh), m.name, int(j)) for sh, j in zip(share, cand, strict=True)]
+        used: set[int] = set()
+        for sh, name, j in sorted(pairs, reverse=True):
+            if sh < _MIN_SHARE or name in out or j in used:
+                continue
+            out[name] = _Resonance(j, sh)
+            used.add(j)
+        return out
+    pairs = []
+    for m in modes.modes:
+        d = np.abs(np.log(np.abs(ls[cand]) / m.frequency))
+        pairs += [(float(di), m.name, int(j)) for di, j in zip(d, cand, strict=True)]
+    used = set()
+    for d, name, j in sorted(pairs):
+        if d > np.log(1.5) or name in out or j in used:
+            continue
+        out[name] = _Resonance(j, float("nan"))
+        used.add(j)
     return out
 
 
+def _pair_term(pl: PreparedLoop, lam_x: complex, r: complex, w: np.ndarray) -> np.ndarray:
+    """The pole pair's term r/(x − λ) + conj, times the loop's delay factor, at ω (rad/s)."""
+    x = np.exp(1j * w * pl.dt) if pl.dt is not None else 1j * w
+    t = r / (x - lam_x) + np.conj(r) / (x - np.conj(lam_x))
+    if pl.dt is None:
+        return t * np.exp(-1j * w * pl.delay) if pl.delay else t
+    return t * x ** (-pl.delay_samples) if pl.delay_samples else t
+
+
+def _scaled_term(pl: PreparedLoop, lam_s: complex, r: complex, scale: float):
+    """(pole in x, residue) of the term scaled in frequency: T(s/scale)."""
+    if pl.dt is None:
+        return lam_s * scale, r * scale
+    return np.exp(lam_s * scale * pl.dt), r  # discrete: pole moved, residue kept
+
+
+# --------------------------------------------------------------------- lobe analysis
 def _phase_distance(lv: np.ndarray) -> np.ndarray:
     ph = np.degrees(np.angle(lv))
     return np.abs((ph + 180.0 + 180.0) % 360.0 - 180.0)
 
 
-def _golden_min(fun, lo: np.ndarray, hi: np.ndarray, iters: int = 32):
-    """Vectorised golden-section minimisation of ``fun`` on each [lo, hi]; returns (x, f(x))."""
+def _golden_max(fun, a: float, b: float, iters: int = 60) -> tuple[float, float]:
     g = (np.sqrt(5.0) - 1.0) / 2.0
-    a, b = np.array(lo, dtype=float), np.array(hi, dtype=float)
     c, d = b - g * (b - a), a + g * (b - a)
     fc, fd = fun(c), fun(d)
     for _ in range(iters):
-        left = fc < fd  # the minimum lies in [a, d]
-        a, b = np.where(left, a, c), np.where(left, d, b)
-        c_new = np.where(left, b - g * (b - a), d)
-        d_new = np.where(left, c, a + g * (b - a))
-        fnew = fun(np.where(left, c_new, d_new))
-        fc, fd = np.where(left, fnew, fd), np.where(left, fc, fnew)
-        c, d = c_new, d_new
-    return np.where(fc < fd, c, d), np.minimum(fc, fd)
-
-
-def _mode_margins(pl, bands, w, lw, crossings: Crossings) -> list[ModeMargin]:
-    """Peak and stabilisation margin of every mode band, refinements vectorised over modes."""
-    if not bands:
-        return []
-    cross_w = np.array([c.frequency for c in crossings.all])
-    lo_hi = np.array([[lo, hi] for _, lo, hi in bands])
-    extra = np.unique(np.concatenate([lo_hi.ravel(), cross_w]))
-    extra = extra[~np.isin(extra, w)]
-    w_all = np.concatenate([w, extra])
-    l_all = np.concatenate([lw, pl.response(extra)])
-    order = np.argsort(w_all, kind="stable")
-    w_all, l_all = w_all[order], l_all[order]
-    parts, owner = [], []
-    for i, (lo, hi) in enumerate(lo_hi):
-        i0, i1 = np.searchsorted(w_all, lo, "left"), np.searchsorted(w_all, hi, "right")
-        parts.append(np.arange(i0, i1))
-        owner.append(np.full(i1 - i0, i))
-    sel = np.concatenate(parts)
-    own = np.concatenate(owner)
-    ws, ls = w_all[sel], l_all[sel]
-    mag = np.abs(ls)
-    k = len(bands)
-    bounds = np.empty((k, 2))
-    peak, peak_w = np.empty(k), np.empty(k)
-    for i in range(k):
-        idx = np.flatnonzero(own == i)
-        j = idx[int(np.argmax(mag[idx]))]
-        peak[i], peak_w[i] = mag[j], ws[j]
-        bounds[i] = ws[max(j - 1, idx[0])], ws[min(j + 1, idx[-1])]
-    x, f = _golden_min(lambda x: -np.abs(pl.response(x)), bounds[:, 0], bounds[:, 1])
-    better = -f > peak
-    peak, peak_w = np.where(better, -f, peak), np.where(better, x, peak_w)
-    dist = np.where(mag >= 1.0, _phase_distance(ls), np.inf)
-    for c in crossings.phase:  # a phase crossover with |L| ≥ 1 is at the critical phase
-        if c.magnitude_db >= 0:
-            dist[ws == c.frequency] = 0.0
-    best, best_w = np.full(k, np.inf), np.full(k, np.nan)
-    bounds = np.full((k, 2), np.nan)
-    for i in range(k):
-        idx = np.flatnonzero(own == i)
-        j = idx[int(np.argmin(dist[idx]))]
-        best[i], best_w[i] = dist[j], ws[j]
-        if idx[0] < j < idx[-1]:
-            bounds[i] = ws[j - 1], ws[j + 1]
-    phase_modes = np.flatnonzero(
-        (peak >= 1.0) & np.isfinite(best) & (best > 0) & np.isfinite(bounds[:, 0])
-    )
-    if phase_modes.size:
-
-        def distance(x):
-            v = pl.response(x)
-            return np.where(np.abs(v) >= 1.0, _phase_distance(v), np.inf)
-
-        x, f = _golden_min(distance, bounds[phase_modes, 0], bounds[phase_modes, 1])
-        better = f < best[phase_modes]
-        best[phase_modes] = np.where(better, f, best[phase_modes])
-        best_w[phase_modes] = np.where(better, x, best_w[phase_modes])
-    out = []
-    for i, (m, lo, hi) in enumerate(bands):
-        peak_db = float(20 * np.log10(peak[i])) if peak[i] > 0 else -np.inf
-        if peak[i] < 1.0:
-            out.append(ModeMargin(m.name, m.kind, m.frequency, (lo, hi), peak_db, float(peak_w[i]),
-                                  "gain", -peak_db, float(peak_w[i])))  # fmt: skip
+        if fc > fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            fc = fun(c)
         else:
-            out.append(ModeMargin(m.name, m.kind, m.frequency, (lo, hi), peak_db, float(peak_w[i]),
-                                  "phase", float(best[i]), float(best_w[i])))  # fmt: skip
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            fd = fun(d)
+        if b - a <= 1e-14 * b:
+            break
+    return (c, fc) if fc > fd else (d, fd)
+
+
+def _local_peak(resp, w0: float, half: float) -> tuple[float, float] | None:
+    """The local maximum of |L| nearest ω0 in ω0·[1 − half, 1 + half]: (ω, |L|), or None."""
+    w = np.linspace(w0 * (1 - half), w0 * (1 + half), 801)
+    mag = np.abs(resp(w))
+    i = np.flatnonzero((mag[1:-1] >= mag[:-2]) & (mag[1:-1] >= mag[2:])) + 1
+    if i.size == 0:
+        return None
+    j = i[np.argmin(np.abs(w[i] - w0))]
+    wp, mp = _golden_max(lambda x: float(np.abs(resp(np.array([x]))[0])), w[j - 1], w[j + 1])
+    if mp < mag[j]:
+        wp, mp = w[j], mag[j]
+    return float(wp), float(mp)
+
+
+def _valley(resp, a: float, b: float) -> float:
+    """Frequency of the smallest |L| on [a, b] (log-spaced samples, then golden refinement)."""
+    if not b > a:
+        return a
+    w = np.geomspace(max(a, 1e-12), b, 401)
+    mag = np.abs(resp(w))
+    j = int(np.argmin(mag))
+    if 0 < j < w.size - 1:
+        x, _ = _golden_max(lambda x: -float(np.abs(resp(np.array([x]))[0])), w[j - 1], w[j + 1])
+        return float(x)
+    return float(w[j])
+
+
+def _roots(fun, w: np.ndarray, f: np.ndarray) -> list[float]:
+    idx = np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)
+    out = []
+    for i in idx:
+        out.append(float(brentq(fun, w[i], w[i + 1], xtol=1e-14 * w[i + 1], rtol=1e-14)))
     return out
+
+
+@dataclass(frozen=True)
+class _Lobe:
+    peak_w: float
+    peak: float
+    stabilisation: str
+    margin: float
+    margin_w: float
+    gain_margin_db: float
+
+
+def _arc_margin(resp, a: float, b: float) -> tuple[float, float]:
+    """Signed phase margin (deg) of the |L| ≥ 1 arc [a, b] and the frequency (module docstring)."""
+    w = np.linspace(a, b, 201)
+    ph = np.unwrap(np.angle(resp(w)))
+    ph = np.degrees(ph)
+    lo_c = np.ceil((min(ph[0], ph[-1]) + 180.0) / 360.0)
+    hi_c = np.floor((max(ph[0], ph[-1]) + 180.0) / 360.0)
+    if lo_c <= hi_c and not (ph[0] == ph[-1]):
+        crit = -180.0 + 360.0 * np.arange(lo_c, hi_c + 1)
+        d0 = np.min(np.abs(ph[0] - crit))
+        d1 = np.min(np.abs(ph[-1] - crit))
+        return (-float(d0), float(a)) if d0 <= d1 else (-float(d1), float(b))
+    x = (ph + 180.0) % 360.0
+    dist = np.minimum(x, 360.0 - x)  # distance to −180° + k·360°
+    j = int(np.argmin(dist))
+    best, bw = float(dist[j]), float(w[j])
+    if 0 < j < w.size - 1:
+
+        def f(x):
+            v = resp(np.array([x]))[0]
+            return -float(_phase_distance(np.array([v]))[0])
+
+        x, fx = _golden_max(f, w[j - 1], w[j + 1])
+        if -fx < best:
+            best, bw = -fx, x
+    return best, bw
+
+
+def _lobe(resp, lo: float, hi: float, w0: float, half: float, gains, phases) -> _Lobe | None:
+    """Margins of the lobe on [lo, hi] around the peak nearest ω0 (module docstring).
+
+    ``gains``/``phases``: exact crossing frequencies in the lobe (None: find them here).
+    """
+    pk = _local_peak(resp, w0, half)
+    if pk is None or not (lo <= pk[0] <= hi):
+        return None
+    wp, mp = pk
+    if mp < 1.0:
+        db = 20 * np.log10(mp) if mp > 0 else -np.inf
+        return _Lobe(wp, mp, "gain", float(-db), wp, float(-db))
+    w = np.geomspace(lo, hi, _N_LOBE)
+    lv = resp(w)
+    if gains is None:
+        gains = _roots(lambda x: abs(resp(np.array([x]))[0]) - 1.0, w, np.abs(lv) - 1.0)
+        phases = [
+            x
+            for x in _roots(lambda x: resp(np.array([x]))[0].imag, w, lv.imag)
+            if resp(np.array([x]))[0].real < 0
+        ]
+    edges = sorted([lo, *[g for g in gains if lo < g < hi], hi])
+    margin, margin_w = np.inf, np.nan
+    for a, b in zip(edges[:-1], edges[1:], strict=False):
+        mid = np.sqrt(a * b)
+        if abs(resp(np.array([mid]))[0]) < 1.0:
+            continue
+        m, mw = _arc_margin(resp, a, b)
+        if m < margin:
+            margin, margin_w = m, mw
+    gm = np.inf
+    for x in phases:
+        mag = abs(resp(np.array([x]))[0])
+        if mag < 1.0:
+            gm = min(gm, -20 * np.log10(mag))
+    return _Lobe(wp, mp, "phase", float(margin), float(margin_w), float(gm))
+
+
+# --------------------------------------------------------------------- partition
+@dataclass(frozen=True)
+class _Partition:
+    drift: float
+    crossover: float | None
+    lobes: tuple[tuple[str, float, float], ...]  # (name, lo, hi), by lo
+    first_above: float  # lower edge of the first bending lobe above the crossover (inf: none)
+
+    @classmethod
+    def from_classified(cls, c: ClassifiedMargins) -> _Partition:
+        drift = min((x.frequency for x in c.drift_crossings), default=0.0)
+        lobes = {m.name: (m.band[0], m.band[1]) for m in c.modes if np.isfinite(m.band[0])}
+        kinds = {m.name: m.kind for m in c.modes}
+        wc = c.rigid_crossover.frequency if c.rigid_crossover is not None else None
+        return cls._build(drift, wc, lobes, kinds)
+
+    @classmethod
+    def _build(cls, drift, wc, lobes: dict, kinds: dict):
+        ref = wc if wc is not None else 0.0
+        first = min((lo for n, (lo, _) in lobes.items() if lo > ref and kinds[n] == "bending"),
+                    default=np.inf)  # fmt: skip
+        ordered = tuple(sorted(((n, a, b) for n, (a, b) in lobes.items()), key=lambda t: t[1]))
+        return cls(drift, wc, ordered, first)
+
+    def item(self, f: float, kind: str = "", magnitude_db: float = -np.inf) -> str:
+        if self.drift > 0 and f < self.drift:
+            return "drift"
+        if self.crossover is not None and f == self.crossover:
+            return "rigid"
+        for name, lo, hi in self.lobes:
+            if lo <= f <= hi:
+                return name
+        wc = self.crossover
+        if wc is not None and f < wc:
+            return "aero" if kind == "phase" and magnitude_db > 0 else "rigid"
+        if f < self.first_above:
+            return "rigid"
+        return "flex"
+
+
+# --------------------------------------------------------------------- classification
+def _rigid_reference(resp_bg, drift: float, top: float) -> float | None:
+    """Highest falling 0 dB crossing of the mode-free loop in (drift, top)."""
+    lo = max(drift, 1e-3)
+    if not top > lo:
+        return None
+    w = np.geomspace(lo, top, 3000)
+    f = np.abs(resp_bg(w)) - 1.0
+    idx = np.flatnonzero((f[:-1] > 0) & (f[1:] <= 0))
+    if idx.size == 0:
+        return None
+    i = idx[-1]
+    return float(
+        brentq(lambda x: abs(resp_bg(np.array([x]))[0]) - 1.0, w[i], w[i + 1], xtol=1e-14)
+    )
 
 
 def classify_margins(
@@ -313,8 +638,9 @@ def classify_margins(
     modes: LoopModes,
     *,
     samples: tuple[np.ndarray, np.ndarray] | None = None,
+    frequency_uncertainty: Mapping[str, float] | None = None,
 ) -> ClassifiedMargins:
-    """Classify crossings and compute per-mode margins (module docstring).
+    """Classify crossings and compute the margin of every item (module docstring).
 
     Parameters
     ----------
@@ -322,71 +648,261 @@ def classify_margins(
     crossings : Crossings
         From :func:`find_crossings` on the same loop.
     modes : LoopModes
+        With ``states`` for identification by participation.
     samples : (omega, L), optional
-        Frequency samples (rad/s) and responses to search the mode bands (e.g. the scan's);
-        defaults to a pole-aware grid.
+        Unused (kept for compatibility): lobes are searched on their own samples.
+    frequency_uncertainty : mapping {'bending': u, 'slosh': u}, optional
+        Relative frequency uncertainty per mode kind (0 ≤ u < 1).
     """
+    del samples
     if not isinstance(modes, LoopModes):
         raise AnalysisError(f"modes must be a LoopModes; got {type(modes).__name__}")
-    if samples is None:
-        from .grid import frequency_grid
-
-        w = frequency_grid(pl, points_per_decade=50)
-        w = np.concatenate([w, *(np.linspace(m.frequency * 0.8, m.frequency * 1.2, 801)
-                                 for m in modes.modes)])  # fmt: skip
-        w = np.unique(w)
-        samples = (w, pl.response(w))
-    w, lw = samples
-    allc = crossings.all
-    bands = _bands(modes)
+    unc = dict(frequency_uncertainty or {})
+    for k, u in unc.items():
+        if not (np.isfinite(u) and 0 <= u < 1):
+            raise AnalysisError(f"{k} frequency uncertainty must be in [0, 1); got {u}")
+    md = _modal(pl)
+    ident = _identify(modes, md, pl.nstates)
     drift = modes.drift_frequency
-    first_band = min((lo for _, lo, _ in bands), default=np.inf)
+    notes: list[str] = []
 
-    def band_of(f):
-        for m, lo, hi in bands:
-            if lo <= f <= hi:
-                return m.name
-        return None
+    def resp(w):
+        return pl.response(np.asarray(w, dtype=float))
 
-    cat = []
-    for c in allc:
-        f = c.frequency
-        if drift > 0 and f < drift:
-            cat.append("drift")
-        elif band_of(f) is not None:
-            cat.append(band_of(f))
-        elif f < first_band:
-            cat.append("rigid")
-        else:
-            cat.append("other")
-    rigid_g = [c for c, k in zip(allc, cat, strict=True) if k == "rigid" and c.kind == "gain"]
-    rigid_x = max(rigid_g, key=lambda c: c.frequency) if rigid_g else None
-    rigid_pm = min((c.margin for c in rigid_g), default=None)
-    aero = aero_w = None
-    gm = gm_w = None
-    w_c = rigid_x.frequency if rigid_x is not None else None
-    for i, (c, k) in enumerate(zip(allc, cat, strict=True)):
-        if c.kind != "phase" or k not in ("rigid", "other"):
+    terms = {name: (md.lam_x[r.index], md.res[r.index]) for name, r in ident.items()}
+
+    def resp_bg(w):
+        v = resp(w)
+        for lam, r in terms.values():
+            v = v - _pair_term(pl, lam, r, w)
+        return v
+
+    # ---- integrator at DC
+    integrator = bool(np.any(np.abs(md.lam_s) <= 1e-9 * max(1.0, float(np.max(np.abs(md.lam_s),
+                                                                         initial=1.0)))))  # fmt: skip
+    # ---- rigid crossover: nearest gain crossover of L to the mode-free loop's 0 dB crossing
+    bend_w = [abs(md.lam_s[ident[m.name].index]) for m in modes.modes
+              if m.kind == "bending" and m.name in ident]  # fmt: skip
+    top = 0.9 * min(bend_w) if bend_w else max(crossings.omega_max, 1.0)
+    ref = _rigid_reference(resp_bg, drift, top)
+    # ---- lobes: peaks, then valleys between neighbouring peaks
+    peaks: dict[str, tuple[float, float]] = {}
+    for m in modes.modes:
+        if m.name not in ident:
             continue
-        if w_c is not None and c.frequency < w_c and c.magnitude_db > 0:
-            if aero is None or c.magnitude_db < aero:
-                aero, aero_w = c.magnitude_db, c.frequency
+        lam = md.lam_s[ident[m.name].index]
+        zeta = -lam.real / abs(lam)
+        half = min(max(8 * abs(zeta), 0.03), 0.3)
+        pk = _local_peak(resp, float(lam.imag), half)
+        if pk is not None and not (drift > 0 and pk[0] < drift):
+            peaks[m.name] = pk
+    feats = sorted((w, name) for name, (w, _) in peaks.items())
+    lobe_iv: dict[str, tuple[float, float]] = {}
+    for i, (w, name) in enumerate(feats):
+        lo_lim = max(w / _LOBE_SPAN, drift)
+        hi_lim = w * _LOBE_SPAN
+        if i > 0:
+            lo_lim = max(lo_lim, feats[i - 1][0])
+        if i + 1 < len(feats):
+            hi_lim = min(hi_lim, feats[i + 1][0])
+        lobe_iv[name] = (_valley(resp, lo_lim, w), _valley(resp, w, hi_lim))
+
+    def in_lobe(f):
+        return any(lo <= f <= hi for lo, hi in lobe_iv.values())
+
+    # ---- rigid crossover: the gain crossover of L nearest the mode-free loop's 0 dB crossing,
+    # preferring falling ones (a rising one is a lobe's) outside every lobe
+    gains = [c for c in crossings.gain if not (drift > 0 and c.frequency < drift)]
+    rigid_x = None
+    if ref is not None and gains:
+        pools = (
+            [c for c in gains if c.direction < 0 and not in_lobe(c.frequency)],
+            [c for c in gains if not in_lobe(c.frequency)],
+            [c for c in gains if c.direction < 0],
+            gains,
+        )
+        for pool in pools:
+            if not pool:
+                continue
+            c = min(pool, key=lambda c: abs(np.log(c.frequency / ref)))
+            if abs(np.log(c.frequency / ref)) <= np.log(1.5):
+                rigid_x = c
+                break
+    if rigid_x is None and ref is None and gains:
+        below = [c for c in gains if c.frequency < top and not in_lobe(c.frequency)]
+        rigid_x = max(below, key=lambda c: c.frequency) if below else None
+    wc = rigid_x.frequency if rigid_x is not None else None
+    if wc is not None:  # a lobe never owns the rigid crossover
+        for name, (lo, hi) in list(lobe_iv.items()):
+            if lo <= wc <= hi:
+                w = peaks[name][0]
+                lobe_iv[name] = (np.nextafter(wc, np.inf), hi) if wc < w else (lo, np.nextafter(wc, 0))
+    part = _Partition._build(drift, wc, lobe_iv, {m.name: m.kind for m in modes.modes})
+    allc = crossings.all
+    cat = [part.item(c.frequency, c.kind, c.magnitude_db) for c in allc]
+    # the ω = 0 point of a loop with an integrator is the DC limit |L(0)| = ∞
+    dc_inf = [integrator and c.kind == "phase" and c.frequency == 0.0 for c in allc]
+    dc_inf = [d and k != "drift" for d, k in zip(dc_inf, cat, strict=True)]
+    for i, d in enumerate(dc_inf):
+        if d:
             cat[i] = "aero"
-        elif w_c is not None and c.frequency > w_c and c.magnitude_db < 0 and gm is None:
-            gm, gm_w = -c.magnitude_db, c.frequency
-            cat[i] = "rigid_gm"
-    mode_margins = _mode_margins(pl, bands, w, lw, crossings)
+    # ---- rigid and aero items
+    rigid_g = [c for c, k in zip(allc, cat, strict=True) if k == "rigid" and c.kind == "gain"]
+    rpm = min(rigid_g, key=lambda c: c.margin) if rigid_g else None
+    aero_c = [c for c, k, d in zip(allc, cat, dc_inf, strict=True)
+              if k == "aero" and c.kind == "phase" and not d]  # fmt: skip
+    aero = min(aero_c, key=lambda c: c.magnitude_db) if aero_c else None
+    aero_db = None if aero is None else float(aero.magnitude_db)
+    aero_w = None if aero is None else float(aero.frequency)
+    if aero is None and any(dc_inf):
+        aero_db, aero_w = float("inf"), 0.0
+        notes.append("integrator at DC: |L(0)| is infinite, infinite gain margin at ω = 0")
+    rgm_c = [c for c, k in zip(allc, cat, strict=True)
+             if k == "rigid" and c.kind == "phase" and (wc is None or c.frequency > wc)]  # fmt: skip
+    rgm = min(rgm_c, key=lambda c: c.margin) if rgm_c else None
+    n_above = sum(1 for c in crossings.phase if wc is not None and c.frequency > wc)
+    # ---- flex item
+    flex_c = [c for c, k in zip(allc, cat, strict=True) if k == "flex"]
+    fg = [c for c in flex_c if c.kind == "gain"]
+    fp = [c for c in flex_c if c.kind == "phase"]
+    fpm = min(fg, key=lambda c: c.margin) if fg else None
+    fgm = min(fp, key=lambda c: c.margin) if fp else None
+    flex = ItemMargin(
+        None if fpm is None else fpm.margin, None if fpm is None else fpm.frequency,
+        None if fgm is None else fgm.margin, None if fgm is None else fgm.frequency, len(flex_c),
+    )  # fmt: skip
+    # ---- modes
+    out = []
+    for m in modes.modes:
+        u = float(unc.get(m.kind, 0.0))
+        if m.name not in ident:
+            out.append(ModeMargin(m.name, m.kind, m.frequency, (np.nan, np.nan), np.nan, np.nan,
+                                  "none", np.nan, np.nan, uncertainty=u,
+                                  note="no lightly damped pole pair of the loop belongs to this"
+                                  " mode (participation below 5 %)"))  # fmt: skip
+            continue
+        r = ident[m.name]
+        lam = md.lam_s[r.index]
+        lw, lz = float(abs(lam)), float(-lam.real / abs(lam))
+        if m.name not in lobe_iv:
+            out.append(ModeMargin(m.name, m.kind, m.frequency, (np.nan, np.nan), np.nan, np.nan,
+                                  "none", np.nan, np.nan, lw, lz, r.share, uncertainty=u,
+                                  note=f"no local maximum of |L| near its pole ({lw:.4g} rad/s):"
+                                  " the mode is not visible in the loop (near pole-zero"
+                                  " cancellation)"))  # fmt: skip
+            continue
+        lo, hi = lobe_iv[m.name]
+        mine = [c for c, k in zip(allc, cat, strict=True) if k == m.name]
+        half = min(max(8 * abs(lz), 0.03), 0.3)
+        lb = _lobe(resp, lo, hi, float(lam.imag), half,
+                   [c.frequency for c in mine if c.kind == "gain"],
+                   [c.frequency for c in mine if c.kind == "phase"])  # fmt: skip
+        if lb is None:  # pragma: no cover - the peak was found above
+            lb = _Lobe(peaks[m.name][0], peaks[m.name][1], "gain", np.nan, np.nan, np.nan)
+        worst, worst_s = lb.margin, 1.0
+        if u > 0:
+            worst, worst_s = _worst_case(pl, resp, md, r.index, lb, lo, hi, half, u)
+        pdb = float(20 * np.log10(lb.peak)) if lb.peak > 0 else -np.inf
+        out.append(ModeMargin(m.name, m.kind, m.frequency, (float(lo), float(hi)), pdb,
+                              float(lb.peak_w), lb.stabilisation, float(lb.margin),
+                              float(lb.margin_w), lw, lz, r.share,
+                              float(lb.gain_margin_db), u, float(worst), float(worst_s)))  # fmt: skip
     return ClassifiedMargins(
         rigid_crossover=rigid_x,
-        rigid_phase_margin_deg=None if rigid_pm is None else float(rigid_pm),
-        aero_gain_margin_db=None if aero is None else float(aero),
-        aero_frequency=None if aero_w is None else float(aero_w),
-        rigid_gain_margin_db=None if gm is None else float(gm),
-        rigid_gm_frequency=None if gm_w is None else float(gm_w),
-        modes=tuple(mode_margins),
+        rigid_phase_margin_deg=None if rpm is None else float(rpm.margin),
+        aero_gain_margin_db=aero_db,
+        aero_frequency=aero_w,
+        rigid_gain_margin_db=None if rgm is None else float(rgm.margin),
+        rigid_gm_frequency=None if rgm is None else float(rgm.frequency),
+        modes=tuple(out),
         drift_crossings=tuple(c for c, k in zip(allc, cat, strict=True) if k == "drift"),
         categories=tuple(cat),
+        flex=flex,
+        integrator=integrator,
+        phase_crossovers_above_crossover=int(n_above),
+        notes=tuple(notes),
     )
+
+
+def _worst_case(pl, resp, md: _Modal, j: int, nominal: _Lobe, lo, hi, half, u):
+    """Smallest margin over frequency scale 1 + δ, δ ∈ [−u, u] (module docstring)."""
+    lam_x, lam_s, r = md.lam_x[j], md.lam_s[j], md.res[j]
+
+    def margin(delta: float) -> float:
+        s = 1.0 + delta
+        lx, rs = _scaled_term(pl, lam_s, r, s)
+
+        def rd(w):
+            w = np.asarray(w, dtype=float)
+            return resp(w) - _pair_term(pl, lam_x, r, w) + _pair_term(pl, lx, rs, w)
+
+        lb = _lobe(rd, lo * s, hi * s, float(lam_s.imag) * s, half, None, None)
+        if lb is None:
+            return np.inf
+        if nominal.stabilisation == "gain":
+            return float(-20 * np.log10(lb.peak))  # negative once the peak passes 0 dB
+        return lb.margin if lb.stabilisation == "phase" else np.inf
+
+    best, best_d = nominal.margin, 0.0
+    for d in (-u, u):
+        v = margin(d)
+        if v < best:
+            best, best_d = v, d
+    for a, b in ((-u, 0.0), (0.0, u)):
+        res = minimize_scalar(margin, bounds=(a, b), method="bounded",
+                              options={"xatol": 1e-5 * max(u, 1e-3)})  # fmt: skip
+        if res.fun < best:
+            best, best_d = float(res.fun), float(res.x)
+    return best, 1.0 + best_d
+
+
+# --------------------------------------------------------------------- instability
+def explain_instability(
+    classified: ClassifiedMargins, closed_loop_poles: np.ndarray, *, dt: float | None = None
+) -> ClassifiedMargins:
+    """``classified`` with :attr:`ClassifiedMargins.instability` filled from the closed-loop poles.
+
+    Each unstable pole (upper half plane, rad/s or z for discrete loops with ``dt``) is assigned
+    to the item owning its frequency (|Im p|, or |p| for a real pole) by the classification's
+    partition; a mode whose lobe encircles the critical point (negative phase margin) is named.
+    """
+    import dataclasses
+
+    p = np.asarray(closed_loop_poles, dtype=complex)
+    if dt is not None:
+        p = np.log(np.where(np.abs(p) > 1e-300, p, 1e-300)) / dt
+    scale = max(float(np.max(np.abs(p), initial=1.0)), 1.0)
+    bad = p[(p.real > 1e-9 * scale) & (p.imag >= 0)]
+    part = _Partition.from_classified(classified)
+    by_name = {m.name: m for m in classified.modes}
+    out = []
+    for q in sorted(bad, key=lambda q: -q.real):
+        w = float(abs(q.imag)) if abs(q.imag) > 1e-9 * scale else float(abs(q))
+        item = part.item(w)
+        if item not in by_name:
+            # a real or low-frequency pole: the nearest encircling lobe, else the rigid loop
+            enc = [m for m in classified.modes if m.stabilisation == "phase" and m.margin < 0]
+            near = min(enc, key=lambda m: abs(np.log(m.peak_frequency / max(w, 1e-9))),
+                       default=None)  # fmt: skip
+            if near is not None and abs(np.log(near.peak_frequency / max(w, 1e-9))) < np.log(1.5):
+                item = near.name
+        z = -q.real / abs(q) if abs(q) > 0 else 0.0
+        kind = {"aero": "the low-frequency (aero) gain-reduction region",
+                "rigid": "the rigid-body loop", "flex": "the high-frequency flex",
+                "drift": "the drift loop"}.get(item)  # fmt: skip
+        if kind is None:
+            m = by_name[item]
+            kind = f"the lobe of {item} (loaded resonance {m.loaded_frequency:.4g} rad/s"
+            if m.stabilisation == "phase":
+                kind += f", phase margin {m.margin:.1f}°" + (" — it encircles −1" if m.margin < 0
+                                                           else "")  # fmt: skip
+            elif m.stabilisation == "gain":
+                kind += f", peak {m.peak_db:.1f} dB"
+            kind += ")"
+        out.append(UnstablePole(complex(q), w, item,
+                                f"unstable closed-loop pole {q.real:.4g}{q.imag:+.4g}j rad/s"
+                                f" (ω = {w:.4g} rad/s, ζ = {z:.3g}) in {kind}"))  # fmt: skip
+    return dataclasses.replace(classified, instability=tuple(out))
 
 
 # --------------------------------------------------------------------- criteria
@@ -399,10 +915,11 @@ def evaluate_criteria(
     disk_gain_margin_db: float | None = None,
     dispersed: bool = False,
 ) -> tuple[CriterionVerdict, ...]:
-    """Pass/fail of each criterion (nominal values, or the dispersed ones with ``dispersed``).
+    """Verdict of each criterion (nominal values, or the dispersed ones with ``dispersed``).
 
-    Items that do not exist for the loop (no aero crossing, no rigid phase crossover above the
-    crossover) pass with value inf; a missing rigid crossover fails.
+    No false pass: a required margin that is absent or not finite fails with its reason; 'n/a'
+    only where the criterion cannot apply, with the rule in the note. When the closed loop is
+    unstable every margin is descriptive: it fails with the note "closed loop unstable".
     """
     if not isinstance(criteria, Criteria):
         raise AnalysisError(f"criteria must be a rocketlin Criteria; got {type(criteria).__name__}")
@@ -413,43 +930,97 @@ def evaluate_criteria(
         # a dispersed requirement of 0 is a requirement, not "unset"
         return nominal if dispersed_req is None else dispersed_req
 
-    items: list[tuple[str, float, float, str, str]] = []
-    items.append(("closed_loop_stable", 1.0 if stable else 0.0, 1.0, "-", ""))
+    # (name, value, required, unit, note, status or None: compare)
+    items: list[tuple[str, float, float, str, str, str | None]] = []
+    items.append(("closed_loop_stable", 1.0 if stable else 0.0, 1.0, "-", "", None))
     if classified is not None:
-        aero = classified.aero_gain_margin_db
-        items.append(("aero_gain_margin", np.inf if aero is None else aero,
-                      pick(gm_req, criteria.aero_gain_margin_db), "dB",
-                      "no low-frequency gain-reduction crossing" if aero is None else ""))  # fmt: skip
-        rgm = classified.rigid_gain_margin_db
-        items.append(("rigid_gain_margin", np.inf if rgm is None else rgm,
-                      pick(gm_req, criteria.rigid_gain_margin_db), "dB",
-                      "no phase crossover above the rigid crossover" if rgm is None else ""))  # fmt: skip
-        rpm = classified.rigid_phase_margin_deg
-        items.append(("rigid_phase_margin", np.nan if rpm is None else rpm,
-                      pick(pm_req, criteria.phase_margin_deg), "deg",
-                      "no rigid gain crossover found" if rpm is None else ""))  # fmt: skip
-        for m in classified.modes:
+        c = classified
+        has_x = c.rigid_crossover is not None
+        aero_req = pick(gm_req, criteria.aero_gain_margin_db)
+        if c.aero_gain_margin_db is not None:
+            note = "gain reduction"
+            if np.isinf(c.aero_gain_margin_db):
+                note = "integrator at DC: infinite gain margin at ω = 0"
+            items.append(("aero_gain_margin", c.aero_gain_margin_db, aero_req, "dB", note, None))
+        elif not has_x:
+            items.append(("aero_gain_margin", np.nan, aero_req, "dB",
+                          "undetermined: no rigid gain crossover found", "fail"))  # fmt: skip
+        else:
+            items.append(("aero_gain_margin", np.nan, aero_req, "dB",
+                          "n/a: no phase crossover with |L| > 1 below the rigid crossover (no gain"
+                          " reduction destabilises the loop)", "n/a"))  # fmt: skip
+        rgm_req = pick(gm_req, criteria.rigid_gain_margin_db)
+        if c.rigid_gain_margin_db is not None:
+            items.append(("rigid_gain_margin", c.rigid_gain_margin_db, rgm_req, "dB",
+                          "gain increase", None))  # fmt: skip
+        elif not has_x:
+            items.append(("rigid_gain_margin", np.nan, rgm_req, "dB",
+                          "undetermined: no rigid gain crossover found", "fail"))  # fmt: skip
+        elif c.phase_crossovers_above_crossover == 0:
+            items.append(("rigid_gain_margin", np.inf, rgm_req, "dB",
+                          "no phase crossover above the rigid crossover: infinite gain-increase"
+                          " margin", None))  # fmt: skip
+        else:
+            items.append(("rigid_gain_margin", np.nan, rgm_req, "dB",
+                          "n/a: no phase crossover between the rigid crossover and the first mode"
+                          " lobe; the gain-increase margins above are judged with their mode and"
+                          " high-frequency flex items", "n/a"))  # fmt: skip
+        pm_r = pick(pm_req, criteria.phase_margin_deg)
+        if c.rigid_phase_margin_deg is None:
+            items.append(("rigid_phase_margin", np.nan, pm_r, "deg",
+                          "no rigid gain crossover found", "fail"))  # fmt: skip
+        else:
+            items.append(("rigid_phase_margin", c.rigid_phase_margin_deg, pm_r, "deg", "", None))
+        for m in c.modes:
             bend = m.kind == "bending"
-            if m.stabilisation == "gain":
-                req = pick(
-                    gm_req, criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db
-                )
-                items.append((f"{m.name}.gain_stabilised", m.margin, req, "dB", ""))
+            g_req = pick(gm_req, criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db)
+            p_req = pick(pm_req, criteria.flex_phase_margin_deg if bend
+                         else criteria.slosh_phase_margin_deg)  # fmt: skip
+            unc = ""
+            if m.uncertainty > 0:
+                unc = (f"worst case over ±{100 * m.uncertainty:g} % frequency (×{m.worst_scale:.4f});"
+                       f" nominal {m.margin:.2f}")  # fmt: skip
+            value = m.worst_margin if m.uncertainty > 0 else m.margin
+            if m.stabilisation == "none":
+                items.append((f"{m.name}.gain_stabilised", np.nan, g_req, "dB", f"n/a: {m.note}",
+                              "n/a"))  # fmt: skip
+            elif m.stabilisation == "gain":
+                items.append((f"{m.name}.gain_stabilised", value, g_req, "dB", unc, None))
             else:
-                req = pick(
-                    pm_req,
-                    criteria.flex_phase_margin_deg if bend else criteria.slosh_phase_margin_deg,
-                )
-                items.append((f"{m.name}.phase_stabilised", m.margin, req, "deg", ""))
+                note = "; ".join(x for x in (unc, "the lobe encircles the critical point"
+                                             if m.margin < 0 else "") if x)  # fmt: skip
+                items.append((f"{m.name}.phase_stabilised", value, p_req, "deg", note, None))
+                if np.isfinite(m.gain_margin_db):
+                    items.append((f"{m.name}.lobe_gain_margin", m.gain_margin_db, g_req, "dB",
+                                  "phase crossover of the lobe below 0 dB", None))  # fmt: skip
+        f = c.flex
+        if f.phase_margin_deg is not None:
+            items.append(("high_frequency_flex.phase_margin", f.phase_margin_deg,
+                          pick(pm_req, criteria.flex_phase_margin_deg), "deg",
+                          f"gain crossover outside every mode lobe at {f.phase_frequency:.4g} rad/s",
+                          None))  # fmt: skip
+        if f.gain_margin_db is not None:
+            items.append(("high_frequency_flex.gain_margin", f.gain_margin_db,
+                          pick(gm_req, criteria.flex_gain_margin_db), "dB",
+                          f"phase crossover outside every mode lobe at {f.gain_frequency:.4g} rad/s",
+                          None))  # fmt: skip
     if delay_margin is not None:
-        items.append(("delay_margin", delay_margin, criteria.delay_margin_s, "s", ""))
+        dm_note = "" if np.isfinite(delay_margin) or delay_margin > 0 else "delay margin not found"
+        items.append(("delay_margin", delay_margin, criteria.delay_margin_s, "s", dm_note, None))
     if disk_gain_margin_db is not None:
-        items.append(("disk_gain_margin", disk_gain_margin_db, criteria.disk_margin_db, "dB", ""))
+        items.append(("disk_gain_margin", disk_gain_margin_db, criteria.disk_margin_db, "dB", "",
+                      None))  # fmt: skip
     out = []
-    for name, value, req, unit, note in items:
-        ok = bool(np.isfinite(value) or value == np.inf) and bool(value >= req)
-        if not stable:
-            ok = False
-            note = (note + "; " if note else "") + "closed loop unstable"
-        out.append(CriterionVerdict(name, float(value), float(req), unit, ok, note))
+    for name, value, req, unit, note, status in items:
+        value = float(value)
+        if status is None:
+            if np.isnan(value):
+                status = "fail"
+                note = (note + "; " if note else "") + "margin not found"
+            else:
+                status = "pass" if value >= req else "fail"
+        if not stable and name != "closed_loop_stable":
+            status = "fail" if status != "n/a" else "n/a"
+            note = (note + "; " if note else "") + "closed loop unstable: descriptive only"
+        out.append(CriterionVerdict(name, value, float(req), unit, status == "pass", note, status))
     return tuple(out)

@@ -11,6 +11,7 @@ need 360° + PM) are included because they can be the first to go.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,7 @@ from .classify import (
     LoopModes,
     classify_margins,
     evaluate_criteria,
+    explain_instability,
 )
 from .crossings import Crossings, crossings_and_scan
 from .disk import DiskMargin, disk_from_scan
@@ -71,8 +73,8 @@ class MarginReport(ToDict):
 
     @property
     def passed(self) -> bool:
-        """True when the loop is stable and every verdict passes."""
-        return self.stable and all(v.passed for v in self.verdicts)
+        """True when the loop is stable and no verdict fails ('n/a' verdicts do not fail)."""
+        return self.stable and not any(v.failed for v in self.verdicts)
 
     @property
     def gain_margins_db(self) -> np.ndarray:
@@ -144,11 +146,19 @@ def stability_margins(
     stable = cert.stable
     dm, dm_w = delay_margin(crossings) if stable else (np.nan, np.nan)
     disk = disk_from_scan(pl, scan, skew=disk_skew) if stable else None
-    classified = (
-        classify_margins(pl, crossings, modes, samples=(scan.omega, scan.values))
-        if modes is not None
-        else None
-    )
+    classified = None
+    if modes is not None:
+        if modes.states is None and len(getattr(loop, "states", ())) == pl.nstates:
+            modes = dataclasses.replace(modes, states=tuple(loop.states))
+        unc = None
+        if criteria is not None:
+            unc = {
+                "bending": criteria.bending_frequency_uncertainty,
+                "slosh": criteria.slosh_frequency_uncertainty,
+            }
+        classified = classify_margins(pl, crossings, modes, frequency_uncertainty=unc)
+        if not stable:
+            classified = explain_instability(classified, cert.closed_loop_poles, dt=pl.dt)
     verdicts: tuple[CriterionVerdict, ...] = ()
     if criteria is not None:
         verdicts = evaluate_criteria(

@@ -312,6 +312,8 @@ class Criteria:
 
     Gain margins in dB, phase margins in degrees, delay margin in s. Flex and slosh
     gain-stabilised modes must peak at or below ``-flex_gain_margin_db``.
+    ``bending_frequency_uncertainty`` and ``slosh_frequency_uncertainty`` are relative (e.g. 0.1
+    for ±10 %): each mode's margin is then judged at its worst case over that frequency interval.
     """
 
     rigid_gain_margin_db: float = 6.0
@@ -325,6 +327,8 @@ class Criteria:
     disk_margin_db: float = 0.0
     dispersed_gain_margin_db: float = 3.0
     dispersed_phase_margin_deg: float = 20.0
+    bending_frequency_uncertainty: float = 0.0
+    slosh_frequency_uncertainty: float = 0.0
 
 
 @dataclass(frozen=True)
