@@ -4,9 +4,9 @@
 item, listed in ``ClassifiedMargins.categories``:
 
 * ``'drift'``: below ``drift_frequency`` (the translation loop; flagged, never a rigid margin);
-* ``'rigid'``: the rigid crossover, the other gain crossovers outside the mode lobes below the
-  first mode lobe above it, and the phase crossovers between the rigid crossover and that lobe
-  (the **rigid gain margin**, gain increase);
+* ``'rigid'``: the rigid crossover, the other crossings outside the mode lobes below the first
+  bending lobe above it, and in any case the lowest phase crossover above the rigid crossover
+  outside every lobe (the **rigid gain margin**, gain increase: the smallest of these);
 * ``'aero'``: phase crossovers with |L| > 1 below the rigid crossover (the **aero gain margin**,
   gain reduction; at ω = 0 for an aero-unstable rigid loop). A loop with an integrator has
   |L(0)| = ∞: its ω = 0 point is listed as ``'aero'`` with an infinite margin, stated as such;
@@ -22,9 +22,11 @@ Verghese & Schweppe, IEEE TPAS 101, 1982; invariant to state scaling). Pairs are
 by decreasing participation, one pole pair per mode (the pair with the larger share owns the
 lobe when two modes couple: lobe ownership). Without state names the nearest lightly damped pole
 pair in frequency is used (a documented fallback). The lobe is the true local maximum of |L|
-nearest the pole's damped frequency, extended on each side to the valley (smallest |L|) before
-the neighbouring feature (another mode's peak, or the rigid crossover, which always stays rigid)
-and at most a factor 1.5 from the peak.
+nearest the pole's damped frequency, extended on each side to the nearer of (i) the valley
+(smallest |L|) before the neighbouring mode's peak, at most a factor 1.5 from the peak, and
+(ii) the first frequency where |L| < 1 and the mode's pole-pair term no longer dominates the
+rest of the loop (|T| ≤ |L − T|). The rigid crossover always stays rigid (a lobe reaching it is
+cut there).
 
 * **gain stabilised** (peak < 0 dB): margin = −peak (dB) at the local maximum;
 * **phase stabilised** (peak ≥ 0 dB): the lobe's arcs with |L| ≥ 1 (between its 0 dB crossings,
@@ -326,9 +328,10 @@ class ClassifiedMargins(ToDict):
 class CriterionVerdict(ToDict):
     """One criterion checked.
 
-    ``status`` is 'pass' (``value`` meets ``required``, both in ``unit``), 'fail' or 'n/a' (the
-    criterion cannot apply to this loop; ``note`` names the rule). ``passed`` is True only for
-    'pass'.
+    ``status`` is 'pass' (``value`` meets ``required``, both in ``unit``), 'fail', 'n/a' (the
+    criterion cannot apply to this loop; ``note`` names the rule) or 'descriptive' (the closed
+    loop is unstable: the number describes the loop but is no margin; ``closed_loop_stable``
+    fails). ``passed`` is True only for 'pass'.
     """
 
     name: str
@@ -342,12 +345,14 @@ class CriterionVerdict(ToDict):
     def __post_init__(self) -> None:
         if not self.status:
             object.__setattr__(self, "status", "pass" if self.passed else "fail")
-        if self.status not in ("pass", "fail", "n/a"):
-            raise AnalysisError(f"verdict status must be pass, fail or n/a; got {self.status!r}")
+        if self.status not in ("pass", "fail", "n/a", "descriptive"):
+            raise AnalysisError(
+                f"verdict status must be pass, fail, n/a or descriptive; got {self.status!r}"
+            )
 
     @property
     def failed(self) -> bool:
-        """True when the criterion fails (n/a does not fail)."""
+        """True when the criterion fails ('n/a' and 'descriptive' do not)."""
         return self.status == "fail"
 
 
@@ -489,6 +494,18 @@ def _valley(resp, a: float, b: float) -> float:
         x, _ = _golden_max(lambda x: -float(np.abs(resp(np.array([x]))[0])), w[j - 1], w[j + 1])
         return float(x)
     return float(w[j])
+
+
+def _dominance_edge(resp, term, w0: float, limit: float) -> float:
+    """First frequency from ω0 towards ``limit`` where the mode's pair term no longer dominates
+    the rest of the loop (|T| ≤ |L − T|) while |L| < 1; ``limit`` if there is none."""
+    if limit == w0:
+        return limit
+    w = np.geomspace(w0, limit, 401)
+    lv, t = resp(w), term(w)
+    off = (np.abs(t) <= np.abs(lv - t)) & (np.abs(lv) < 1.0)
+    i = np.flatnonzero(off)
+    return float(w[i[0]]) if i.size else float(limit)
 
 
 def _roots(fun, w: np.ndarray, f: np.ndarray) -> list[float]:
@@ -705,7 +722,14 @@ def classify_margins(
             lo_lim = max(lo_lim, feats[i - 1][0])
         if i + 1 < len(feats):
             hi_lim = min(hi_lim, feats[i + 1][0])
-        lobe_iv[name] = (_valley(resp, lo_lim, w), _valley(resp, w, hi_lim))
+        lam, r = terms[name]
+
+        def term(x, lam=lam, r=r):
+            return _pair_term(pl, lam, r, np.asarray(x, dtype=float))
+
+        lo = max(_valley(resp, lo_lim, w), _dominance_edge(resp, term, w, lo_lim))
+        hi = min(_valley(resp, w, hi_lim), _dominance_edge(resp, term, w, hi_lim))
+        lobe_iv[name] = (lo, hi)
 
     def in_lobe(f):
         return any(lo <= f <= hi for lo, hi in lobe_iv.values())
@@ -746,6 +770,12 @@ def classify_margins(
     for i, d in enumerate(dc_inf):
         if d:
             cat[i] = "aero"
+    # the rigid gain margin is the lowest phase crossover above the crossover outside every lobe
+    if wc is not None:
+        free = [i for i, (c, k) in enumerate(zip(allc, cat, strict=True))
+                if c.kind == "phase" and c.frequency > wc and k in ("rigid", "flex")]  # fmt: skip
+        if free and not any(cat[i] == "rigid" for i in free):
+            cat[free[0]] = "rigid"
     # ---- rigid and aero items
     rigid_g = [c for c, k in zip(allc, cat, strict=True) if k == "rigid" and c.kind == "gain"]
     rpm = min(rigid_g, key=lambda c: c.margin) if rigid_g else None
@@ -754,7 +784,7 @@ def classify_margins(
     aero = min(aero_c, key=lambda c: c.magnitude_db) if aero_c else None
     aero_db = None if aero is None else float(aero.magnitude_db)
     aero_w = None if aero is None else float(aero.frequency)
-    if aero is None and any(dc_inf):
+    if aero is None and integrator:
         aero_db, aero_w = float("inf"), 0.0
         notes.append("integrator at DC: |L(0)| is infinite, infinite gain margin at ω = 0")
     rgm_c = [c for c, k in zip(allc, cat, strict=True)
@@ -919,7 +949,7 @@ def evaluate_criteria(
 
     No false pass: a required margin that is absent or not finite fails with its reason; 'n/a'
     only where the criterion cannot apply, with the rule in the note. When the closed loop is
-    unstable every margin is descriptive: it fails with the note "closed loop unstable".
+    unstable, ``closed_loop_stable`` fails and every other verdict is 'descriptive'.
     """
     if not isinstance(criteria, Criteria):
         raise AnalysisError(f"criteria must be a rocketlin Criteria; got {type(criteria).__name__}")
@@ -941,6 +971,7 @@ def evaluate_criteria(
             note = "gain reduction"
             if np.isinf(c.aero_gain_margin_db):
                 note = "integrator at DC: infinite gain margin at ω = 0"
+            note = "" if note == "gain reduction" else note
             items.append(("aero_gain_margin", c.aero_gain_margin_db, aero_req, "dB", note, None))
         elif not has_x:
             items.append(("aero_gain_margin", np.nan, aero_req, "dB",
@@ -951,8 +982,7 @@ def evaluate_criteria(
                           " reduction destabilises the loop)", "n/a"))  # fmt: skip
         rgm_req = pick(gm_req, criteria.rigid_gain_margin_db)
         if c.rigid_gain_margin_db is not None:
-            items.append(("rigid_gain_margin", c.rigid_gain_margin_db, rgm_req, "dB",
-                          "gain increase", None))  # fmt: skip
+            items.append(("rigid_gain_margin", c.rigid_gain_margin_db, rgm_req, "dB", "", None))
         elif not has_x:
             items.append(("rigid_gain_margin", np.nan, rgm_req, "dB",
                           "undetermined: no rigid gain crossover found", "fail"))  # fmt: skip
@@ -962,9 +992,8 @@ def evaluate_criteria(
                           " margin", None))  # fmt: skip
         else:
             items.append(("rigid_gain_margin", np.nan, rgm_req, "dB",
-                          "n/a: no phase crossover between the rigid crossover and the first mode"
-                          " lobe; the gain-increase margins above are judged with their mode and"
-                          " high-frequency flex items", "n/a"))  # fmt: skip
+                          "n/a: every phase crossover above the rigid crossover lies in a mode"
+                          " lobe and is judged with that mode", "n/a"))  # fmt: skip
         pm_r = pick(pm_req, criteria.phase_margin_deg)
         if c.rigid_phase_margin_deg is None:
             items.append(("rigid_phase_margin", np.nan, pm_r, "deg",
@@ -1020,7 +1049,7 @@ def evaluate_criteria(
             else:
                 status = "pass" if value >= req else "fail"
         if not stable and name != "closed_loop_stable":
-            status = "fail" if status != "n/a" else "n/a"
+            status = "descriptive"
             note = (note + "; " if note else "") + "closed loop unstable: descriptive only"
         out.append(CriterionVerdict(name, value, float(req), unit, status == "pass", note, status))
     return tuple(out)

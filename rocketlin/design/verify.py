@@ -112,7 +112,7 @@ def check_point(
     if sm.report is None:
         return PointCheck(**base, passed=False, stable=False, error=sm.error, margins=sm)
     r = sm.report
-    verdicts = [v for v in r.verdicts if v.name != "closed_loop_stable"]
+    verdicts = [v for v in r.verdicts if v.name != "closed_loop_stable" and v.status != "n/a"]
     worst = min(verdicts, key=_slack, default=None)
     c = r.classified
     return PointCheck(

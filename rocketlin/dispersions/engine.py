@@ -171,7 +171,7 @@ def _record(case: int, row: np.ndarray, report, n_states: int) -> dict:
             key = v.name
             if v.name in _CRITERION_OF:
                 required[_CRITERION_OF[v.name]] = v.required
-        verdicts[key] = bool(v.passed)
+        verdicts[key] = verdicts.get(key, True) and v.status in ("pass", "n/a")  # n/a does not fail
     return {
         "case": int(case),
         "draws": [float(x) for x in row],

@@ -29,7 +29,7 @@ def _worst(result, suffix: str) -> CriterionVerdict | None:
     rep = result.report
     if rep is None:
         return None
-    vs = [v for v in rep.verdicts if v.name.endswith(suffix)]
+    vs = [v for v in rep.verdicts if v.name.endswith(suffix) and v.status != "n/a"]
     return min(vs, key=lambda v: v.value) if vs else None
 
 
@@ -42,7 +42,8 @@ def worst_mode_verdict(result) -> CriterionVerdict | None:
     rep = result.report
     if rep is None:
         return None
-    vs = [v for v in rep.verdicts if v.name.endswith((".gain_stabilised", ".phase_stabilised"))]
+    vs = [v for v in rep.verdicts
+          if v.name.endswith((".gain_stabilised", ".phase_stabilised")) and v.status != "n/a"]  # fmt: skip
     if not vs:
         return None
     return min(vs, key=lambda v: (v.value - v.required) / (abs(v.required) or 1.0))

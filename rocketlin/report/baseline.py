@@ -48,7 +48,11 @@ __all__ = [
 ]
 
 FORMAT = "rocketlin-baseline"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""2: mode margins judged at each mode's own lobe in the loop (loaded resonance), the lobe gain
+margin of phase-stabilised modes, high-frequency flex items, worst cases over mode-frequency
+uncertainty. Version-1 files (mode margins read in bands around the data frequencies) are refused
+with the command that re-saves them: their mode items do not measure the same thing."""
 _FLOOR_BAND_DB = 3.0
 
 
@@ -166,12 +170,19 @@ def _margins_of(result) -> tuple[BaselineMargin, ...]:
         add("rigid_crossover_frequency", "rad/s",
             None if cls.rigid_crossover is None else cls.rigid_crossover.frequency)  # fmt: skip
         for m in cls.modes:
-            add(
-                f"{m.name}.{m.stabilisation}_stabilised",
-                "dB" if m.stabilisation == "gain" else "deg",
-                m.margin,
-            )
+            if m.stabilisation == "none":
+                add(f"{m.name}.no_lobe", "-", None)
+                continue
+            unit = "dB" if m.stabilisation == "gain" else "deg"
+            add(f"{m.name}.{m.stabilisation}_stabilised", unit, m.margin)
             add(f"{m.name}.peak", "dB", m.peak_db)
+            add(f"{m.name}.loaded_frequency", "rad/s", m.loaded_frequency)
+            if m.stabilisation == "phase":
+                add(f"{m.name}.lobe_gain_margin", "dB", m.gain_margin_db)
+            if m.uncertainty > 0:
+                add(f"{m.name}.worst_case", unit, m.worst_margin)
+        add("high_frequency_flex.phase_margin", "deg", cls.flex.phase_margin_deg)
+        add("high_frequency_flex.gain_margin", "dB", cls.flex.gain_margin_db)
     add("delay_margin", "s", rep.delay_margin)
     add("disk_gain_margin", "dB", None if rep.disk is None else rep.disk.gain_margin_db)
     add("disk_phase_margin", "deg", None if rep.disk is None else rep.disk.phase_margin_deg)
@@ -531,10 +542,17 @@ def read_baseline(path: str | os.PathLike) -> Baseline:
     where = str(p)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise BaselineError(f"{where}: not a rocketlin baseline (format = {FORMAT!r} expected)")
-    if doc.get("format_version") != FORMAT_VERSION:
+    version = doc.get("format_version")
+    if version == 1:
         raise BaselineError(
-            f"{where}: format_version {doc.get('format_version')!r} is not {FORMAT_VERSION}"
+            f"{where}: format_version 1 baselines hold mode margins read in bands around the data"
+            f" frequencies; format_version {FORMAT_VERSION} judges each mode at its own lobe in the"
+            " loop, so the two cannot be compared. Re-save the baseline with `rocketlin baseline"
+            f" save VEHICLE -o {p.name}` (after checking the new margins) and review the diff in"
+            " version control"
         )
+    if version != FORMAT_VERSION:
+        raise BaselineError(f"{where}: format_version {version!r} is not {FORMAT_VERSION}")
     tol_doc = _req(doc, "tolerances", where, dict)
     known = {f.name for f in fields(Tolerances)}
     unknown = sorted(set(tol_doc) - known)

@@ -62,7 +62,7 @@ def margins_document(vehicle, results: Sequence) -> dict[str, Any]:
     """Everything computed, as plain data: vehicle, criteria and every SliceMargins.to_dict()."""
     return {
         "format": "rocketlin-margins",
-        "format_version": 1,
+        "format_version": 2,
         "rocketlin_version": __version__,
         "vehicle": vehicle.name,
         "source": vehicle.source,
@@ -118,7 +118,7 @@ def margins_csv(results: Sequence) -> str:
             "" if worst is None else worst.name.rsplit(".", 1)[0],
             "" if worst is None else _num(worst.value),
             "" if worst is None else worst.unit,
-            "" if rep is None else ";".join(v.name for v in rep.verdicts if not v.passed),
+            "" if rep is None else ";".join(v.name for v in rep.verdicts if v.failed),
             r.error or "",
         ]
         w.writerow(row)

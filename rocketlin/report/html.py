@@ -160,11 +160,16 @@ def _margin_table(result) -> str:
     for r in margin_rows(result):
         if r.unit == "RHP poles":
             val, req = f"{int(r.value)} RHP", "0 RHP"
+        elif r.unit == "1/s":
+            val, req = f"Re {r.value:.4g}/s", ""
+        elif r.status == "n/a":
+            val, req = "n/a", ""
         else:
             val = format_value(r.value, r.unit)
             req = "" if r.required is None else f"≥ {format_value(r.required, r.unit)}"
-        cls = {True: "pass", False: "fail", None: ""}[r.passed]
-        verdict = {True: "pass", False: "FAIL", None: ""}[r.passed]
+        cls = {"pass": "pass", "fail": "fail"}.get(r.status, "")
+        verdict = {"pass": "pass", "fail": "FAIL", "n/a": "n/a",
+                   "descriptive": "descriptive"}.get(r.status, "")  # fmt: skip
         freq = "" if r.frequency is None else f"{r.frequency:.4g}"
         rows.append(f'<tr><td class="l">{esc(r.item)}</td><td class="l">{esc(r.kind)}</td>'
                     f'<td class="{cls}">{esc(val)}</td><td>{freq}</td><td>{esc(req)}</td>'

@@ -65,7 +65,10 @@ class MarginRow:
         rad/s where the margin is attained.
     required : float or None
     passed : bool or None
+        None where not judged (or 'n/a').
     note : str
+    status : str
+        'pass', 'fail', 'n/a' or '' (not judged).
     """
 
     item: str
@@ -76,6 +79,7 @@ class MarginRow:
     required: float | None
     passed: bool | None
     note: str = ""
+    status: str = ""
 
 
 def format_value(value: float | None, unit: str) -> str:
@@ -117,6 +121,10 @@ def _cell(result, name: str) -> Cell:
         note = f"required ≥ {format_value(v.required, q.unit)}" + (f"; {v.note}" if v.note else "")
     elif value is None:
         note = "not present in this loop"
+    if v is not None and v.status == "n/a":
+        return Cell("n/a", None, note)
+    if v is not None and v.status == "descriptive":
+        return Cell(text, None, note)
     return Cell(text, None if v is None else v.passed, note)
 
 
@@ -134,7 +142,8 @@ def summary_cells(result) -> tuple[Cell, ...]:
         cells.append(Cell("—", None, "no bending or slosh modes"))
     else:
         mode, kind = w.name.rsplit(".", 1)
-        cells.append(Cell(f"{mode} {format_value(w.value, w.unit)}", w.passed,
+        cells.append(Cell(f"{mode} {format_value(w.value, w.unit)}",
+                          None if w.status == "descriptive" else w.passed,
                           f"{kind.replace('_', ' ')}; required ≥ {format_value(w.required, w.unit)}"))  # fmt: skip
     cells.append(_cell(result, "disk_gain_margin"))
     cert = rep.certificate
@@ -163,12 +172,18 @@ def margin_rows(result) -> tuple[MarginRow, ...]:
     def add(item, kind, value, unit, freq, vname, note=""):
         v = _verdict(rep, vname) if vname else None
         notes = "; ".join(x for x in (note, v.note if v is not None else "") if x)
+        status = "" if v is None else v.status
         rows.append(MarginRow(item, kind, None if value is None else float(value), unit,
                               None if freq is None else float(freq),
                               None if v is None else float(v.required),
-                              None if v is None else bool(v.passed), notes))  # fmt: skip
+                              None if v is None or status in ("n/a", "descriptive")
+                              else bool(v.passed), notes,
+                              status))  # fmt: skip
 
     if cls is not None:
+        for u in cls.instability:  # an unstable loop explains itself first
+            rows.append(MarginRow("unstable pole", f"cause: {u.item}", float(u.pole.real), "1/s",
+                                  u.frequency, None, False, u.explanation, "fail"))  # fmt: skip
         add("aero gain margin", "aero", cls.aero_gain_margin_db, "dB", cls.aero_frequency,
             "aero_gain_margin", "gain reduction")  # fmt: skip
         add("rigid gain margin", "rigid", cls.rigid_gain_margin_db, "dB", cls.rigid_gm_frequency,
@@ -177,10 +192,27 @@ def margin_rows(result) -> tuple[MarginRow, ...]:
         add("rigid phase margin", "rigid", cls.rigid_phase_margin_deg, "deg",
             None if rx is None else rx.frequency, "rigid_phase_margin")  # fmt: skip
         for m in cls.modes:
+            if m.stabilisation == "none":
+                add(m.name, f"{m.kind} (no lobe)", None, "dB", None, f"{m.name}.gain_stabilised",
+                    f"data ω = {m.frequency:.4g} rad/s")  # fmt: skip
+                continue
             unit = "dB" if m.stabilisation == "gain" else "deg"
-            add(m.name, f"{m.kind} ({m.stabilisation})", m.margin, unit, m.margin_frequency,
-                f"{m.name}.{m.stabilisation}_stabilised",
-                f"ω = {m.frequency:.4g} rad/s ({m.frequency / (2 * np.pi):.3g} Hz), peak {m.peak_db:.1f} dB")  # fmt: skip
+            where = (f"loaded ω = {m.loaded_frequency:.4g} rad/s ({m.loaded_frequency / (2 * np.pi):.3g} Hz,"
+                     f" data {m.frequency:.4g}), lobe {m.band[0]:.4g}–{m.band[1]:.4g} rad/s,"
+                     f" peak {m.peak_db:.1f} dB at {m.peak_frequency:.4g}")  # fmt: skip
+            value = m.worst_margin if m.uncertainty > 0 else m.margin
+            add(m.name, f"{m.kind} ({m.stabilisation})", value, unit, m.margin_frequency,
+                f"{m.name}.{m.stabilisation}_stabilised", where)  # fmt: skip
+            if m.stabilisation == "phase" and np.isfinite(m.gain_margin_db):
+                add(f"{m.name} lobe GM", f"{m.kind} (phase)", m.gain_margin_db, "dB", None,
+                    f"{m.name}.lobe_gain_margin")  # fmt: skip
+        f = cls.flex
+        if f.phase_margin_deg is not None:
+            add("high-frequency flex PM", "flex", f.phase_margin_deg, "deg", f.phase_frequency,
+                "high_frequency_flex.phase_margin")  # fmt: skip
+        if f.gain_margin_db is not None:
+            add("high-frequency flex GM", "flex", f.gain_margin_db, "dB", f.gain_frequency,
+                "high_frequency_flex.gain_margin")  # fmt: skip
     add("delay margin", "delay", rep.delay_margin, "s",
         None if not np.isfinite(rep.delay_margin_frequency) else rep.delay_margin_frequency,
         "delay_margin")  # fmt: skip

@@ -9,8 +9,8 @@ from .tables import SUMMARY_COLUMNS, format_value, margin_rows, status_of, summa
 __all__ = ["margin_table_text", "summary_table_text", "loop_heading"]
 
 
-def _verdict_text(passed: bool | None) -> str:
-    return "" if passed is None else ("pass" if passed else "FAIL")
+def _verdict_text(status: str) -> str:
+    return {"pass": "pass", "fail": "FAIL", "n/a": "n/a", "descriptive": "descr."}.get(status, "")
 
 
 def loop_heading(result) -> str:
@@ -20,7 +20,7 @@ def loop_heading(result) -> str:
     if status == "error":
         return f"{head}: ERROR: {result.error}"
     rep = result.report
-    failed = [v.name for v in rep.verdicts if not v.passed]
+    failed = [v.name for v in rep.verdicts if v.failed]
     word = {
         "pass": "all criteria met",
         "fail": "criteria violated",
@@ -41,11 +41,16 @@ def margin_table_text(result) -> str:
         if r.unit == "RHP poles":
             value = f"{int(r.value)} RHP"
             req = "0 RHP"
+        elif r.unit == "1/s":
+            value = f"Re {r.value:.4g}/s"
+            req = ""
+        elif r.status == "n/a":
+            value, req = "n/a", ""
         else:
             value = format_value(r.value, r.unit)
             req = "" if r.required is None else f"≥ {format_value(r.required, r.unit)}"
         freq = "" if r.frequency is None else f"{r.frequency:.4g}"
-        table.append((r.item, r.kind, value, freq, req, _verdict_text(r.passed), r.note))
+        table.append((r.item, r.kind, value, freq, req, _verdict_text(r.status), r.note))
     widths = [max(len(row[i]) for row in table) for i in range(6)]
     for k, row in enumerate(table):
         cells = [row[i].ljust(widths[i]) if i < 2 else row[i].rjust(widths[i]) for i in range(6)]
