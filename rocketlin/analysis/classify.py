@@ -451,22 +451,20 @@ def _phase_distance(lv: np.ndarray) -> np.ndarray:
     return np.abs((ph + 180.0 + 180.0) % 360.0 - 180.0)
 
 
-def _golden_max(fun, a: float, b: float, iters: int = 60) -> tuple[float, float]:
-    g = (np.sqrt(5.0) - 1.0) / 2.0
-    c, d = b - g * (b - a), a + g * (b - a)
-    fc, fd = fun(c), fun(d)
-    for _ in range(iters):
-        if fc > fd:
-            b, d, fd = d, c, fc
-            c = b - g * (b - a)
-            fc = fun(c)
-        else:
-            a, c, fc = c, d, fd
-            d = a + g * (b - a)
-            fd = fun(d)
-        if b - a <= 1e-14 * b:
+def _zoom_max(fun, a: float, b: float, rounds: int = 7, n: int = 33) -> tuple[float, float]:
+    """Maximum of a vectorised ``fun`` on [a, b] by successive finer grids around the best
+    sample (each round shrinks the bracket by (n − 1)/2); returns (x, fun(x))."""
+    best_x, best_f = a, -np.inf
+    for _ in range(rounds):
+        x = np.linspace(a, b, n)
+        f = fun(x)
+        j = int(np.argmax(f))
+        if f[j] > best_f:
+            best_x, best_f = float(x[j]), float(f[j])
+        a, b = x[max(j - 1, 0)], x[min(j + 1, n - 1)]
+        if b - a <= 1e-15 * max(abs(b), 1e-300):
             break
-    return (c, fc) if fc > fd else (d, fd)
+    return best_x, best_f
 
 
 def _local_peak(resp, w0: float, half: float) -> tuple[float, float] | None:
@@ -477,7 +475,7 @@ def _local_peak(resp, w0: float, half: float) -> tuple[float, float] | None:
     if i.size == 0:
         return None
     j = i[np.argmin(np.abs(w[i] - w0))]
-    wp, mp = _golden_max(lambda x: float(np.abs(resp(np.array([x]))[0])), w[j - 1], w[j + 1])
+    wp, mp = _zoom_max(lambda x: np.abs(resp(x)), w[j - 1], w[j + 1])
     if mp < mag[j]:
         wp, mp = w[j], mag[j]
     return float(wp), float(mp)
@@ -491,7 +489,7 @@ def _valley(resp, a: float, b: float) -> float:
     mag = np.abs(resp(w))
     j = int(np.argmin(mag))
     if 0 < j < w.size - 1:
-        x, _ = _golden_max(lambda x: -float(np.abs(resp(np.array([x]))[0])), w[j - 1], w[j + 1])
+        x, _ = _zoom_max(lambda x: -np.abs(resp(x)), w[j - 1], w[j + 1], rounds=4)
         return float(x)
     return float(w[j])
 
@@ -543,12 +541,7 @@ def _arc_margin(resp, a: float, b: float) -> tuple[float, float]:
     j = int(np.argmin(dist))
     best, bw = float(dist[j]), float(w[j])
     if 0 < j < w.size - 1:
-
-        def f(x):
-            v = resp(np.array([x]))[0]
-            return -float(_phase_distance(np.array([v]))[0])
-
-        x, fx = _golden_max(f, w[j - 1], w[j + 1])
+        x, fx = _zoom_max(lambda x: -_phase_distance(resp(x)), w[j - 1], w[j + 1])
         if -fx < best:
             best, bw = -fx, x
     return best, bw

@@ -151,7 +151,7 @@ def stability_margins(
         if modes.states is None and len(getattr(loop, "states", ())) == pl.nstates:
             modes = dataclasses.replace(modes, states=tuple(loop.states))
         unc = None
-        if criteria is not None:
+        if isinstance(criteria, Criteria):
             unc = {
                 "bending": criteria.bending_frequency_uncertainty,
                 "slosh": criteria.slosh_frequency_uncertainty,
