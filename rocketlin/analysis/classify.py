@@ -955,7 +955,9 @@ def evaluate_criteria(
 
     # (name, value, required, unit, note, status or None: compare)
     items: list[tuple[str, float, float, str, str, str | None]] = []
-    items.append(("closed_loop_stable", 1.0 if stable else 0.0, 1.0, "-", "", None))
+    items.append(("closed_loop_stable", 1.0 if stable else 0.0, 1.0, "-",
+                  "" if stable else "closed loop unstable: the other numbers are descriptive",
+                  None))  # fmt: skip
     if classified is not None:
         c = classified
         has_x = c.rigid_crossover is not None
