@@ -302,6 +302,8 @@ class ClassifiedMargins(ToDict):
     instability : tuple of UnstablePole
         Filled by :func:`explain_instability` (empty for a stable loop).
     notes : tuple of str
+    drift_frequency : float
+        rad/s, as classified.
     """
 
     rigid_crossover: Crossing | None
@@ -318,6 +320,7 @@ class ClassifiedMargins(ToDict):
     phase_crossovers_above_crossover: int = 0
     instability: tuple[UnstablePole, ...] = ()
     notes: tuple[str, ...] = ()
+    drift_frequency: float = 0.0
 
     def item_of(self, frequency: float) -> str:
         """Item owning a frequency (rad/s), by the same rules as the crossings."""
@@ -595,7 +598,7 @@ class _Partition:
 
     @classmethod
     def from_classified(cls, c: ClassifiedMargins) -> _Partition:
-        drift = min((x.frequency for x in c.drift_crossings), default=0.0)
+        drift = c.drift_frequency
         lobes = {m.name: (m.band[0], m.band[1]) for m in c.modes if np.isfinite(m.band[0])}
         kinds = {m.name: m.kind for m in c.modes}
         wc = c.rigid_crossover.frequency if c.rigid_crossover is not None else None
@@ -720,8 +723,12 @@ def classify_margins(
         def term(x, lam=lam, r=r):
             return _pair_term(pl, lam, r, np.asarray(x, dtype=float))
 
-        lo = max(_valley(resp, lo_lim, w), _dominance_edge(resp, term, w, lo_lim))
-        hi = min(_valley(resp, w, hi_lim), _dominance_edge(resp, term, w, hi_lim))
+        zeta = abs(lam.real) / abs(lam) if pl.dt is None else 0.0
+        near = 1.0 + min(2.0 * zeta, 0.1)  # the lobe spans at least the half-power width
+        lo = max(_valley(resp, lo_lim, w),
+                 min(_dominance_edge(resp, term, max(w / near, lo_lim), lo_lim), w / near))
+        hi = min(_valley(resp, w, hi_lim),
+                 max(_dominance_edge(resp, term, min(w * near, hi_lim), hi_lim), w * near))  # fmt: skip
         lobe_iv[name] = (lo, hi)
 
     def in_lobe(f):
@@ -844,6 +851,7 @@ def classify_margins(
         integrator=integrator,
         phase_crossovers_above_crossover=int(n_above),
         notes=tuple(notes),
+        drift_frequency=float(drift),
     )
 
 

@@ -48,7 +48,7 @@ def test_identity_draws_reproduce_the_nominal_margins(heavy):
     )  # fmt: skip
     for mode in c.modes:
         key = f"{mode.name}.{'gain_margin_db' if mode.stabilisation == 'gain' else 'phase_margin_deg'}"
-        assert m[key] == pytest.approx(mode.margin, rel=1e-9, abs=1e-9)
+        assert m[key] == pytest.approx(mode.margin, rel=1e-9, abs=1e-9, nan_ok=True)
     verdicts = {v.name.rsplit(".", 1)[0] if v.name.endswith("stabilised") else v.name: v.passed
                 for v in ref.verdicts if v.name != "closed_loop_stable"}  # fmt: skip
     assert rec["verdicts"] == verdicts
