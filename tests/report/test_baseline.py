@@ -167,6 +167,12 @@ def test_tolerance_and_file_errors(tmp_path, base):
     path.write_text(json.dumps(doc))
     with pytest.raises(BaselineError, match="format_version"):
         read_baseline(path)
+    # a version-1 baseline (mode margins read in data-frequency bands) is refused with the fix
+    doc["format_version"] = 1
+    path.write_text(json.dumps(doc))
+    with pytest.raises(BaselineError, match=r"format_version 1 .*baseline\s+save") as info:
+        read_baseline(path)
+    assert "own lobe" in str(info.value) and "b.json" in str(info.value)
     (tmp_path / "broken.toml").write_text("format = [")
     with pytest.raises(BaselineError, match="not valid TOML"):
         read_baseline(tmp_path / "broken.toml")
