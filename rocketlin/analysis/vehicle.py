@@ -10,6 +10,14 @@ Crossings below ``drift_frequency`` (default 0.1 rad/s) are classified as drift-
 not rigid-body margins: the rigid-body crossover of a launch vehicle lies at 1–4 rad/s and its
 aerodynamic gain-reduction crossing near √μ_α (domain.md §7), while the translation (drift)
 dynamics live at a_x/V and below — a few hundredths of a rad/s over most of the flight.
+
+**Sampled loops.** In an exact sampled-data loop (``sampling='exact'``, L in z) a mode at ω_i
+above the Nyquist frequency π/T appears folded at its alias ω_a = |ω_i − k·ω_s|, ω_s = 2π/T, k
+the nearest integer to ω_i/ω_s (the pole e^{s_i T} is the same for s_i and s_i − jkω_s).
+:func:`fold_modes` gives the classifier the mode under its own name at ω_a, with the damping
+ratio of the folded pole (same real part −ζ_iω_i, so ζ_a = ζ_iω_i/ω_a), and keeps the original
+frequency in :attr:`SliceMargins.aliases`. A mode at an exact multiple of ω_s (ω_a = 0) is
+invisible at the sample instants and is not classified.
 """
 
 from __future__ import annotations
@@ -27,7 +35,14 @@ from ._results import ToDict
 from .classify import LoopMode, LoopModes
 from .margins import MarginReport, stability_margins
 
-__all__ = ["SliceMargins", "loop_modes", "slice_margins", "vehicle_margins", "DRIFT_FREQUENCY"]
+__all__ = [
+    "SliceMargins",
+    "loop_modes",
+    "fold_modes",
+    "slice_margins",
+    "vehicle_margins",
+    "DRIFT_FREQUENCY",
+]
 
 DRIFT_FREQUENCY = 0.1
 """rad/s: default boundary below which crossings belong to the drift loop."""
@@ -53,6 +68,11 @@ class SliceMargins(ToDict):
     delay : float
         Pure delay in the loop, s.
     gains : AxisGains or None
+    sampling : str
+        Sampling model of the loop (``'half_period'``, ``'exact'``, ``'continuous'``; '' when
+        the loop was not built).
+    aliases : tuple of (str, float, float)
+        Exact sampled loops: (mode name, ω_i rad/s, alias ω_a rad/s) of each folded mode.
     """
 
     vehicle: str
@@ -64,6 +84,8 @@ class SliceMargins(ToDict):
     n_states: int = 0
     delay: float = 0.0
     gains: AxisGains | None = None
+    sampling: str = ""
+    aliases: tuple[tuple[str, float, float], ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -101,6 +123,32 @@ def loop_modes(
     return LoopModes(fem + slosh, drift_frequency=drift_frequency)
 
 
+def fold_modes(
+    modes: LoopModes, dt: float | None
+) -> tuple[LoopModes, tuple[tuple[str, float, float], ...]]:
+    """The modes as a loop sampled every ``dt`` s sees them, and the folded ones (module doc).
+
+    Returns
+    -------
+    (LoopModes, tuple of (name, ω_i, ω_a))
+        Unchanged for ``dt`` None or modes below the Nyquist frequency.
+    """
+    if dt is None:
+        return modes, ()
+    ws = 2.0 * np.pi / dt
+    kept, aliases = [], []
+    for m in modes.modes:
+        k = np.round(m.frequency / ws)
+        alias = abs(m.frequency - k * ws)
+        if k == 0:
+            kept.append(m)
+        elif alias > 1e-9 * m.frequency:
+            damping = m.damping * m.frequency / alias
+            kept.append(dataclasses.replace(m, frequency=float(alias), damping=float(damping)))
+            aliases.append((m.name, float(m.frequency), float(alias)))
+    return dataclasses.replace(modes, modes=tuple(kept)), tuple(aliases)
+
+
 def slice_margins(
     vehicle: Vehicle,
     time_slice: TimeSlice,
@@ -121,6 +169,7 @@ def slice_margins(
             if any(c.startswith(f"{m.name}.") for c in loop.plant.coordinates)
         ]
         modes = dataclasses.replace(modes, modes=tuple(kept))
+        modes, aliases = fold_modes(modes, loop.system.dt)
         report = stability_margins(
             loop.system,
             delay=loop.delay,
@@ -140,6 +189,8 @@ def slice_margins(
         n_states=loop.system.nstates,
         delay=loop.delay,
         gains=loop.gains,
+        sampling=loop.sampling,
+        aliases=aliases,
     )
 
 

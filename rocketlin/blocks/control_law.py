@@ -40,7 +40,8 @@ from ..errors import ModelError
 from ..linsys import LinearSystem
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec
 from ._realize import ABCD, cascade, series
-from .filters import filter_from_spec, interpolate_schedule
+from .filters import characteristic_frequency, filter_from_spec, interpolate_schedule
+from .sampling import prewarp_scale
 
 __all__ = ["gains_at", "control_law", "engine_mixing", "mixing_from_spec"]
 
@@ -96,12 +97,25 @@ def gains_at(
     return AxisGains(**values)
 
 
-def _path_filter(filters: Sequence[FilterSpec], path: str, t: float | None, axis: str) -> ABCD:
+def _path_filter(
+    filters: Sequence[FilterSpec],
+    path: str,
+    t: float | None,
+    axis: str,
+    period: float | None = None,
+    prewarp: bool = False,
+) -> ABCD:
     parts = []
     for k, f in enumerate(filters):
         if f.path == path:
-            sys = filter_from_spec(f, t=t, name=f"ctrl.{axis}.{path}.{f.name or k}")
-            parts.append((np.array(sys.A), np.array(sys.B), np.array(sys.C), np.array(sys.D)))
+            label = f"ctrl.{axis}.{path}.{f.name or k}"
+            sys = filter_from_spec(f, t=t, name=label, sample_period=period)
+            a, b, c, d = (np.array(m) for m in (sys.A, sys.B, sys.C, sys.D))
+            w0 = characteristic_frequency(f, t) if prewarp else None
+            if w0 is not None:
+                r = prewarp_scale(w0, period, what=f"filter {label!r}")
+                a, b = a / r, b / r  # H(r·s): its plain Tustin map is prewarped at w0
+            parts.append((a, b, c, d))
     return cascade(parts)
 
 
@@ -114,8 +128,18 @@ def control_law(
     drift_gain: float = 0.0,
     command: str | None = None,
     outside: Literal["error", "hold"] = "error",
+    sample_period: float | None = None,
+    prewarp: bool = False,
 ) -> LinearSystem:
     """The control law of ``axis`` as a :class:`LinearSystem` (law in the module docstring).
+
+    For a digital law the result is the continuous *bilinear prototype* whose plain Tustin map
+    at ``sample_period`` is the law as flown (:func:`rocketlin.blocks.discretize` with
+    ``method='tustin'``): ``discrete`` filters enter as their prototypes, and with ``prewarp``
+    each low-pass, Butterworth, notch and lead-lag filter is frequency-scaled, H(r·s) with
+    r = (ω₀T/2)/tan(ω₀T/2), so that its discrete realisation is prewarped at its characteristic
+    frequency ω₀ (:func:`rocketlin.blocks.filters.characteristic_frequency`). Integrators map
+    to the trapezoidal rule.
 
     Parameters
     ----------
@@ -133,6 +157,10 @@ def control_law(
         Output name; default ``'cmd.{axis}'``.
     outside : {"error", "hold"}
         Schedule extrapolation rule (see :func:`gains_at`).
+    sample_period : float or None
+        Flight computer period T, s (needed by ``discrete`` filters and by ``prewarp``).
+    prewarp : bool
+        Frequency-scale the filters for a prewarped Tustin realisation at ``sample_period``.
 
     Raises
     ------
@@ -140,6 +168,8 @@ def control_law(
         A non-zero gain whose sensor is not configured, rate weights that do not sum to 1, or
         filter errors.
     """
+    if prewarp and sample_period is None:
+        raise ModelError("control_law: prewarp needs the sample_period (s)")
     g = gains if gains is not None else gains_at(spec, axis, t=t, outside=outside)
     kv = float(drift_gain)
     gyros = list(spec.rate_blend)
@@ -181,7 +211,7 @@ def control_law(
     paths = []  # (filter abcd with blended inputs, gain, integral gain, path)
     col = 0
     for names, w, path, gain, igain in channels:
-        fa, fb, fc, fd = _path_filter(spec.filters, path, t, axis)
+        fa, fb, fc, fd = _path_filter(spec.filters, path, t, axis, sample_period, prewarp)
         sel = np.zeros((1, m))
         sel[0, col : col + len(names)] = w
         col += len(names)
@@ -209,7 +239,7 @@ def control_law(
         C[0, n_p + j] = igain
         states.append(f"ctrl.{axis}.{path}.integral")
     # command filter, then the sign of negative feedback
-    ca, cb, cc, cd = _path_filter(spec.filters, "command", t, axis)
+    ca, cb, cc, cd = _path_filter(spec.filters, "command", t, axis, sample_period, prewarp)
     a, b, c, d = series((A, B, C, D), (ca, cb, -cc, -cd))
     states += [f"ctrl.{axis}.command.x{i}" for i in range(ca.shape[0])]
     return LinearSystem(

@@ -12,6 +12,12 @@ Families (s in rad/s; every filter has unit gain at s = 0 except the general for
   phase at √(ω_z ω_p).
 - ``tf`` (num, den polynomials), ``zpk`` (zeros, poles, gain) and explicit state-space filters.
 
+- ``discrete``: num(z)/den(z), coefficients in z (highest power first) at the flight computer's
+  period T, as flown. It is carried as its *bilinear prototype* (the continuous filter whose
+  Tustin map at T is exactly these coefficients, :func:`rocketlin.blocks.bilinear_prototype`):
+  the exact sampled loop maps it back to the coefficients; the continuous and T/2 models use the
+  prototype as its continuous equivalent (exact at ω = 0, warped as (2/T)·tan(ωT/2) above).
+
 All are realised as cascades of first/second-order sections (:mod:`rocketlin.blocks._realize`).
 
 **Scheduling.** A :class:`~rocketlin.vehicle.model.FilterSpec` parameter may be a number, a
@@ -47,6 +53,7 @@ __all__ = [
     "state_space_filter",
     "filter_at",
     "filter_from_spec",
+    "characteristic_frequency",
     "interpolate_schedule",
 ]
 
@@ -246,6 +253,7 @@ _PARAMS: Mapping[str, tuple[str, ...]] = {
     "notch": ("omega", "zeta_num", "zeta_den"),
     "leadlag": ("omega_zero", "omega_pole"),
     "tf": ("num", "den"),
+    "discrete": ("num", "den"),
 }
 
 
@@ -285,8 +293,12 @@ def filter_from_spec(
     input: str = "u",
     output: str = "y",
     name: str | None = None,
+    sample_period: float | None = None,
 ) -> LinearSystem:
     """Build the filter a :class:`~rocketlin.vehicle.model.FilterSpec` describes, at time t.
+
+    ``sample_period`` (s) is needed by the ``discrete`` kind (its coefficients are at that rate;
+    the result is its continuous bilinear prototype, module docstring).
 
     Raises
     ------
@@ -318,7 +330,38 @@ def filter_from_spec(
         return notch(float(p["omega"]), float(p["zeta_num"]), float(p["zeta_den"]), **kw)
     if spec.kind == "leadlag":
         return lead_lag(float(p["omega_zero"]), float(p["omega_pole"]), **kw)
+    if spec.kind == "discrete":
+        if sample_period is None:
+            raise ModelError(
+                f"filter {label!r} of kind 'discrete' gives coefficients in z at the flight"
+                " computer's rate: the controller needs a sample_rate (Hz)"
+            )
+        from .sampling import bilinear_prototype
+
+        a, b, c, d = tf_abcd(p["num"], p["den"])
+        dsys = siso_system((a, b, c, d), input=input, output=output, state_prefix=label,
+                           name=label)  # fmt: skip
+        proto = bilinear_prototype(
+            LinearSystem(dsys.A, dsys.B, dsys.C, dsys.D, dsys.states, dsys.inputs,
+                         dsys.outputs, dt=float(sample_period), name=label)  # fmt: skip
+        )
+        return proto
     return transfer_function(p["num"], p["den"], **kw)
+
+
+def characteristic_frequency(spec: FilterSpec, t: float | None = None) -> float | None:
+    """The frequency (rad/s) a Tustin realisation of ``spec`` is prewarped at, or None.
+
+    ``omega`` for low-pass, Butterworth and notch filters (the corner or notch centre),
+    √(ω_z·ω_p) for a lead-lag (its maximum phase); None for ``tf`` and ``discrete`` filters.
+    """
+    spec = filter_at(spec, t)
+    p = spec.params
+    if spec.kind in ("lowpass2", "butterworth", "notch"):
+        return float(p["omega"])
+    if spec.kind == "leadlag":
+        return float(np.sqrt(float(p["omega_zero"]) * float(p["omega_pole"])))
+    return None
 
 
 def _zeta(value: float, what: str) -> float:

@@ -165,7 +165,7 @@ def break_loop(
         outputs=[f"out:{s}" for s in points] + [f"element{k}:in" for k in range(ne)],
         name=name,
     )
-    units = [_unit(f"element{k}") for k in range(ne)]
+    units = [_unit(f"element{k}", aug.dt) for k in range(ne)]
     system = _close(aug, points, units) if ne else _negate(aug, points, name)
     placements = _placements(asm, points)
     delay = _series_delay(asm, points, placements)
@@ -214,7 +214,7 @@ def _points(systems: Sequence[Item], at: str | Sequence[str] | None) -> tuple[st
     return points
 
 
-def _unit(label: str) -> LinearSystem:
+def _unit(label: str, dt: float | None = None) -> LinearSystem:
     return LinearSystem(
         np.zeros((0, 0)),
         np.zeros((0, 1)),
@@ -223,6 +223,7 @@ def _unit(label: str) -> LinearSystem:
         (),
         (f"{label}:in",),
         (f"{label}:out",),
+        dt=dt,
         name=label,
     )
 

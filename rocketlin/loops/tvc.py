@@ -12,10 +12,29 @@ Blocks (all named, wired by signal name, see :mod:`rocketlin.loops.connect`)::
 - actuator: :func:`rocketlin.blocks.actuator` from :attr:`Vehicle.actuator`;
 - sensors: :func:`rocketlin.blocks.sensor_dynamics` for each sensor the law uses;
 - control law: :func:`rocketlin.blocks.control_law` with gains scheduled at the slice time;
-- transport delay ``controller.delay`` plus, for a sampled controller at rate f_s, the
-  zero-order hold's average delay T/2 (T = 1/f_s). The hold's sinc magnitude droop is neglected:
-  |sinc(ωT/2)| ≥ 0.99 (−0.09 dB) for ωT ≤ 0.49, i.e. below 3.9 Hz at 50 Hz sampling —
-  documented in the loop's ``delay_model``.
+- analog anti-aliasing filters ``controller.anti_aliasing`` on the sensor signals (every model);
+- the flight computer, by one of three sampling models (``LoopOptions.sampling`` or the vehicle
+  file's ``[controller] sampling``):
+
+  * ``'half_period'`` (default): transport delay ``controller.delay`` plus the computation delay
+    plus the zero-order hold's average delay T/2 (T = 1/f_s), the law continuous. The hold's
+    sinc magnitude droop is neglected: |sinc(ωT/2)| ≥ 0.99 (−0.09 dB) for ωT ≤ 0.49, i.e.
+    below 3.9 Hz at 50 Hz sampling — documented in the loop's ``delay_model``. A multi-rate law
+    (``attitude_sample_rate`` below ``sample_rate``) adds the slower path's extra (T_a − T)/2
+    on its sensor signals as a Padé model;
+  * ``'exact'``: the sampled-data loop in z. The analog part (actuators, plant, sensors,
+    anti-aliasing filters; commands in, sensor signals out) is discretised exactly behind the
+    zero-order hold with the total delay τ = transport + computation as whole frames m and a
+    fraction α of a frame (:func:`rocketlin.blocks.discretize_delayed`: the delayed-input
+    augmentation, equal to the modified z-transform); the law is realised by the Tustin map
+    (filters prewarped at their characteristic frequencies unless ``discretisation = 'tustin'``,
+    coefficient-given ``discrete`` filters as written). L(z) is broken at the command sequence
+    ``cmd.{axis}``; ``delay`` is m·T, the analysis evaluates it at z = e^{jωT}, 0 < ω < π/T.
+    Bending modes above the Nyquist frequency appear folded (aliased) in L; the gain inserted
+    at the break point is the same as in the sampled-data loop, so gain margins and closed-loop
+    stability of the sampled system are exact (Franklin, Powell & Workman, *Digital Control of
+    Dynamic Systems*, 3rd ed., 1998, ch. 4 and 6);
+  * ``'continuous'``: no sampler (transport and computation delays only).
 
 The loop is broken at ``cmd.{axis}`` with the 1 + L = 0 convention; the wind input is held at
 zero. States that no state derivative and no output reads (the lateral position ``{axis}.z``
@@ -32,19 +51,31 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..blocks import ExactDelay, actuator, control_law, gains_at, sensor_dynamics, sensor_signal
+from ..blocks import (
+    ExactDelay,
+    actuator,
+    control_law,
+    discretize,
+    filter_from_spec,
+    gains_at,
+    sensor_dynamics,
+    sensor_signal,
+)
+from ..blocks.sampling import discretize_delayed
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ..plant import PlantModel, PlantOptions, build_plant, with_axis_inputs
-from ..vehicle.model import AxisGains, TimeSlice, Vehicle
+from ..vehicle.model import AxisGains, ControllerSpec, TimeSlice, Vehicle
 from .breaking import OpenLoop, break_loop
+from .connect import connect
 
-__all__ = ["LoopOptions", "TVCLoop", "tvc_loop", "drop_unread_states"]
+__all__ = ["LoopOptions", "TVCLoop", "tvc_loop", "sampling_model", "drop_unread_states"]
 
 _PLANAR_AXES = ("pitch", "yaw")
 _AXES = ("pitch", "yaw", "roll")
 _CLOSED_CHANNEL_PADE_ORDER = 6
 """Padé order of the delays of the pitch and yaw loops closed while the roll loop is broken."""
+_SAMPLING_MODELS = ("half_period", "exact", "continuous")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -57,15 +88,17 @@ class LoopOptions:
         Plant formulation (its ``plane`` is set from the axis).
     sensor_dynamics : bool
         Include the sensors' second-order dynamics where the vehicle gives a bandwidth.
-    sampling : bool
-        Add the zero-order hold's T/2 to the delay for a sampled controller.
+    sampling : bool or {"vehicle", "half_period", "exact", "continuous"}
+        How the flight computer is modelled (module docstring): True or ``'vehicle'`` takes the
+        vehicle file's ``[controller] sampling`` (default ``'half_period'``); False is
+        ``'continuous'`` (no hold delay).
     gains : AxisGains or None
         Gains to use instead of the vehicle's (design iterations, dispersions).
     """
 
     plant: PlantOptions = field(default_factory=PlantOptions)
     sensor_dynamics: bool = True
-    sampling: bool = True
+    sampling: bool | str = True
     gains: AxisGains | None = None
 
 
@@ -83,11 +116,16 @@ class TVCLoop:
     open_loop : OpenLoop
         L from ``cmd.{axis}`` back to itself, delay excluded (see ``delay``).
     delay : float
-        Total pure delay in series with L, s (transport + T/2 of the hold).
+        Total pure delay in series with L, s (transport + computation + T/2 of the hold; for the
+        exact sampled loop the whole frames m·T, the fraction being inside ``system``).
     gains : AxisGains
         The gains in the loop.
     delay_model : str
-        How the delay was built (for reports).
+        How the delay and the sampler were built (for reports).
+    sampling : {"half_period", "exact", "continuous"}
+        The sampling model used.
+    sample_period : float or None
+        T, s, for the exact sampled loop (``system`` is then discrete with ``dt = T``).
     """
 
     axis: str
@@ -98,6 +136,8 @@ class TVCLoop:
     delay: float
     gains: AxisGains
     delay_model: str
+    sampling: str = "continuous"
+    sample_period: float | None = None
 
     @property
     def system(self):
@@ -111,6 +151,7 @@ def tvc_loop(
     *,
     axis: str = "pitch",
     options: LoopOptions | None = None,
+    sampling: bool | str | None = None,
 ) -> TVCLoop:
     """Assemble the TVC loop of ``axis`` at ``time_slice`` and break it at ``cmd.{axis}``.
 
@@ -124,6 +165,8 @@ def tvc_loop(
         channels' actuators, laws and delays, and is broken at ``cmd.roll`` with the pitch and
         yaw loops closed (loop-at-a-time; their delays as 6th-order Padé, the roll delay exact).
     options : LoopOptions, optional
+    sampling : bool or {"vehicle", "half_period", "exact", "continuous"}, optional
+        Overrides ``options.sampling`` (see :class:`LoopOptions`).
 
     Raises
     ------
@@ -135,6 +178,8 @@ def tvc_loop(
     options = options or LoopOptions()
     engine = "torque" if vehicle.actuator.model == "hydraulic" else options.plant.engine
     ctl = vehicle.controller
+    model = sampling_model(ctl, options.sampling if sampling is None else sampling)
+    period = 1.0 / ctl.sample_rate if ctl.sample_rate else None
     gains = options.gains or gains_at(ctl, axis, t=time_slice.t, outside="hold")
     if axis == "roll":
         plant_options = replace(options.plant, plane="three_axis", engine=engine)
@@ -149,16 +194,20 @@ def tvc_loop(
         plant_options = replace(options.plant, plane=axis, engine=engine)
         plant = build_plant(vehicle, time_slice, options=plant_options)
         channels = (axis,)
-    blocks = [plant.system]
+    analog = [plant.system]  # continuous blocks between the hold and the sampler
+    laws: list[LinearSystem] = []
     unread_law_inputs: list[str] = []
     used = set(ctl.rate_blend) | ({ctl.attitude_sensor} if ctl.attitude_sensor else set())
-    hold = 0.5 / ctl.sample_rate if (options.sampling and ctl.sample_rate) else 0.0
-    delay = float(ctl.delay + hold)
+    hold = 0.5 * period if model == "half_period" else 0.0
+    delay = float(ctl.delay + ctl.computation_delay + hold)
+    prewarp = model == "exact" and ctl.discretisation == "tustin_prewarp"
     for ch in channels:
         ch_gains = gains if ch == axis else gains_at(ctl, ch, t=time_slice.t, outside="hold")
-        blocks.append(actuator(vehicle.actuator, channel=ch))
-        law = control_law(ctl, ch, t=time_slice.t, gains=ch_gains)
-        blocks.append(law)
+        analog.append(actuator(vehicle.actuator, channel=ch))
+        law = control_law(
+            ctl, ch, t=time_slice.t, gains=ch_gains, sample_period=period, prewarp=prewarp
+        )
+        laws.append(law)
         missing = [u for u in law.inputs if u not in plant.system.outputs]
         if missing and ch_gains.ka:
             raise ModelError(
@@ -167,32 +216,44 @@ def tvc_loop(
         unread_law_inputs.extend(missing)  # only unused channels (accelerometer in roll, gain 0)
         if ctl.accelerometer and ch_gains.ka:
             used.add(ctl.accelerometer)
-        element = ExactDelay(tau=delay, input=f"cmd.{ch}", output=f"cmd.{ch}")
-        # the delays of the channels closed around the broken one sit inside L: Padé there
-        blocks.append(element if ch == axis else element.pade(_CLOSED_CHANNEL_PADE_ORDER))
-    if options.sensor_dynamics:
-        for sensor in vehicle.sensors:
-            if sensor.name in used and sensor.bandwidth is not None:
-                for ch in channels:
-                    if sensor_signal(sensor, ch) in plant.system.outputs:
-                        blocks.append(sensor_dynamics(sensor, axis=ch))
-    model = f"transport {ctl.delay * 1e3:.1f} ms" + (
-        f" + ZOH T/2 = {hold * 1e3:.1f} ms at {ctl.sample_rate:g} Hz" if hold else ""
-    )
+    for sensor in vehicle.sensors:
+        if sensor.name not in used:
+            continue
+        for ch in channels:
+            signal = sensor_signal(sensor, ch)
+            if signal not in plant.system.outputs:
+                continue
+            if options.sensor_dynamics and sensor.bandwidth is not None:
+                analog.append(sensor_dynamics(sensor, axis=ch))
+            analog.extend(anti_aliasing_blocks(ctl, sensor.name, signal))
     command = f"cmd.{axis}"
     zero = [name for name in plant.system.inputs if name.startswith("wind.")]
-    unused = [
+    zero += [
         u
         for u in plant.system.inputs
         if u.startswith("tvc.") and not any(u.startswith(f"tvc.{ch}.") for ch in channels)
     ]
-    zero += unused + unread_law_inputs
-    ol = break_loop(blocks, at=command, zero_inputs=zero, name=f"L.{axis}")
-    if ol.delay is None or abs(ol.delay - delay) > 1e-12:
-        raise ModelError(
-            f"tvc_loop: the delay did not factor out of L (got {ol.delay!r}, expected {delay})"
+    if model == "exact":
+        ol, delay, text = _exact_open_loop(
+            analog, laws, channels, axis, period, delay, zero, unread_law_inputs, ctl
         )
-    ol = replace(ol, system=drop_unread_states(ol.system))
+    else:
+        blocks = analog + laws + _multirate_half_period(ctl, model, laws, plant)
+        for ch in channels:
+            element = ExactDelay(tau=delay, input=f"cmd.{ch}", output=f"cmd.{ch}")
+            # the delays of the channels closed around the broken one sit inside L: Padé there
+            blocks.append(element if ch == axis else element.pade(_CLOSED_CHANNEL_PADE_ORDER))
+        ol = break_loop(blocks, at=command, zero_inputs=zero + unread_law_inputs, name=f"L.{axis}")
+        if ol.delay is None or abs(ol.delay - delay) > 1e-12:
+            raise ModelError(
+                f"tvc_loop: the delay did not factor out of L (got {ol.delay!r}, expected {delay})"
+            )
+        ol = replace(ol, system=drop_unread_states(ol.system))
+        text = f"transport {ctl.delay * 1e3:.1f} ms"
+        if ctl.computation_delay:
+            text += f" + computation {ctl.computation_delay * 1e3:.1f} ms"
+        if hold:
+            text += f" + ZOH T/2 = {hold * 1e3:.1f} ms at {ctl.sample_rate:g} Hz"
     return TVCLoop(
         axis=axis,
         slice_name=time_slice.name,
@@ -201,8 +262,121 @@ def tvc_loop(
         open_loop=ol,
         delay=delay,
         gains=gains,
-        delay_model=model,
+        delay_model=text,
+        sampling=model,
+        sample_period=period if model == "exact" else None,
     )
+
+
+def sampling_model(ctl: ControllerSpec, choice: bool | str = True) -> str:
+    """The sampling model a loop uses: ``'half_period'``, ``'exact'`` or ``'continuous'``.
+
+    ``True`` or ``'vehicle'`` takes the vehicle file's ``[controller] sampling``; ``False`` is
+    ``'continuous'``. A controller without a ``sample_rate`` is continuous under the half-period
+    model (nothing to add) and an error under the exact one.
+    """
+    if choice is True or choice == "vehicle":
+        choice = ctl.sampling
+    elif choice is False:
+        choice = "continuous"
+    if choice not in _SAMPLING_MODELS:
+        raise ModelError(
+            f"sampling must be True, False, 'vehicle' or one of {_SAMPLING_MODELS}; got {choice!r}"
+        )
+    if choice != "continuous" and not ctl.sample_rate:
+        if choice == "exact":
+            raise ModelError(
+                "the exact sampled-data loop needs the flight computer's rate:"
+                " [controller] sample_rate (Hz)"
+            )
+        return "continuous"
+    if choice == "exact" and _is_multirate(ctl):
+        raise ModelError(
+            f"multi-rate law (attitude path at {ctl.attitude_sample_rate:g} Hz, rate path at"
+            f" {ctl.sample_rate:g} Hz): the exact sampled-data model supports a single-rate"
+            " flight computer only (a multi-rate loop is periodic and needs lifting over the"
+            " common frame, not provided); use sampling = 'half_period', which gives each"
+            " path its own hold delay, or declare one rate"
+        )
+    return choice
+
+
+def _is_multirate(ctl: ControllerSpec) -> bool:
+    a = ctl.attitude_sample_rate
+    return a is not None and ctl.sample_rate is not None and abs(a - ctl.sample_rate) > 0.0
+
+
+def _multirate_half_period(ctl: ControllerSpec, model: str, laws, plant) -> list:
+    """Padé models of the slower attitude/accelerometer path's extra hold delay (T_a − T)/2."""
+    if model != "half_period" or not _is_multirate(ctl):
+        return []
+    if ctl.attitude_sample_rate > ctl.sample_rate:
+        raise ModelError(
+            f"[controller] attitude_sample_rate {ctl.attitude_sample_rate:g} Hz exceeds"
+            f" sample_rate {ctl.sample_rate:g} Hz: the attitude path is the slower one"
+        )
+    extra = 0.5 / ctl.attitude_sample_rate - 0.5 / ctl.sample_rate
+    names = [ctl.attitude_sensor] + ([ctl.accelerometer] if ctl.accelerometer else [])
+    out = []
+    signals = {u for law in laws for u in law.inputs if u in plant.system.outputs}
+    for sig in sorted(signals):
+        if sig.split(".", 1)[0] in names:
+            el = ExactDelay(tau=extra, input=sig, output=sig, name=f"{sig}.slow_hold")
+            out.append(el.pade(_CLOSED_CHANNEL_PADE_ORDER))
+    return out
+
+
+def anti_aliasing_blocks(ctl: ControllerSpec, sensor: str, signal: str) -> list[LinearSystem]:
+    """The analog anti-aliasing filters of ``ctl`` on ``signal`` of ``sensor`` (inserted)."""
+    out = []
+    for k, aa in enumerate(ctl.anti_aliasing):
+        if aa.sensors and sensor not in aa.sensors:
+            continue
+        label = f"{signal}.aa.{aa.filter.name or k}"
+        out.append(filter_from_spec(aa.filter, input=signal, output=signal, name=label))
+    return out
+
+
+def _exact_open_loop(analog, laws, channels, axis, period, delay, zero, unread, ctl):
+    """The sampled loop in z: ZOH-exact analog part with the delay, Tustin laws (module doc)."""
+    commands = [f"cmd.{ch}" for ch in channels]
+    reads = list(dict.fromkeys(u for law in laws for u in law.inputs if u not in unread))
+    pc = connect(*analog, inputs=commands, outputs=reads, zero_inputs=zero, name=f"P.{axis}")
+    pd, frames = discretize_delayed(drop_unread_states(pc), period, delay)
+    digital = [pd] + [discretize(law, period, method="tustin") for law in laws]
+    for ch in channels:
+        if ch == axis:
+            digital.append(ExactDelay(tau=frames * period, input=f"cmd.{ch}", output=f"cmd.{ch}"))
+        elif frames:
+            digital.append(_shift_register(f"cmd.{ch}", frames, period))
+    ol = break_loop(digital, at=f"cmd.{axis}", zero_inputs=unread, name=f"L.{axis}")
+    whole = frames * period
+    if ol.delay is None or abs(ol.delay - whole) > 1e-12:
+        raise ModelError(
+            f"tvc_loop: the whole-frame delay did not factor out of L (got {ol.delay!r},"
+            f" expected {whole})"
+        )
+    ol = replace(ol, system=drop_unread_states(ol.system))
+    frac = delay / period - frames
+    text = (
+        f"exact ZOH at {ctl.sample_rate:g} Hz; delay {delay * 1e3:.1f} ms"
+        f" (transport {ctl.delay * 1e3:.1f} + computation {ctl.computation_delay * 1e3:.1f})"
+        f" = {frames} frame(s) + {frac:.3f} T; law by "
+        + ("prewarped Tustin" if ctl.discretisation == "tustin_prewarp" else "Tustin")
+    )
+    return ol, whole, text
+
+
+def _shift_register(signal: str, frames: int, period: float) -> LinearSystem:
+    """z^{−frames} on ``signal`` (inserted), a discrete shift register."""
+    a = np.eye(frames, k=-1)
+    b = np.zeros((frames, 1))
+    b[0, 0] = 1.0
+    c = np.zeros((1, frames))
+    c[0, -1] = 1.0
+    states = tuple(f"{signal}.frame{i}" for i in range(frames))
+    return LinearSystem(a, b, c, np.zeros((1, 1)), states, (signal,), (signal,), dt=period,
+                        name=f"{signal}.frames")  # fmt: skip
 
 
 def drop_unread_states(sys: LinearSystem) -> LinearSystem:

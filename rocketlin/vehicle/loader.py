@@ -31,6 +31,7 @@ from .modefiles import MODE_FORMATS, read_mode_file, to_mode_set
 from .model import (
     ActuatorSpec,
     Aero,
+    AntiAliasFilter,
     AxisGains,
     ControllerSpec,
     Criteria,
@@ -68,6 +69,7 @@ _FILTER_PARAMS = {
     "notch": {"omega": "frequency", "zeta_num": "dimensionless", "zeta_den": "dimensionless"},
     "leadlag": {"omega_zero": "frequency", "omega_pole": "frequency"},
     "tf": {"num": "list", "den": "list"},
+    "discrete": {"num": "list", "den": "list"},
 }
 
 
@@ -355,6 +357,7 @@ class _Loader:
             n_eng = sum(1 for e in self.engines.values() if e.gimballed)
             mixing = tab.array("mixing", "dimensionless", shape=(2 * n_eng, None))
         schedule = self._schedule(tab.table("schedule", required=False))
+        sampled = self._sampling_keys(tab)
         spec = ControllerSpec(
             axes=axes,
             rate_blend=blend,
@@ -365,9 +368,62 @@ class _Loader:
             sample_rate=tab.number("sample_rate", "frequency", default=None, positive=True),
             schedule=schedule,
             mixing=mixing,
+            **sampled,
         )
+        if spec.sample_rate is None and any(f.kind == "discrete" for f in filters):
+            raise tab.error("filters", "a 'discrete' filter needs [controller] sample_rate (Hz)")
         tab.finish()
         return spec
+
+    def _sampling_keys(self, tab: TableReader) -> dict[str, Any]:
+        """[controller] keys of the flight computer model (sampling, delays, anti-aliasing)."""
+        out: dict[str, Any] = {
+            "sampling": tab.string(
+                "sampling", choices=("half_period", "exact", "continuous"), default="half_period"
+            ),
+            "discretisation": tab.string(
+                "discretisation", choices=("tustin_prewarp", "tustin"), default="tustin_prewarp"
+            ),
+            "attitude_sample_rate": tab.number(
+                "attitude_sample_rate", "frequency", default=None, positive=True
+            ),
+        }
+        rate = tab.number("sample_rate", "frequency", default=None, positive=True)
+        seconds = tab.number("computation_delay", "time", default=None, nonnegative=True)
+        frames = tab.number("computation_delay_frames", "dimensionless", default=None,
+                            nonnegative=True)  # fmt: skip
+        if seconds is not None and frames is not None:
+            raise tab.error(
+                "computation_delay_frames",
+                "give the computation delay once: computation_delay (s) or"
+                " computation_delay_frames (fraction of a frame), not both",
+            )
+        if frames is not None:
+            if rate is None:
+                raise tab.error(
+                    "computation_delay_frames", "a delay in frames needs sample_rate (Hz)"
+                )
+            seconds = frames / rate
+        out["computation_delay"] = 0.0 if seconds is None else seconds
+        if out["sampling"] == "exact" and rate is None:
+            raise tab.error("sampling", "sampling = 'exact' needs sample_rate (Hz)")
+        aa = []
+        for sub in tab.tables("anti_aliasing", required=False):
+            raw = sub.raw("sensors", default=[])
+            if not isinstance(raw, list) or not all(isinstance(v, str) for v in raw):
+                raise sub.error("sensors", f"expected a list of sensor names, got {raw!r}")
+            names = tuple(raw)
+            for name in names:
+                if name not in self.sensors:
+                    raise sub.error(
+                        "sensors", f"no sensor called {name!r}; declared: {sorted(self.sensors)}"
+                    )
+            f = self._filter(sub)
+            if f.kind == "discrete":
+                raise sub.error("kind", "an anti-aliasing filter is analog: not 'discrete'")
+            aa.append(AntiAliasFilter(filter=f, sensors=names))
+        out["anti_aliasing"] = tuple(aa)
+        return out
 
     def _check_sensor(self, tab: TableReader, key: str, name: str, kind: str) -> None:
         sensor = self.sensors.get(name)

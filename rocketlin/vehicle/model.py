@@ -38,6 +38,7 @@ __all__ = [
     "Sensor",
     "ActuatorSpec",
     "FilterSpec",
+    "AntiAliasFilter",
     "AxisGains",
     "GainSchedule",
     "ControllerSpec",
@@ -56,7 +57,8 @@ DOF_NAMES = ("tx", "ty", "tz", "rx", "ry", "rz")
 SensorKind = Literal["rate_gyro", "attitude", "accelerometer"]
 SloshModel = Literal["spring", "pendulum"]
 ActuatorModel = Literal["first_order", "second_order", "third_order", "hydraulic"]
-FilterKind = Literal["lowpass2", "butterworth", "notch", "leadlag", "tf"]
+FilterKind = Literal["lowpass2", "butterworth", "notch", "leadlag", "tf", "discrete"]
+SamplingModel = Literal["half_period", "exact", "continuous"]
 
 
 @dataclass(frozen=True)
@@ -217,8 +219,9 @@ class FilterSpec:
 
     ``kind`` selects the family; ``params`` holds its SI parameters: ``lowpass2`` (omega rad/s,
     zeta), ``butterworth`` (omega, order), ``notch`` (omega, zeta_num, zeta_den), ``leadlag``
-    (omega_zero, omega_pole) or ``tf`` (num, den: coefficient lists in s, highest power first).
-    ``path`` says where it acts: ``'rate'``, ``'attitude'``, ``'command'`` (after summing) or
+    (omega_zero, omega_pole), ``tf`` (num, den: coefficient lists in s, highest power first) or
+    ``discrete`` (num, den: coefficients in z, highest power first, at the flight computer's
+    ``sample_rate``, as flown). ``path`` says where it acts: ``'rate'``, ``'attitude'``, ``'command'`` (after summing) or
     ``'accel'``.
     """
 
@@ -229,6 +232,21 @@ class FilterSpec:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "params", frozen_mapping(self.params))
+
+
+@dataclass(frozen=True)
+class AntiAliasFilter:
+    """An analog anti-aliasing filter on sensor signals, before the flight computer's sampler.
+
+    ``filter`` is a continuous :class:`FilterSpec` (its ``path`` is not used); ``sensors`` names
+    the sensors it filters (empty: every sensor the law reads).
+    """
+
+    filter: FilterSpec
+    sensors: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "sensors", tuple(self.sensors))
 
 
 @dataclass(frozen=True)
@@ -282,6 +300,18 @@ class ControllerSpec:
         Transport delay of the loop, s.
     sample_rate : float or None
         Flight computer rate, Hz (None: continuous design).
+    sampling : {"half_period", "exact", "continuous"}
+        How the loop models the flight computer (:func:`rocketlin.loops.tvc_loop`): the hold's
+        average delay T/2 (default), the exact sampled-data loop in z, or no sampler.
+    computation_delay : float
+        Read-to-write latency of the flight computer, s (≥ 0; often a fraction of a frame).
+    discretisation : {"tustin_prewarp", "tustin"}
+        How the law's continuous filters are realised in the exact model: bilinear map with each
+        filter prewarped at its characteristic frequency, or the plain bilinear map.
+    anti_aliasing : tuple of AntiAliasFilter
+        Analog filters on sensor signals before the sampler (in every sampling model).
+    attitude_sample_rate : float or None
+        Rate of a slower attitude (and accelerometer) path, Hz, when the law is multi-rate.
     schedule : GainSchedule or None
     mixing : ndarray or None
         (2·n_engines, n_axes) map from axis commands to engine deflections (δ_p, δ_y per engine,
@@ -297,11 +327,17 @@ class ControllerSpec:
     sample_rate: float | None = None
     schedule: GainSchedule | None = None
     mixing: np.ndarray | None = None
+    sampling: SamplingModel = "half_period"
+    computation_delay: float = 0.0
+    discretisation: Literal["tustin_prewarp", "tustin"] = "tustin_prewarp"
+    anti_aliasing: tuple[AntiAliasFilter, ...] = ()
+    attitude_sample_rate: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "axes", frozen_mapping(self.axes))
         object.__setattr__(self, "rate_blend", frozen_mapping(self.rate_blend))
         object.__setattr__(self, "filters", tuple(self.filters))
+        object.__setattr__(self, "anti_aliasing", tuple(self.anti_aliasing))
         if self.mixing is not None:
             object.__setattr__(self, "mixing", frozen_array(self.mixing))
 
