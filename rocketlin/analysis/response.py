@@ -158,6 +158,9 @@ class PreparedLoop:
         """
         p = self.poles[self._axis_mask()]
         w = np.abs(p.imag) if self.dt is None else np.abs(np.angle(p)) / self.dt
+        if self.dt is not None:
+            # a multiple pole at z = 1 (rigid body in vacuum) splits by rounding into 1 ± εj
+            w = np.where(w <= _AXIS_TOL * np.pi / self.dt, 0.0, w)
         w = np.sort(w)
         if w.size == 0:
             return frozen_array(w)

@@ -141,6 +141,7 @@ def _controller_table(vehicle: Vehicle, us) -> dict[str, Any]:
         ]
     if ctl.mixing is not None:
         out["mixing"] = np.asarray(ctl.mixing).tolist()
+    out.update(_sampling_table(ctl))
     if ctl.schedule is not None:
         sched: dict[str, Any] = {
             "times": ctl.schedule.times.tolist(),
@@ -152,6 +153,30 @@ def _controller_table(vehicle: Vehicle, us) -> dict[str, Any]:
                 for k, v in gains.items()
             }
         out["schedule"] = sched
+    return out
+
+
+def _sampling_table(ctl) -> dict[str, Any]:
+    """The flight computer keys that differ from their defaults (sampling, delays, filters)."""
+    out: dict[str, Any] = {}
+    if ctl.sampling != "half_period":
+        out["sampling"] = ctl.sampling
+    if ctl.computation_delay:
+        out["computation_delay"] = ctl.computation_delay
+    if ctl.discretisation != "tustin_prewarp":
+        out["discretisation"] = ctl.discretisation
+    if ctl.attitude_sample_rate is not None:
+        out["attitude_sample_rate"] = ctl.attitude_sample_rate
+    if ctl.anti_aliasing:
+        out["anti_aliasing"] = [
+            {
+                "kind": a.filter.kind,
+                "name": a.filter.name,
+                **({"sensors": list(a.sensors)} if a.sensors else {}),
+                **{k: _plain(v) for k, v in a.filter.params.items()},
+            }
+            for a in ctl.anti_aliasing
+        ]
     return out
 
 
