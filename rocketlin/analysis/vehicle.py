@@ -14,9 +14,12 @@ dynamics live at a_x/V and below — a few hundredths of a rad/s over most of th
 **Sampled loops.** In an exact sampled-data loop (``sampling='exact'``, L in z) a mode at ω_i
 above the Nyquist frequency π/T appears folded at its alias ω_a = |ω_i − k·ω_s|, ω_s = 2π/T, k
 the nearest integer to ω_i/ω_s (the pole e^{s_i T} is the same for s_i and s_i − jkω_s).
-:func:`fold_modes` gives the classifier the mode under its own name at ω_a, with the damping
-ratio of the folded pole (same real part −ζ_iω_i, so ζ_a = ζ_iω_i/ω_a), and keeps the original
-frequency in :attr:`SliceMargins.aliases`. A mode at an exact multiple of ω_s (ω_a = 0) is
+:func:`fold_modes` gives the classifier the mode under its own name at ω_a and keeps the original
+frequency in :attr:`SliceMargins.aliases`. Its band is the classifier's usual one around ω_a with
+the mode's own damping ratio ζ_i: the folded pole keeps its real part −ζ_iω_i, so its damping
+ratio at ω_a is ζ_iω_i/ω_a, which would widen the band over the whole control band for a mode
+folded near 0 (a mode near a multiple of the sample rate) and swallow the rigid crossings; such
+a mode is reported as a lobe at ω_a instead. A mode at an exact multiple of ω_s (ω_a = 0) is
 invisible at the sample instants and is not classified.
 """
 
@@ -143,8 +146,7 @@ def fold_modes(
         if k == 0:
             kept.append(m)
         elif alias > 1e-9 * m.frequency:
-            damping = m.damping * m.frequency / alias
-            kept.append(dataclasses.replace(m, frequency=float(alias), damping=float(damping)))
+            kept.append(dataclasses.replace(m, frequency=float(alias)))
             aliases.append((m.name, float(m.frequency), float(alias)))
     return dataclasses.replace(modes, modes=tuple(kept)), tuple(aliases)
 
