@@ -35,6 +35,7 @@ from ..analysis import LoopModes, frequency_grid, prepare_loop
 from ..analysis.vehicle import loop_modes
 from ..errors import ModelError
 from ..loops import LoopOptions, tvc_loop
+from ..loops.tvc import sampling_model
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from ._bands import mode_bands
 from .rigid import RigidPlant, rigid_plant
@@ -146,7 +147,10 @@ def loop_channels(
     time_slice : TimeSlice
     axis : {"pitch", "yaw"}
     options : LoopOptions, optional
-        Plant and loop options (their ``gains`` are ignored: the channels have unit gain).
+        Plant and loop options (their ``gains`` are ignored: the channels have unit gain). The
+        channels are continuous: an exact sampled-data choice is replaced here by the
+        half-period model (the design is then verified on the exact loop by
+        :func:`rocketlin.design.check_design` with the same options).
     accelerometer : bool
         Include the accelerometer channel (load relief / drift-minimum designs); it needs
         ``vehicle.controller.accelerometer``.
@@ -182,6 +186,10 @@ def loop_channels(
         )
     bare = replace(vehicle, controller=replace(ctl, filters=(), schedule=None))
     base = options or LoopOptions()
+    if sampling_model(ctl, base.sampling) == "exact":
+        # the split lives in s; the exact sampled loop judges the design (check_design with the
+        # same options), the channels use its half-period model
+        base = replace(base, sampling="half_period")
 
     def build(gains: AxisGains):
         return tvc_loop(bare, time_slice, axis=axis, options=replace(base, gains=gains))

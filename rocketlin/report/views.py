@@ -71,10 +71,26 @@ def loop_view(vehicle: Vehicle, result, *, options: LoopOptions | None = None) -
         ("plant coordinates", ", ".join(f"{n} {k}" for k, n in kinds.items())),
         ("formulation", ", ".join(f"{k} {v}" for k, v in plant.formulation.items()) or "—"),
         ("delay", f"{loop.delay * 1e3:.2f} ms ({loop.delay_model})"),
+        ("sampling", _sampling_fact(loop)),
         ("gains", f"kp {g.kp:.4g} rad/rad, kd {g.kd:.4g} s, ki {g.ki:.4g} 1/s, ka {g.ka:.4g} rad/(m/s²)"),
-        ("open-loop RHP poles", str(int(np.sum(np.real(loop.system.poles()) > 0)))),
+        ("open-loop RHP poles", str(_unstable_poles(loop.system))),
     )  # fmt: skip
     return LoopView(result, resp, facts, None)
+
+
+def _sampling_fact(loop) -> str:
+    """Which flight computer model the loop uses (half-period delay, exact in z, continuous)."""
+    if loop.sampling == "exact":
+        return f"exact sampled-data loop in z, T = {loop.sample_period * 1e3:.2f} ms"
+    if loop.sampling == "half_period":
+        return "hold as its average delay T/2 (continuous law)"
+    return "continuous (no sampler)"
+
+
+def _unstable_poles(system) -> int:
+    """Open-loop poles in the right half plane (outside the unit circle for a discrete loop)."""
+    p = system.poles()
+    return int(np.sum(np.abs(p) > 1.0) if system.dt is not None else np.sum(np.real(p) > 0))
 
 
 def slice_facts(vehicle: Vehicle, slice_name: str) -> tuple[tuple[str, str], ...]:
