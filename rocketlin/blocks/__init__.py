@@ -21,6 +21,7 @@ from .describing import RATE_LIMIT_TRIANGLE_RATIO, actuator_df, rate_limit_df, s
 from .filters import (
     Scheduled,
     butterworth,
+    characteristic_frequency,
     filter_at,
     filter_from_spec,
     interpolate_schedule,
@@ -32,7 +33,13 @@ from .filters import (
     zpk,
 )
 from .hydraulic import HydraulicParameters, hydraulic_actuator
-from .sampling import ZeroOrderHold, discretize
+from .sampling import (
+    ZeroOrderHold,
+    bilinear_prototype,
+    discretize,
+    discretize_delayed,
+    prewarp_scale,
+)
 from .sensors import SENSOR_QUANTITY, sensor_dynamics, sensor_signal
 
 __all__ = [
@@ -56,6 +63,9 @@ __all__ = [
     "pade_valid_frequency",
     "ZeroOrderHold",
     "discretize",
+    "discretize_delayed",
+    "bilinear_prototype",
+    "prewarp_scale",
     # sensors
     "SENSOR_QUANTITY",
     "sensor_signal",
@@ -72,6 +82,7 @@ __all__ = [
     "state_space_filter",
     "filter_at",
     "filter_from_spec",
+    "characteristic_frequency",
     # control law
     "gains_at",
     "control_law",

@@ -30,7 +30,7 @@ interpolation) or a mapping with those keys; :func:`filter_at` resolves them at 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -338,14 +338,8 @@ def filter_from_spec(
             )
         from .sampling import bilinear_prototype
 
-        a, b, c, d = tf_abcd(p["num"], p["den"])
-        dsys = siso_system((a, b, c, d), input=input, output=output, state_prefix=label,
-                           name=label)  # fmt: skip
-        proto = bilinear_prototype(
-            LinearSystem(dsys.A, dsys.B, dsys.C, dsys.D, dsys.states, dsys.inputs,
-                         dsys.outputs, dt=float(sample_period), name=label)  # fmt: skip
-        )
-        return proto
+        dsys = siso_system(tf_abcd(p["num"], p["den"]), **{**kw, "state_prefix": label})
+        return bilinear_prototype(replace(dsys, dt=float(sample_period)))
     return transfer_function(p["num"], p["den"], **kw)
 
 

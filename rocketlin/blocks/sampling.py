@@ -233,7 +233,14 @@ def discretize_delayed(
         Phi, Gam = _zoh_blocks(A, B, t)
         return (
             LinearSystem(
-                Phi, Gam, C, D, system.states, system.inputs, system.outputs, dt=t,
+                Phi,
+                Gam,
+                C,
+                D,
+                system.states,
+                system.inputs,
+                system.outputs,
+                dt=t,
                 name=system.name,
             ),  # fmt: skip
             whole,
@@ -250,8 +257,9 @@ def discretize_delayed(
     prefix = system.name or "plant"
     states = tuple(system.states) + tuple(f"{prefix}.hold.{u}" for u in system.inputs)
     return (
-        LinearSystem(Ad, Bd, Cd, Dd, states, system.inputs, system.outputs, dt=t,
-                     name=system.name),  # fmt: skip
+        LinearSystem(
+            Ad, Bd, Cd, Dd, states, system.inputs, system.outputs, dt=t, name=system.name
+        ),  # fmt: skip
         whole,
     )
 

@@ -34,8 +34,7 @@ from .._frozen import frozen_array
 from ..analysis import LoopModes, frequency_grid, prepare_loop
 from ..analysis.vehicle import loop_modes
 from ..errors import ModelError
-from ..loops import LoopOptions, tvc_loop
-from ..loops.tvc import sampling_model
+from ..loops import LoopOptions, sampling_model, tvc_loop
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from ._bands import mode_bands
 from .rigid import RigidPlant, rigid_plant

@@ -7,7 +7,7 @@
 
 from .breaking import OpenLoop, break_loop, default_break_points, loop_at_a_time
 from .connect import closed_loop, connect
-from .tvc import LoopOptions, TVCLoop, tvc_loop
+from .tvc import LoopOptions, TVCLoop, sampling_model, tvc_loop
 
 __all__ = [
     "connect",
@@ -19,4 +19,5 @@ __all__ = [
     "tvc_loop",
     "TVCLoop",
     "LoopOptions",
+    "sampling_model",
 ]

@@ -60,8 +60,10 @@ def test_keys_load_and_round_trip(tmp_path):
         ({"sampling": "fast"}, "sampling"),
         ({"anti_aliasing": [dict(AA[0], sensors=["nope"])]}, "no sensor called 'nope'"),
         ({"anti_aliasing": [{"kind": "discrete", "num": [1.0], "den": [1.0, 0.0]}]}, "analog"),
-        ({"sample_rate": None, "filters": [{"kind": "discrete", "num": [1.0], "den": [1.0]}]},
-         "needs \\[controller\\] sample_rate"),
+        (
+            {"sample_rate": None, "filters": [{"kind": "discrete", "num": [1.0], "den": [1.0]}]},
+            "needs \\[controller\\] sample_rate",
+        ),
     ],
 )
 def test_bad_keys_name_the_key(keys, match):

@@ -80,13 +80,28 @@ def _reference_loop(vehicle, s, axis, period, delay_quarters):
     loop = tvc_loop(vehicle, s, axis=axis, sampling="continuous")
     plant = loop.plant.system
     zero = [u for u in plant.inputs if u.startswith("wind.")]
-    zero += [u for u in plant.inputs if u not in ("tvc.pitch.delta", "tvc.pitch.delta_dot",
-                                                  "tvc.pitch.delta_ddot") and u.startswith("tvc.")]
-    sensors = [sensor_dynamics(x, axis=axis) for x in vehicle.sensors
-               if x.bandwidth is not None and f"{x.name}.{axis}." in " ".join(law_c.inputs)]
+    zero += [
+        u
+        for u in plant.inputs
+        if u not in ("tvc.pitch.delta", "tvc.pitch.delta_dot", "tvc.pitch.delta_ddot")
+        and u.startswith("tvc.")
+    ]
+    sensors = [
+        sensor_dynamics(x, axis=axis)
+        for x in vehicle.sensors
+        if x.bandwidth is not None and f"{x.name}.{axis}." in " ".join(law_c.inputs)
+    ]
     reads = [u for u in law_c.inputs if u in plant.outputs]
-    pc = drop_unread_states(connect(plant, actuator(vehicle.actuator, channel=axis), *sensors,
-                                    inputs=[f"cmd.{axis}"], outputs=reads, zero_inputs=zero))
+    pc = drop_unread_states(
+        connect(
+            plant,
+            actuator(vehicle.actuator, channel=axis),
+            *sensors,
+            inputs=[f"cmd.{axis}"],
+            outputs=reads,
+            zero_inputs=zero,
+        )
+    )
     law_c = law_c.subsystem(inputs=reads) if len(reads) < len(law_c.inputs) else law_c
     # fmt: skip
     a, b, c, d = (np.array(x) for x in (pc.A, pc.B, pc.C, pc.D))
@@ -150,8 +165,10 @@ def test_bending_mode_at_0p6_fs_appears_at_0p4_fs_with_predicted_gain():
     wk = wp + kk * ws
     pk = (cv[None] * (left[None, None, :] / (1j * wk[:, None, None] - lam[None, None, :]))).sum(-1)
     tau = period / 4
-    pd = (1 - np.exp(-1j * wp * period)) / period * np.sum(
-        np.exp(-1j * wk * tau)[:, None] * pk / (1j * wk)[:, None], axis=0
+    pd = (
+        (1 - np.exp(-1j * wp * period))
+        / period
+        * np.sum(np.exp(-1j * wk * tau)[:, None] * pk / (1j * wk)[:, None], axis=0)
     )
     ka, kb, kc, kdd, _ = scipy.signal.cont2discrete(
         (law.A, law.B, law.C, law.D), period, method="bilinear"

@@ -10,16 +10,15 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
-import pytest
 import scipy.signal
 
 from rocketlin import LinearSystem
 from rocketlin.analysis import stability_margins
 from rocketlin.analysis.vehicle import slice_margins
-from rocketlin.blocks import ExactDelay, control_law, discretize, lowpass2
+from rocketlin.blocks import ExactDelay, actuator, control_law, discretize, lowpass2
 from rocketlin.blocks.sampling import discretize_delayed
-from rocketlin.loops import LoopOptions, break_loop, tvc_loop
-from rocketlin.loops.tvc import _exact_open_loop  # noqa: F401  (the path under test)
+from rocketlin.loops import LoopOptions, break_loop, connect, tvc_loop
+from rocketlin.loops.tvc import drop_unread_states
 from rocketlin.vehicle import load_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -133,18 +132,12 @@ def _simulate_growth(vehicle, s, period, gain, frames=6000):
     """Growth rate (1/s) of the sampled-data closed loop with the law scaled by ``gain``."""
     loop = tvc_loop(vehicle, s, sampling="continuous")
     law = control_law(vehicle.controller, "pitch", t=s.t)
-    from rocketlin.loops import connect
-    from rocketlin.blocks import actuator
-    from rocketlin.loops.tvc import drop_unread_states
-
     plant = loop.plant.system
     zero = [u for u in plant.inputs if u.startswith("wind.")]
     pc = drop_unread_states(connect(plant, actuator(vehicle.actuator, channel="pitch"),
                                     inputs=["cmd.pitch"], outputs=list(law.inputs),
                                     zero_inputs=zero))  # fmt: skip
-    ph, gh, *_ = scipy.signal.cont2discrete(
-        (pc.A, pc.B, pc.C, pc.D), period / 4, method="zoh"
-    )
+    ph, gh, *_ = scipy.signal.cont2discrete((pc.A, pc.B, pc.C, pc.D), period / 4, method="zoh")
     ka, kb, kc, kd, _ = scipy.signal.cont2discrete(
         (law.A, law.B, law.C, law.D), period, method="bilinear"
     )
