@@ -217,3 +217,22 @@ def test_design_channels_use_the_half_period_model_under_exact_sampling():
     half = loop_channels(v, MAXQ, options=LoopOptions(sampling="half_period"))
     assert exact.delay == half.delay == pytest.approx(0.01 + 0.01)
     np.testing.assert_array_equal(exact.A, half.A)
+
+
+def test_multirate_half_period_delays_the_slower_attitude_path():
+    """Attitude path at 25 Hz, rate path at 50 Hz: with only the attitude gain, L is the single-
+    rate loop times the Padé model of the extra hold delay (1/25 − 1/50)/2 = 10 ms."""
+    from rocketlin.analysis import prepare_loop
+    from rocketlin.blocks import ExactDelay
+    from rocketlin.vehicle import AxisGains
+
+    opts = LoopOptions(gains=AxisGains(kp=1.0), sampling="half_period")
+    single = tvc_loop(_vehicle(50.0), MAXQ, options=opts)
+    multi = tvc_loop(_vehicle(50.0, attitude_sample_rate=25.0), MAXQ, options=opts)
+    w = np.logspace(-1, 2, 120)
+    ls = prepare_loop(single.system, delay=single.delay).response(w)
+    lm = prepare_loop(multi.system, delay=multi.delay).response(w)
+    pade = ExactDelay(tau=0.01, input="u", output="u").pade(6).frequency_response(w)[:, 0, 0]
+    np.testing.assert_allclose(lm, ls * pade, rtol=1e-7, atol=1e-10 * np.abs(ls).max())
+    with pytest.raises(ModelError, match="slower"):
+        tvc_loop(_vehicle(25.0, attitude_sample_rate=50.0), MAXQ, options=opts)
