@@ -1,19 +1,40 @@
-"""Time slices between deliveries: interpolation along tracked modes and along the trajectory.
+"""Time slices between deliveries: the one interpolation rule of rocketlin.
 
 A vehicle file holds slices at the flight times of its FEM deliveries; the analysis needs many
-more. :class:`SliceInterpolator` gives a :class:`~rocketlin.vehicle.model.TimeSlice` at any time
-between two slices of the same configuration:
+more. Everything that works between slices — design mid-points (:mod:`rocketlin.design`),
+flight-wide margins (:mod:`rocketlin.analysis.flight`), dispersions and simulation — takes its
+slices from :class:`SliceInterpolator`, which gives a :class:`~rocketlin.vehicle.model.TimeSlice`
+at any time t between two slices a (t_a) and b (t_b) of the same configuration, with
+w = (t − t_a)/(t_b − t_a). **The rule:**
 
-- **modes** are matched between the bracketing slices by :mod:`rocketlin.vehicle.tracking`
-  (MAC assignment, consistent signs), then frequency, damping and the shapes (translations and
-  slopes at every station both slices sample) are interpolated linearly *along each track*. A
-  mode therefore keeps its name and sign across a frequency crossing; interpolating "the k-th
-  lowest mode" of each slice would blend two different physical modes there;
-- **trajectory and mass data** are interpolated linearly in time: Mach, q̄, airspeed, drag,
+- **Modes** are matched between a and b by :mod:`rocketlin.vehicle.tracking`: single modes by
+  the MAC assignment, clusters of (near-)degenerate modes as subspaces (principal angles), each
+  match a group with an orthogonal rotation Q that turns b's basis onto a's (signs, swaps and
+  the arbitrary rotation of a degenerate pair included). Per group, in the aligned basis:
+
+  * shapes (translations and slopes at every station both slices sample) are blended linearly,
+    Φ(w) = (1 − w)·Φ_a + w·Φ_b·Q;
+  * the *frequency matrix* is blended linearly, Ω(w) = (1 − w)·diag(ω_a) + w·Qᵀ·diag(ω_b)·Q
+    (Ω² is the modal stiffness in that basis), and the damping matrix likewise with ζ;
+  * the group's modes at w are the eigenvectors V of Ω(w): frequencies its eigenvalues, shapes
+    Φ(w)·V, damping diag(Vᵀ Z(w) V). For a single mode this is plain linear interpolation of
+    ω, ζ and the shape along its track; at w = 0 and 1 it returns the deliveries exactly; and a
+    degenerate pair delivered in any rotated basis gives the same frequencies and the same
+    loop (Φ·Φᵀ is invariant). Each mode keeps the name of the track it overlaps most, so a
+    mode keeps its name across a frequency crossing: interpolating "the k-th lowest mode" of
+    each slice would blend two different physical modes there.
+
+- **Unmatched modes** (no partner of at least ``min_mac`` MAC in the other delivery) never
+  disappear: ``unmatched='keep'`` (default) keeps the nearer delivery's unmatched modes with
+  their own frequency, damping and shapes, so the mode set is at least as rich as the poorer
+  neighbour's, and the slice is flagged (:meth:`SliceInterpolator.notes`, a
+  :class:`~rocketlin.vehicle.tracking.ModeTrackingWarning`, the mode set's ``source``);
+  ``unmatched='raise'`` raises :class:`~rocketlin.errors.VehicleDataError` instead.
+- **Trajectory and mass data** are interpolated linearly in time: Mach, q̄, airspeed, drag,
   thrust per engine, whole-vehicle mass, c.g. and inertia tensor, centre of pressure; the normal
   force slope is recomputed as N_α = q̄·S·C_Nα when the slices give C_Nα and S (it is a product
-  of interpolated quantities), otherwise interpolated itself;
-- **slosh** mass, position, frequency and damping are interpolated per tank, and the pendulum
+  of interpolated quantities), otherwise interpolated itself.
+- **Slosh** mass, position, frequency and damping are interpolated per tank, and the pendulum
   length is recomputed from the interpolated state, L_p = a_x/ω_s², so the slice satisfies the
   loader's relation ω_s² = a_x/L_p (Abramson, NASA SP-106, ch. 6).
 
@@ -28,7 +49,7 @@ there and a time between them raises :class:`~rocketlin.errors.VehicleDataError`
 **Events** (:func:`flight_events`) are found from the slice data: the maximum of q̄ and of
 μ_α = N_α(x_cp − x_cg)/I_yy (:func:`~rocketlin.vehicle.summary.slice_summary`) by the vertex of
 the parabola through the largest sample and its two neighbours, and Mach 1 by linear
-interpolation (domain.md §8 lists the usual slice times).
+interpolation (the usual slice times are listed in the project's domain notes).
 """
 
 from __future__ import annotations
@@ -37,15 +58,25 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
+import warnings
+
 import numpy as np
+from scipy.optimize import linear_sum_assignment
 
 from ..errors import VehicleDataError
 from .model import Aero, MassProperties, ModeSet, SloshState, TimeSlice, Vehicle
 from .summary import slice_summary
-from .tracking import ModeTracks, TrackingOptions, align_mode_set, track_mode_sets
+from .tracking import (
+    ModeTracks,
+    ModeTrackingWarning,
+    TrackingOptions,
+    align_mode_set,
+    track_mode_sets,
+)
 
 __all__ = [
     "SliceInterpolator",
+    "UnmatchedPolicy",
     "slice_interpolator",
     "interpolate_slice",
     "FlightEvent",
@@ -56,6 +87,7 @@ __all__ = [
 ]
 
 EventName = Literal["max_qbar", "max_mu_alpha", "mach_1"]
+UnmatchedPolicy = Literal["keep", "raise"]
 _EVENTS: tuple[EventName, ...] = ("max_qbar", "max_mu_alpha", "mach_1")
 _TIME_ATOL = 1e-9
 
@@ -75,12 +107,16 @@ class SliceInterpolator:
         Each slice's modes in track order, sign-corrected and named after their tracks.
     breaks : tuple of float
         Slice times that start a new configuration (s).
+    unmatched : {'keep', 'raise'}
+        What happens to a mode with no partner in the other bracketing slice (module
+        docstring).
     """
 
     vehicle: Vehicle
     tracks: ModeTracks
     aligned: tuple[ModeSet, ...]
     breaks: tuple[float, ...]
+    unmatched: UnmatchedPolicy = "keep"
 
     @property
     def times(self) -> np.ndarray:
@@ -139,7 +175,45 @@ class SliceInterpolator:
             return _replace_slice(a, modes=self.aligned[k], label=label or a.label)
         b = self.vehicle.slices[k1]
         w = (t - a.t) / (b.t - a.t)
-        return _blend(a, b, self.aligned[k], self.aligned[k1], self.tracks, k, w, t, label)
+        notes = self._unmatched_notes(k, w)
+        if notes and self.unmatched == "raise":
+            raise VehicleDataError(
+                f"{self.vehicle.source or self.vehicle.name}: t = {t:g} s: "
+                + "; ".join(notes)
+                + " (slice_interpolator(..., unmatched='keep') keeps them, flagged)"
+            )
+        for note in notes:
+            warnings.warn(f"t = {t:g} s: {note}", ModeTrackingWarning, stacklevel=2)
+        modes = _blend_modes(a.modes, b.modes, self.tracks, k, w, notes)
+        return _blend(a, b, modes, t, label)
+
+    def notes(self, t: float) -> tuple[str, ...]:
+        """Why the slice at ``t`` (s) is flagged: unmatched modes kept (empty when none)."""
+        k, k1 = self.segment(float(t))
+        if k == k1:
+            return ()
+        w = (float(t) - self.times[k]) / (self.times[k1] - self.times[k])
+        return self._unmatched_notes(k, w)
+
+    def _unmatched_notes(self, k: int, w: float) -> tuple[str, ...]:
+        lone_a, lone_b = self.tracks.unmatched(k)
+        sa, sb = self.vehicle.slices[k], self.vehicle.slices[k + 1]
+        near, lone, other = (sa, lone_a, sb) if w <= 0.5 else (sb, lone_b, sa)
+        dropped = lone_b if w <= 0.5 else lone_a
+        out = []
+        if lone:
+            names = ", ".join(repr(near.modes.labels[i]) for i in lone)
+            out.append(
+                f"mode(s) {names} of slice {near.name!r} have no match in {other.name!r}: "
+                "kept with the nearer slice's frequency and shapes"
+            )
+        if dropped:
+            names = ", ".join(repr(other.modes.labels[i]) for i in dropped)
+            out.append(
+                f"mode(s) {names} of slice {other.name!r} have no match in {near.name!r}: "
+                "left to the nearer slice's modes"
+            )
+        return tuple(out)
 
 
 def slice_interpolator(
@@ -148,6 +222,7 @@ def slice_interpolator(
     tracks: ModeTracks | None = None,
     options: TrackingOptions | None = None,
     masses: Sequence[np.ndarray | None] | None = None,
+    unmatched: UnmatchedPolicy = "keep",
 ) -> SliceInterpolator:
     """An interpolator over the slices of ``vehicle``.
 
@@ -163,7 +238,14 @@ def slice_interpolator(
     masses : sequence of ndarray or None, optional
         Per slice, a mass weight of the station shapes (see
         :class:`~rocketlin.vehicle.tracking.ModeDelivery`).
+    unmatched : {'keep', 'raise'}
+        Keep unmatched modes of the nearer slice, flagged (default), or raise (module
+        docstring).
     """
+    if unmatched not in ("keep", "raise"):
+        raise VehicleDataError(
+            f"slice_interpolator: unmatched must be 'keep' or 'raise', got {unmatched!r}"
+        )
     slices = vehicle.slices
     breaks = tuple(
         float(b.t) for a, b in zip(slices[:-1], slices[1:], strict=True) if _difference(a, b)
@@ -174,6 +256,7 @@ def slice_interpolator(
             min_mac=opts.min_mac,
             ambiguity=opts.ambiguity,
             breaks=tuple(sorted(set(opts.breaks) | set(breaks))),
+            cluster_tol=opts.cluster_tol,
             warn=opts.warn,
         )
         tracks = track_mode_sets(
@@ -195,14 +278,26 @@ def slice_interpolator(
                     f"({_difference(slices[k], slices[k + 1])}); track with a break there"
                 )
     aligned = tuple(align_mode_set(s.modes, tracks, k) for k, s in enumerate(slices))
-    return SliceInterpolator(vehicle=vehicle, tracks=tracks, aligned=aligned, breaks=breaks)
+    if len(tracks.groups) != len(slices) - 1:
+        raise VehicleDataError(
+            f"{vehicle.source}: tracks hold {len(tracks.groups)} delivery pairs for "
+            f"{len(slices)} slices"
+        )
+    return SliceInterpolator(
+        vehicle=vehicle, tracks=tracks, aligned=aligned, breaks=breaks, unmatched=unmatched
+    )
 
 
 def interpolate_slice(
-    vehicle: Vehicle, t: float, *, tracks: ModeTracks | None = None, label: str = ""
+    vehicle: Vehicle,
+    t: float,
+    *,
+    tracks: ModeTracks | None = None,
+    label: str = "",
+    unmatched: UnmatchedPolicy = "keep",
 ) -> TimeSlice:
     """The slice of ``vehicle`` at flight time ``t`` (s) (one-off :func:`slice_interpolator`)."""
-    return slice_interpolator(vehicle, tracks=tracks).at(t, label=label)
+    return slice_interpolator(vehicle, tracks=tracks, unmatched=unmatched).at(t, label=label)
 
 
 # ------------------------------------------------------------------------------------ events
@@ -344,40 +439,73 @@ def _replace_slice(s: TimeSlice, *, modes: ModeSet, label: str) -> TimeSlice:
     )
 
 
-def _blend_modes(ma: ModeSet, mb: ModeSet, tracks: ModeTracks, k: int, w: float) -> ModeSet:
-    both = [i for i in tracks.present(k) if tracks.index[k + 1, i] >= 0]
-    labels = [tracks.labels[i] for i in both]
-    ia = [ma.labels.index(x) for x in labels]
-    ib = [mb.labels.index(x) for x in labels]
+def _blend_modes(
+    ma: ModeSet, mb: ModeSet, tracks: ModeTracks, k: int, w: float, notes: tuple[str, ...]
+) -> ModeSet:
+    """The modes at fraction ``w`` between deliveries k and k+1 (module docstring)."""
     stations = tuple(s for s in ma.stations if s in mb.stations)
     sa = [ma.stations.index(s) for s in stations]
     sb = [mb.stations.index(s) for s in stations]
-    shapes = _lerp(ma.shapes[np.ix_(sa, range(6), ia)], mb.shapes[np.ix_(sb, range(6), ib)], w)
-    freq = _lerp(ma.frequencies[ia], mb.frequencies[ib], w)
+    pa, pb = ma.shapes[sa], mb.shapes[sb]  # (n_st, 6, n)
+    freq, zeta, shapes, labels, kinds = [], [], [], [], []
+    for g in tracks.groups[k]:
+        ia, ib, q = list(g.modes_a), list(g.modes_b), np.asarray(g.rotation)
+        phi = _lerp(pa[:, :, ia], np.einsum("pdj,jc->pdc", pb[:, :, ib], q), w)
+        om = _lerp(np.diag(ma.frequencies[ia]), q.T @ np.diag(mb.frequencies[ib]) @ q, w)
+        ze = _lerp(np.diag(ma.damping[ia]), q.T @ np.diag(mb.damping[ib]) @ q, w)
+        v, lam = _eigen_basis(om)
+        for c in range(g.size):
+            freq.append(lam[c])
+            zeta.append(float(v[:, c] @ ze @ v[:, c]))
+            shapes.append(phi @ v[:, c])
+            labels.append(tracks.labels[g.tracks[c]])
+            kinds.append(ma.kinds[ia[c]])
+    lone_a, lone_b = tracks.unmatched(k)
+    near, lone, kk = (ma, lone_a, k) if w <= 0.5 else (mb, lone_b, k + 1)
+    rows = sa if near is ma else sb
+    for i in lone:
+        freq.append(float(near.frequencies[i]))
+        zeta.append(float(near.damping[i]))
+        shapes.append(near.shapes[rows][:, :, i])
+        labels.append(tracks.track_label(kk, i))
+        kinds.append(near.kinds[i])
     order = np.argsort(freq, kind="stable")
+    n_st = len(stations)
+    arr = np.stack(shapes, axis=2) if shapes else np.zeros((n_st, 6, 0))
+    source = f"{ma.source} ↔ {mb.source} (interpolated)"
+    if notes:
+        source += "; FLAGGED: " + "; ".join(notes)
     return ModeSet(
-        frequencies=freq[order],
-        damping=_lerp(ma.damping[ia], mb.damping[ib], w)[order],
+        frequencies=np.asarray(freq, dtype=float)[order],
+        damping=np.asarray(zeta, dtype=float)[order],
         stations=stations,
-        shapes=shapes[:, :, order],
+        shapes=arr[:, :, order],
         labels=tuple(labels[i] for i in order),
         body=ma.body,
-        source=f"{ma.source} ↔ {mb.source} (interpolated)",
-        kinds=tuple(ma.kinds[ia[i]] for i in order),
+        source=source,
+        kinds=tuple(kinds[i] for i in order),
     )
 
 
-def _blend(
-    a: TimeSlice,
-    b: TimeSlice,
-    ma: ModeSet,
-    mb: ModeSet,
-    tracks: ModeTracks,
-    k: int,
-    w: float,
-    t: float,
-    label: str,
-) -> TimeSlice:
+def _eigen_basis(om: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvectors V (columns in the group's column order, signs matching) and eigenvalues of
+    the symmetric frequency matrix; V = I when it is diagonal to rounding."""
+    n = om.shape[0]
+    diag = np.diag(om)
+    off = om - np.diag(diag)
+    if n == 1 or np.max(np.abs(off)) <= 1e-12 * np.max(np.abs(diag)):
+        return np.eye(n), diag.copy()
+    lam, vec = np.linalg.eigh(0.5 * (om + om.T))
+    rows, cols = linear_sum_assignment(np.abs(vec), maximize=True)
+    perm = np.empty(n, dtype=int)
+    perm[rows] = cols  # column c of the group takes eigenvector perm[c]
+    v = vec[:, perm]
+    v = v * np.where(np.diag(v) < 0.0, -1.0, 1.0)[None, :]
+    return v, lam[perm]
+
+
+def _blend(a: TimeSlice, b: TimeSlice, modes: ModeSet, t: float, label: str) -> TimeSlice:
+    w = (t - a.t) / (b.t - a.t)
     qbar = float(_lerp(a.qbar, b.qbar, w))
     mass = MassProperties(
         mass=float(_lerp(a.mass.mass, b.mass.mass, w)),
@@ -432,6 +560,6 @@ def _blend(
         drag=drag,
         aero=aero,
         slosh=tuple(slosh),
-        modes=_blend_modes(ma, mb, tracks, k, w),
+        modes=modes,
         label=label,
     )

@@ -29,6 +29,20 @@ tank, :attr:`~rocketlin.vehicle.model.ModeSet.kinds`) never match. A match with 
 ``ambiguity`` of it is kept but flagged: both emit a :class:`ModeTrackingWarning` naming the
 modes and times, and are listed in :attr:`ModeTracks.ambiguities`.
 
+**Degenerate and near-degenerate modes: subspaces.** An axisymmetric vehicle's pitch and yaw
+modes come in equal-frequency pairs and a FEM may deliver *any* rotation of such a pair (an
+equally valid eigenbasis); near-degenerate modes mix strongly from one delivery to the next.
+Modes of one kind whose frequencies lie within ``cluster_tol`` (relative, chained in frequency
+order) form a *cluster*. A cluster of one delivery is matched with the equally many modes of the
+other whose shapes it captures best, and the match is judged by the principal angles θ_i between
+the two W-weighted subspaces (Björck & Golub, Math. Comp. 27, 1973): the *subspace MAC*
+mean(cos² θ_i) is 1 for the same subspace in any basis and is compared with ``min_mac``. The
+later delivery's basis is then turned onto the earlier one by the orthogonal Procrustes rotation
+Q = U Vᵀ of the SVD Φ_bᵀ W Φ_a = U S Vᵀ (Schönemann, Psychometrika 31, 1966), which minimises
+‖Φ_a − Φ_b Q‖_W; Q also absorbs signs and swaps inside the cluster. Every match is recorded as a
+:class:`ModeGroup` (a single mode is a group of one with Q = ±1) in :attr:`ModeTracks.groups`,
+which is what :mod:`rocketlin.vehicle.interpolation` blends.
+
 **Sign.** A track's shape at its first delivery is the reference; at each match the new shape's
 sign is chosen so that φ_prevᵀ W φ_new > 0 with φ_prev already sign-corrected, so the sign is
 consistent along the whole track.
@@ -55,6 +69,7 @@ __all__ = [
     "ModeDelivery",
     "TrackingOptions",
     "AmbiguousMatch",
+    "ModeGroup",
     "ModeTracks",
     "mac_matrix",
     "track_modes",
@@ -221,6 +236,9 @@ class TrackingOptions:
         is flagged as ambiguous.
     breaks : tuple of float
         Flight times (s) of configuration changes: no matching across them.
+    cluster_tol : float
+        Relative frequency tolerance of a cluster of (near-)degenerate modes, matched as a
+        subspace (module docstring); 0 turns subspace matching off.
     warn : bool
         Emit :class:`ModeTrackingWarning` for poor and ambiguous matches (they are recorded in
         :attr:`ModeTracks.ambiguities` either way).
@@ -229,6 +247,7 @@ class TrackingOptions:
     min_mac: float = 0.6
     ambiguity: float = 0.15
     breaks: tuple[float, ...] = ()
+    cluster_tol: float = 0.02
     warn: bool = True
 
     def __post_init__(self) -> None:
@@ -237,6 +256,10 @@ class TrackingOptions:
         if not 0.0 <= self.ambiguity < 1.0:
             raise VehicleDataError(
                 f"TrackingOptions.ambiguity must be in [0, 1), got {self.ambiguity}"
+            )
+        if not 0.0 <= self.cluster_tol < 1.0:
+            raise VehicleDataError(
+                f"TrackingOptions.cluster_tol must be in [0, 1), got {self.cluster_tol}"
             )
         object.__setattr__(self, "breaks", tuple(float(b) for b in self.breaks))
 
@@ -280,6 +303,52 @@ class AmbiguousMatch:
 
 
 @dataclass(frozen=True)
+class ModeGroup:
+    """Modes of two consecutive deliveries matched as one subspace (module docstring).
+
+    Attributes
+    ----------
+    modes_a : tuple of int
+        Mode indices in the earlier delivery, in the group's column order.
+    modes_b : tuple of int
+        Mode indices in the later delivery (as many).
+    rotation : ndarray, shape (n, n)
+        Orthogonal Q with Φ_b[:, modes_b] @ Q ≈ Φ_a[:, modes_a] (signs and swaps included).
+    mac : float
+        Subspace MAC, mean cos² of the principal angles (the MAC for a group of one).
+    tracks : tuple of int
+        Track of each column.
+    """
+
+    modes_a: tuple[int, ...]
+    modes_b: tuple[int, ...]
+    rotation: np.ndarray
+    mac: float
+    tracks: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "modes_a", tuple(int(i) for i in self.modes_a))
+        object.__setattr__(self, "modes_b", tuple(int(i) for i in self.modes_b))
+        object.__setattr__(self, "rotation", frozen_array(self.rotation))
+        object.__setattr__(self, "tracks", tuple(int(i) for i in self.tracks))
+
+    @property
+    def size(self) -> int:
+        """Number of modes on each side."""
+        return len(self.modes_a)
+
+    def to_dict(self) -> dict:
+        """Plain-Python form."""
+        return {
+            "modes_a": list(self.modes_a),
+            "modes_b": list(self.modes_b),
+            "rotation": self.rotation.tolist(),
+            "mac": self.mac,
+            "tracks": list(self.tracks),
+        }
+
+
+@dataclass(frozen=True)
 class ModeTracks:
     """Physical modes followed across deliveries.
 
@@ -307,6 +376,9 @@ class ModeTracks:
     ambiguities : tuple of AmbiguousMatch
     delivery_labels : tuple of tuple of str
         The deliveries' own mode labels.
+    groups : tuple of tuple of ModeGroup
+        For each consecutive pair (k, k+1), its matches (empty across a break). A mode of
+        either delivery in no group is *unmatched* (:meth:`unmatched`).
     """
 
     times: np.ndarray
@@ -320,6 +392,7 @@ class ModeTracks:
     segments: tuple[tuple[int, int], ...]
     ambiguities: tuple[AmbiguousMatch, ...] = ()
     delivery_labels: tuple[tuple[str, ...], ...] = field(default=())
+    groups: tuple[tuple[ModeGroup, ...], ...] = field(default=())
 
     def __post_init__(self) -> None:
         for name in ("times", "sign", "frequencies", "mac"):
@@ -344,6 +417,18 @@ class ModeTracks:
                 return s
         raise VehicleDataError(f"delivery index {k} is outside 0…{self.times.size - 1}")
 
+    def unmatched(self, k: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        """Mode indices of deliveries ``k`` and ``k + 1`` that no group of that pair holds."""
+        groups = self.groups[k]
+        in_a = {i for g in groups for i in g.modes_a}
+        in_b = {j for g in groups for j in g.modes_b}
+        n_a = int(np.count_nonzero(self.index[k] >= 0))
+        n_b = int(np.count_nonzero(self.index[k + 1] >= 0))
+        return (
+            tuple(i for i in range(n_a) if i not in in_a),
+            tuple(j for j in range(n_b) if j not in in_b),
+        )
+
     def track_label(self, k: int, mode: int) -> str:
         """Track name of mode ``mode`` of delivery ``k``."""
         hit = np.flatnonzero(self.index[k] == mode)
@@ -364,6 +449,7 @@ class ModeTracks:
             "weighting": list(self.weighting),
             "segments": [list(s) for s in self.segments],
             "ambiguities": [a.to_dict() for a in self.ambiguities],
+            "groups": [[g.to_dict() for g in pair] for pair in self.groups],
         }
 
 
@@ -462,6 +548,7 @@ def track_modes(
         tracks.append((label, {k: (j, 1.0, np.nan)}))
         owner[k][j] = len(tracks) - 1
 
+    pair_groups: list[tuple[ModeGroup, ...]] = []
     for k, d in enumerate(dels):
         owner.append(np.full(d.count, -1))
         if k == 0 or _break_between(opts.breaks, times[k - 1], times[k]):
@@ -469,21 +556,33 @@ def track_modes(
                 segments.append((seg_start, k - 1))
                 macs.append(np.zeros((0, 0)))
                 weighting.append("break")
+                pair_groups.append(())
             seg_start = k
             taken: set[str] = set()
             for j in range(d.count):
                 start_track(k, j, taken)
             continue
         prev = dels[k - 1]
-        mac, cross, weighted = _delivery_mac(prev, d)
+        sa, sb, w, weighted = _shared_shapes(prev, d)
+        cross, na, nb = _products(sa, sb, w)
+        mac = _mac_from(cross, na, nb)
         macs.append(mac)
         weighting.append("mass" if weighted else "unweighted")
         score = mac * _same_kind(prev.kinds, d.kinds)
-        rows, cols = linear_sum_assignment(score, maximize=True)
-        matched = np.zeros(d.count, dtype=bool)
-        for i, j in zip(rows, cols, strict=True):
-            tr = int(owner[k - 1][i])
-            value = float(score[i, j])
+        groups: list[ModeGroup] = []
+        # (near-)degenerate clusters first, as subspaces
+        for modes_a, modes_b, smac in _subspace_matches(prev, d, sa, sb, w, score, opts):
+            groups.append(ModeGroup(modes_a, modes_b, _procrustes(sa, sb, w, modes_a, modes_b),
+                                    smac))  # fmt: skip
+        used_a = {i for g in groups for i in g.modes_a}
+        used_b = {j for g in groups for j in g.modes_b}
+        free_a = np.array([i for i in range(prev.count) if i not in used_a], dtype=int)
+        free_b = np.array([j for j in range(d.count) if j not in used_b], dtype=int)
+        rest = np.zeros_like(score)
+        rest[np.ix_(free_a, free_b)] = score[np.ix_(free_a, free_b)]
+        rows, cols = linear_sum_assignment(rest[np.ix_(free_a, free_b)], maximize=True)
+        for i, j in zip(free_a[rows], free_b[cols], strict=True):
+            value = float(rest[i, j])
             if value < opts.min_mac:
                 ambiguities.append(
                     AmbiguousMatch(
@@ -491,7 +590,7 @@ def track_modes(
                     )
                 )
                 continue
-            rival, rival_mac = _best_rival(score, i, j, prev.labels, d.labels)
+            rival, rival_mac = _best_rival(rest, i, j, prev.labels, d.labels)
             if rival_mac >= value - opts.ambiguity:
                 ambiguities.append(
                     AmbiguousMatch(
@@ -505,12 +604,32 @@ def track_modes(
                         "ambiguous",
                     )
                 )
-            prev_sign = tracks[tr][1][k - 1][1]
-            s = prev_sign * (1.0 if cross[i, j] >= 0.0 else -1.0)
-            tracks[tr][1][k] = (int(j), s, value)
-            owner[k][j] = tr
-            matched[j] = True
-        for j in np.flatnonzero(~matched):
+            sgn = 1.0 if cross[i, j] >= 0.0 else -1.0
+            groups.append(ModeGroup((i,), (j,), np.array([[sgn]]), value))
+        # continue the tracks: within a group, column c (mode modes_a[c]) goes on with the
+        # later mode that carries most of the rotated column (unique by assignment)
+        final = []
+        for g in groups:
+            q = np.asarray(g.rotation)
+            r_idx, c_idx = linear_sum_assignment(np.abs(q), maximize=True)
+            trs = []
+            for r, c in sorted(zip(r_idx, c_idx, strict=True), key=lambda rc: rc[1]):
+                i, j = g.modes_a[c], g.modes_b[r]
+                tr = int(owner[k - 1][i])
+                prev_sign = tracks[tr][1][k - 1][1]
+                s = prev_sign * (1.0 if q[r, c] >= 0.0 else -1.0)
+                if g.size > 1:  # MAC of the mode with the rotated column it continues
+                    col = sb[:, list(g.modes_b)] @ q[:, c]
+                    c_ab, n_a, n_b = _products(sa[:, [i]], col[:, None], w)
+                    value = float(_mac_from(c_ab, n_a, n_b)[0, 0])
+                else:
+                    value = g.mac
+                tracks[tr][1][k] = (int(j), s, value)
+                owner[k][j] = tr
+                trs.append(tr)
+            final.append(ModeGroup(g.modes_a, g.modes_b, g.rotation, g.mac, tuple(trs)))
+        pair_groups.append(tuple(final))
+        for j in np.flatnonzero(owner[k] < 0):
             start_track(k, int(j), taken)
     segments.append((seg_start, n_del - 1))
 
@@ -538,6 +657,7 @@ def track_modes(
         segments=tuple(segments),
         ambiguities=tuple(ambiguities),
         delivery_labels=tuple(d.labels for d in dels),
+        groups=tuple(pair_groups),
     )
 
 
@@ -662,8 +782,9 @@ def _restricted_weight(d: ModeDelivery, points: np.ndarray) -> np.ndarray | None
     return np.asarray(d.mass[np.ix_(dof, dof)])
 
 
-def _delivery_mac(a: ModeDelivery, b: ModeDelivery):
-    """MAC matrix, signed weighted inner products and whether mass weighting was used."""
+def _shared_shapes(a: ModeDelivery, b: ModeDelivery):
+    """Shapes of both deliveries on their shared points, (n_dof, n) each, the MAC weight and
+    whether it is a mass weight (module docstring)."""
     ia, ib = _shared(a, b)
     if ia.size == 0:
         raise VehicleDataError(
@@ -683,8 +804,7 @@ def _delivery_mac(a: ModeDelivery, b: ModeDelivery):
             w = 0.5 * (wa + wb)
         else:
             w = 0.5 * (_as_matrix(wa) + _as_matrix(wb))
-        cross, na, nb = _products(sa, sb, w)
-        return _mac_from(cross, na, nb), cross, True
+        return sa, sb, w, True
     n_pts = ia.size
     ta = sa.reshape(n_pts, 6, -1)
     tb = sb.reshape(n_pts, 6, -1)
@@ -692,8 +812,96 @@ def _delivery_mac(a: ModeDelivery, b: ModeDelivery):
     r_energy = np.sum(ta[:, _ROTATIONS] ** 2) + np.sum(tb[:, _ROTATIONS] ** 2)
     length = np.sqrt(t_energy / r_energy) if r_energy > 0 and t_energy > 0 else 1.0
     w = np.tile(np.array([1.0, 1.0, 1.0, length**2, length**2, length**2]), n_pts)
-    cross, na, nb = _products(sa, sb, w)
-    return _mac_from(cross, na, nb), cross, False
+    return sa, sb, w, False
+
+
+def _wdot(x: np.ndarray, y: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """xᵀ W y for a diagonal (vector) or full weight."""
+    return x.T @ (w[:, None] * y if w.ndim == 1 else w @ y)
+
+
+def _orthonormal(x: np.ndarray, w: np.ndarray) -> np.ndarray | None:
+    """A W-orthonormal basis of span(x) (None when x is rank deficient on these points)."""
+    e, u = np.linalg.eigh(_wdot(x, x, w))
+    if e.size == 0 or e.min() <= 1e-10 * max(e.max(), 0.0) or e.max() <= 0.0:
+        return None
+    return x @ (u / np.sqrt(e))
+
+
+def _clusters(d: ModeDelivery, tol: float) -> list[list[int]]:
+    """Modes of one kind within ``tol`` (relative, chained by frequency) of each other, ≥ 2."""
+    out = []
+    if tol <= 0.0:
+        return out
+    for kind in dict.fromkeys(d.kinds):
+        idx = [i for i in np.argsort(d.frequencies, kind="stable") if d.kinds[i] == kind]
+        run = idx[:1]
+        for i in idx[1:]:
+            f0, f1 = d.frequencies[run[-1]], d.frequencies[i]
+            if abs(f1 - f0) <= tol * max(abs(f0), abs(f1), 1e-300):
+                run.append(i)
+            else:
+                if len(run) > 1:
+                    out.append([int(x) for x in run])
+                run = [i]
+        if len(run) > 1:
+            out.append([int(x) for x in run])
+    return out
+
+
+def _subspace_mac(xa: np.ndarray, xb: np.ndarray, w: np.ndarray) -> float:
+    """Mean cos² of the principal angles between span(xa) and span(xb) (equal dimensions)."""
+    oa, ob = _orthonormal(xa, w), _orthonormal(xb, w)
+    if oa is None or ob is None:
+        return 0.0
+    sv = np.linalg.svd(_wdot(oa, ob, w), compute_uv=False)
+    return float(np.mean(np.clip(sv, 0.0, 1.0) ** 2))
+
+
+def _captured(basis: np.ndarray, x: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Fraction of each column of x (W-norm²) inside span(basis)."""
+    ob = _orthonormal(basis, w)
+    if ob is None:
+        return np.zeros(x.shape[1])
+    num = np.sum(_wdot(ob, x, w) ** 2, axis=0)
+    den = np.einsum("ij,ij->j", x, w[:, None] * x if w.ndim == 1 else w @ x)
+    return np.where(den > 0.0, num / np.where(den > 0.0, den, 1.0), 0.0)
+
+
+def _subspace_matches(prev, d, sa, sb, w, score, opts):
+    """(modes_a, modes_b, subspace MAC) of the clusters of either delivery (module docstring)."""
+    candidates = []
+    kinds_a, kinds_b = prev.kinds, d.kinds
+    for side, clusters in (("b", _clusters(d, opts.cluster_tol)),
+                           ("a", _clusters(prev, opts.cluster_tol))):  # fmt: skip
+        for cl in clusters:
+            kind = (kinds_b if side == "b" else kinds_a)[cl[0]]
+            own = (sb if side == "b" else sa)[:, cl]
+            other = sa if side == "b" else sb
+            other_kinds = kinds_a if side == "b" else kinds_b
+            pool = [i for i in range(other.shape[1]) if other_kinds[i] == kind]
+            if len(pool) < len(cl):
+                continue
+            frac = _captured(own, other[:, pool], w)
+            pick = sorted(int(pool[i]) for i in np.argsort(-frac, kind="stable")[: len(cl)])
+            pair = (pick, cl) if side == "b" else (cl, pick)
+            smac = _subspace_mac(sa[:, pair[0]], sb[:, pair[1]], w)
+            if smac >= opts.min_mac:
+                candidates.append((smac, tuple(pair[0]), tuple(pair[1])))
+    out, used_a, used_b = [], set(), set()
+    for smac, ma, mb in sorted(candidates, key=lambda c: -c[0]):
+        if used_a.isdisjoint(ma) and used_b.isdisjoint(mb):
+            out.append((ma, mb, smac))
+            used_a.update(ma)
+            used_b.update(mb)
+    return out
+
+
+def _procrustes(sa, sb, w, modes_a, modes_b) -> np.ndarray:
+    """Orthogonal Q minimising ‖Φ_a − Φ_b Q‖_W over the group's columns."""
+    m = _wdot(sb[:, list(modes_b)], sa[:, list(modes_a)], w)
+    u, _, vt = np.linalg.svd(m)
+    return u @ vt
 
 
 def _as_matrix(w: np.ndarray) -> np.ndarray:
