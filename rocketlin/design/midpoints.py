@@ -1,33 +1,28 @@
 """Time slices between breakpoints, for verifying a gain schedule where it interpolates.
 
-A schedule is designed at the vehicle's slices and flown everywhere in between (domain.md §8:
-"always verify margins at points between breakpoints"). :func:`interpolate_slice` builds the
-plant at a time t between two neighbouring slices s₀ (t₀) and s₁ (t₁) of the same configuration:
-
-* every **scalar** datum is interpolated linearly in time with λ = (t − t₀)/(t₁ − t₀): Mach,
-  q̄, airspeed, drag, each engine's thrust, mass, c.g., the inertia tensor, N_α, N_β, the c.p.,
-  and per tank the slosh mass, location, frequency and damping (the pendulum length is then
-  a_x/ω_s² of the interpolated slice, so the two slosh descriptions stay consistent); the bending
-  **frequencies and damping** are interpolated mode by mode (matched by label);
-* the **mode shapes** are the nearer slice's (λ ≤ ½: s₀, else s₁). Shapes are not interpolated:
-  mass-normalised eigenvectors of two FEM runs need not share signs or ordering, and a blend of
-  two shapes is not a mode of anything. Where the two slices' mode labels differ the nearer
-  slice's whole mode set is used.
+A schedule is designed at the vehicle's slices and flown everywhere in between (the project's
+domain notes: "always verify margins at points between breakpoints"). :func:`interpolate_slice`
+gives the plant at a time t between two neighbouring slices of the same configuration by the
+vehicle layer's one interpolation rule (:mod:`rocketlin.vehicle.interpolation`): scalar data
+linear in time, modes blended along tracked modes (degenerate pairs as subspaces), unmatched
+modes kept from the nearer slice and flagged. The design layer has no rule of its own, so its
+mid-point verification sees the same plant as the flight-wide margins and the simulation.
 
 Slices of different configurations (different thrusting engines or slosh tanks: staging) have
 no meaningful plant in between; :func:`midpoints` skips those intervals and reports them.
-
-Reference: domain.md §8.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ModelError
-from ..vehicle.model import Aero, MassProperties, ModeSet, SloshState, TimeSlice, Vehicle
+from ..errors import ModelError, VehicleDataError
+from ..vehicle.interpolation import SliceInterpolator, slice_interpolator
+from ..vehicle.model import TimeSlice, Vehicle
+from ..vehicle.tracking import ModeTrackingWarning
 from ._results import ToDict
 
 __all__ = ["Midpoint", "interpolate_slice", "midpoints", "same_configuration"]
@@ -84,37 +79,16 @@ def same_configuration(s0: TimeSlice, s1: TimeSlice) -> str | None:
     return None
 
 
-def _lerp(a, b, lam):
-    return (1.0 - lam) * np.asarray(a, dtype=float) + lam * np.asarray(b, dtype=float)
+def _interpolator(vehicle: Vehicle) -> SliceInterpolator:
+    """The vehicle layer's interpolator; tracking warnings stay recorded in its tracks."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModeTrackingWarning)
+        return slice_interpolator(vehicle)
 
 
-def _opt(a, b, lam):
-    return None if a is None or b is None else float(_lerp(a, b, lam))
-
-
-def _modes(m0: ModeSet, m1: ModeSet, lam: float) -> ModeSet:
-    near = m0 if lam <= 0.5 else m1
-    if m0.labels != m1.labels:
-        return near
-    return replace(
-        near,
-        frequencies=_lerp(m0.frequencies, m1.frequencies, lam),
-        damping=_lerp(m0.damping, m1.damping, lam),
-        source=f"{m0.source} | {m1.source} (frequencies interpolated, shapes of the nearer)",
-    )
-
-
-def interpolate_slice(vehicle: Vehicle, t: float, *, label: str | None = None) -> TimeSlice:
-    """The plant data at flight time ``t`` (s) between two slices (module docstring).
-
-    Raises
-    ------
-    ModelError
-        ``t`` outside the slices' span or equal to none of them and between two slices of
-        different configurations.
-    """
+def _at(interp: SliceInterpolator, t: float, label: str | None) -> TimeSlice:
+    vehicle = interp.vehicle
     times = np.asarray(vehicle.times)
-    t = float(t)
     for s in vehicle.slices:
         if abs(s.t - t) <= 1e-9 * max(1.0, abs(t)):
             return s
@@ -127,50 +101,26 @@ def interpolate_slice(vehicle: Vehicle, t: float, *, label: str | None = None) -
     reason = same_configuration(s0, s1)
     if reason is not None:
         raise ModelError(f"{vehicle.name}: no plant at t = {t:g} s: {reason}")
-    lam = (t - s0.t) / (s1.t - s0.t)
-    mass = MassProperties(
-        mass=float(_lerp(s0.mass.mass, s1.mass.mass, lam)),
-        cg=_lerp(s0.mass.cg, s1.mass.cg, lam),
-        inertia=_lerp(s0.mass.inertia, s1.mass.inertia, lam),
-    )
-    aero = Aero(
-        n_alpha=float(_lerp(s0.aero.n_alpha, s1.aero.n_alpha, lam)),
-        x_cp=float(_lerp(s0.aero.x_cp, s1.aero.x_cp, lam)),
-        n_beta=float(_lerp(s0.aero.n_beta, s1.aero.n_beta, lam)),
-        cn_alpha=_opt(s0.aero.cn_alpha, s1.aero.cn_alpha, lam),
-        ref_area=_opt(s0.aero.ref_area, s1.aero.ref_area, lam),
-    )
-    thrust = {e: float(_lerp(s0.thrust[e], s1.thrust[e], lam)) for e in s0.thrust}
-    drag = float(_lerp(s0.drag, s1.drag, lam))
-    a_x = (sum(thrust.values()) - drag) / mass.mass
-    by_tank = {x.tank: x for x in s1.slosh}
-    slosh = []
-    for x0 in s0.slosh:
-        x1 = by_tank[x0.tank]
-        w = float(_lerp(x0.frequency, x1.frequency, lam))
-        slosh.append(
-            SloshState(
-                tank=x0.tank,
-                mass=float(_lerp(x0.mass, x1.mass, lam)),
-                position=_lerp(x0.position, x1.position, lam),
-                frequency=w,
-                damping=float(_lerp(x0.damping, x1.damping, lam)),
-                pendulum_length=a_x / (w * w),
-            )
-        )
-    return TimeSlice(
-        t=t,
-        mach=float(_lerp(s0.mach, s1.mach, lam)),
-        qbar=float(_lerp(s0.qbar, s1.qbar, lam)),
-        velocity=float(_lerp(s0.velocity, s1.velocity, lam)),
-        mass=mass,
-        thrust=thrust,
-        drag=drag,
-        aero=aero,
-        slosh=tuple(slosh),
-        modes=_modes(s0.modes, s1.modes, lam),
-        label=label or f"{s0.name}|{s1.name}@{t:g}s",
-    )
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ModeTrackingWarning)  # flagged in modes.source
+            return interp.at(t, label=label or f"{s0.name}|{s1.name}@{t:g}s")
+    except VehicleDataError as exc:
+        raise ModelError(f"{vehicle.name}: no plant at t = {t:g} s: {exc}") from exc
+
+
+def interpolate_slice(vehicle: Vehicle, t: float, *, label: str | None = None) -> TimeSlice:
+    """The plant data at flight time ``t`` (s) between two slices (module docstring).
+
+    At a slice time the slice itself is returned.
+
+    Raises
+    ------
+    ModelError
+        ``t`` outside the slices' span or equal to none of them and between two slices of
+        different configurations.
+    """
+    return _at(_interpolator(vehicle), float(t), label)
 
 
 def midpoints(vehicle: Vehicle, *, per_interval: int = 1) -> tuple[Midpoint, ...]:
@@ -182,12 +132,13 @@ def midpoints(vehicle: Vehicle, *, per_interval: int = 1) -> tuple[Midpoint, ...
             f"midpoints: per_interval must be a positive integer; got {per_interval!r}"
         )
     out = []
+    interp = _interpolator(vehicle)
     for k in range(len(vehicle.slices) - 1):
         s0, s1 = vehicle.slices[k], vehicle.slices[k + 1]
         reason = same_configuration(s0, s1)
         for i in range(1, int(per_interval) + 1):
             lam = i / (per_interval + 1)
             t = s0.t + lam * (s1.t - s0.t)
-            ts = None if reason else interpolate_slice(vehicle, t)
+            ts = None if reason else _at(interp, float(t), None)
             out.append(Midpoint(float(t), k, k + 1, float(lam), ts, reason))
     return tuple(out)

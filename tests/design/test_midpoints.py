@@ -1,4 +1,4 @@
-"""Plants between slices: linear interpolation of scalar data, nearer slice's mode shapes."""
+"""Plants between slices: the design layer uses the vehicle layer's one interpolation rule."""
 
 import numpy as np
 import pytest
@@ -6,6 +6,8 @@ import pytest
 from rocketlin.design import interpolate_slice, midpoints, same_configuration
 from rocketlin.errors import ModelError
 from rocketlin.vehicle import load_vehicle
+from rocketlin.vehicle.interpolation import slice_interpolator
+from rocketlin.vehicle.tracking import ModeTrackingWarning
 
 
 @pytest.fixture(scope="module")
@@ -21,16 +23,25 @@ def test_interpolated_slice_is_the_linear_blend(heavy):
     assert m.t == t
     assert m.mass.mass == pytest.approx((1 - lam) * s0.mass.mass + lam * s1.mass.mass)
     assert m.mass.inertia == pytest.approx((1 - lam) * s0.mass.inertia + lam * s1.mass.inertia)
-    assert m.aero.n_alpha == pytest.approx((1 - lam) * s0.aero.n_alpha + lam * s1.aero.n_alpha)
+    # N_α is a product of interpolated quantities: q̄·S·C_Nα (vehicle.interpolation's rule)
+    cn = (1 - lam) * s0.aero.cn_alpha + lam * s1.aero.cn_alpha
+    assert m.aero.n_alpha == pytest.approx(m.qbar * s0.aero.ref_area * cn, rel=1e-12)
     for e in s0.thrust:
         assert m.thrust[e] == pytest.approx((1 - lam) * s0.thrust[e] + lam * s1.thrust[e])
     for x0, x1, xm in zip(s0.slosh, s1.slosh, m.slosh, strict=True):
         assert xm.frequency == pytest.approx((1 - lam) * x0.frequency + lam * x1.frequency)
         assert xm.pendulum_length == pytest.approx(m.axial_acceleration / xm.frequency**2)
-    # shapes of the nearer slice (λ ≤ ½: the left one), frequencies interpolated
-    assert np.array_equal(m.modes.shapes, s0.modes.shapes)
-    f = (1 - lam) * np.asarray(s0.modes.frequencies) + lam * np.asarray(s1.modes.frequencies)
-    assert m.modes.frequencies == pytest.approx(f)
+    # the modes are the vehicle layer's interpolation, exactly
+    with pytest.warns(ModeTrackingWarning):
+        ref = slice_interpolator(heavy).at(t)
+    assert m.modes.labels == ref.modes.labels
+    np.testing.assert_array_equal(m.modes.frequencies, ref.modes.frequencies)
+    np.testing.assert_array_equal(m.modes.shapes, ref.modes.shapes)
+    # each matched pitch/yaw pair's frequency is linear in time along its track
+    lo = np.sort(s0.modes.frequencies)[:4]
+    hi = np.sort(s1.modes.frequencies)[:4]
+    np.testing.assert_allclose(np.sort(m.modes.frequencies)[:4], (1 - lam) * lo + lam * hi,
+                               rtol=1e-9)  # fmt: skip
 
 
 def test_at_a_slice_time_the_slice_itself(heavy):
