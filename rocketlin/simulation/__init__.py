@@ -13,7 +13,13 @@ imported here).
 
 from .actuator import LimitedActuator
 from .fem import beam_delivery, beam_mass_weight
-from .injection import InjectionMargins, InjectionOptions, MarginBracket, injection_margins
+from .injection import (
+    InjectionMargins,
+    InjectionOptions,
+    InjectionWarning,
+    MarginBracket,
+    injection_margins,
+)
 from .loop_model import LoopModel, loop_model
 from .scheduled import ScheduledLoop, scheduled_loop
 from .simulate import SimulationOptions, SimulationResult, simulate
@@ -27,6 +33,7 @@ __all__ = [
     "InjectionOptions",
     "InjectionMargins",
     "MarginBracket",
+    "InjectionWarning",
     "loop_model",
     "LoopModel",
     "scheduled_loop",

@@ -9,18 +9,20 @@ within its step resolution.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
 from rocketlin.analysis.vehicle import slice_margins
 from rocketlin.loops import tvc_loop
 from rocketlin.simulation import InjectionOptions, injection_margins, loop_model
-from rocketlin.simulation.injection import diverges
+from rocketlin.simulation.injection import InjectionWarning, MarginBracket, diverges
 from rocketlin.vehicle import AxisGains, load_vehicle
 
 from .designs import RIGID, ROOT, scheduled_quickstart
 
-FAST = dict(loop=RIGID, dt=2e-3, duration=40.0, gain_step_db=1.0, delay_step=0.01, refine=1)
+FAST = dict(loop=RIGID, dt=2e-3, gain_step_db=1.0, delay_step=0.01, refine=1)
 
 
 def _frequency_margins(vehicle, s, options=RIGID):
@@ -90,3 +92,72 @@ def test_the_divergence_test_reads_the_growth_rate(sigma, expected):
         diverges(f, np.array([1.0, 0.0]), steps=6000, sample_every=5, dt=h, growth_tol=1e-3)
         is expected
     )
+
+
+# --------------------------------------------------------------------------- slow crossover
+SLOW = dict(loop=RIGID, dt=1e-2, gain_step_db=4.0, max_gain_db=24.0, delay_step=0.5,
+            max_delay=3.0, refine=3)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def slow_loop():
+    """Rigid-body placement at ω_c = 0.3 rad/s at liftoff: crossovers down to 0.12 rad/s (a
+    20–50 s period), delay margin ≈ 2.4 s, gain reduction margin ≈ −15 dB."""
+    v = scheduled_quickstart(omega_c=0.3)
+    return v, v.slices[0]
+
+
+def test_a_slow_crossover_loop_gets_a_run_long_enough_to_bracket_its_margins(slow_loop):
+    v, s = slow_loop
+    up, down, delay = _frequency_margins(v, s)
+    report = slice_margins(v, s, options=RIGID).report
+    slowest = min(c.frequency for c in report.crossings.all)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", InjectionWarning)
+        m = injection_margins(v, s, options=InjectionOptions(**SLOW))
+    # the chosen run spans `periods` periods of the slowest crossover (floored at 0.1 rad/s)
+    assert m.duration == m.required_duration
+    assert m.duration >= 6 * 2 * np.pi / max(slowest, 0.1) - 1e-9
+    assert m.nominal_stable and m.frequency_stable and m.duration_sufficient
+    gr, dm = m.gain_reduction, m.delay_margin
+    # each margin inside its bracket widened by the bracket's own threshold shift (a few ms
+    # here: at 2.375 s the loop already grows at 2e-4/s, below the 1e-3/s threshold)
+    assert gr.resolution == pytest.approx(4.0 / 8) and dm.resolution == pytest.approx(0.5 / 8)
+    assert gr.diverged - gr.threshold_shift <= down <= gr.stable + gr.threshold_shift
+    assert dm.stable - dm.threshold_shift <= delay <= dm.diverged + dm.threshold_shift
+    assert dm.threshold_shift < 0.2 * dm.resolution and gr.threshold_shift < 0.5 * gr.resolution
+    assert up > 24.0 and np.isnan(m.gain_increase.diverged)  # beyond the range tried
+    assert m.agrees
+
+
+def test_a_too_short_run_is_warned_and_misses_the_margins(slow_loop):
+    """The failure the duration rule prevents: 30 s (about one period of the slowest crossover)
+    misjudges slow growth — the brackets miss the frequency-domain margins."""
+    v, s = slow_loop
+    _up, down, delay = _frequency_margins(v, s)
+    opts = InjectionOptions(**{**SLOW, "duration": 30.0, "max_gain_db": 4.0})
+    with pytest.warns(InjectionWarning, match="30 s run is shorter than"):
+        m = injection_margins(v, s, options=opts)
+    assert not m.duration_sufficient and m.to_dict()["duration_sufficient"] is False
+    missed = not (m.gain_reduction.diverged <= down <= m.gain_reduction.stable) or not (
+        m.delay_margin.stable <= delay <= m.delay_margin.diverged
+    )
+    assert missed
+
+
+def test_agrees_uses_the_resolution_of_the_bracket_itself():
+    """Divergence is declared at σ > growth_tol: the bracket sits above the boundary by
+    growth_tol/(dσ/dx). A refined bracket just above a correct margin agrees; one further off
+    than that shift does not."""
+    # σ(x) = 0.02·(x − 10) 1/s: the boundary at 10 dB, σ = tol = 1e-3 at 10.05 dB
+    slope, tol = 0.02, 1e-3
+
+    def bracket(lo, hi, fd):
+        return MarginBracket("gain_increase", lo, hi, fd, 30.0, "dB",
+                             (slope * (lo - 10.0), slope * (hi - 10.0)), tol)  # fmt: skip
+
+    b = bracket(10.03, 10.06, 10.0)  # refined below the threshold's own shift (0.05 dB)
+    assert b.threshold_shift == pytest.approx(tol / slope)
+    assert b.agrees
+    assert not bracket(10.3, 10.4, 10.0).agrees
+    assert not bracket(9.5, 9.9, 10.0).agrees
