@@ -28,6 +28,7 @@ from .classify import (
 )
 from .crossings import Crossing, Crossings, find_crossings, wrap_phase_deg
 from .disk import DiskMargin, disk_from_alpha, disk_margin
+from .flight import FlightGap, FlightMargins, FlightPoint, WorstMargin, flight_margins
 from .grid import DEFAULT_CLUSTER_OFFSETS, frequency_grid
 from .margins import MarginReport, delay_margin, stability_margins
 from .response import PreparedLoop, prepare_loop
@@ -61,4 +62,9 @@ __all__ = [
     "loop_modes",
     "slice_margins",
     "vehicle_margins",
+    "FlightMargins",
+    "FlightPoint",
+    "FlightGap",
+    "WorstMargin",
+    "flight_margins",
 ]

@@ -1,0 +1,187 @@
+"""Margins over the whole flight, and the interpolated slice against the FEM solved at that time.
+
+Truth: the example generators rebuild each vehicle with extra slices solved from the beam FEM
+at interior times (``_fem_truth``), so the interpolated plant and its margins can be compared
+with the plant the FEM gives there. Stated tolerances, by how far apart the deliveries are
+(measured values in brackets; linear interpolation of a frequency that varies non-linearly with
+the propellant load has an error growing with the square of the spacing):
+
+- heavy launcher, deliveries 8.5–13 s apart (66 s, 77 s): bending frequencies 0.5 % [0.41 %];
+  rigid GM 0.3 dB [0.02], rigid PM 0.5° [0.2°], aero GM 0.5 dB [0.32]; slosh and the first
+  three bending pairs' margins 0.3 dB / 1° [0.05 dB / 0.35°]; same stability verdict;
+- heavy launcher, deliveries 56–60 s apart (30 s, 110 s): frequencies 10 % [9.5 %], rigid GM
+  1 dB [0.6], rigid PM 2° [1.4°]; same stability verdict; the liftoff→transonic interval has a
+  pair with no match (MAC 0.25) that is kept, flagged;
+- quick start, deliveries 30 s apart (18, 50, 55 s): frequencies 8 % [7.6 %], rigid PM 1.5°
+  [0.94°], rigid GM 1.5 dB [0.98], delay margin 15 % [13 %]; same stability verdict;
+- stage 2 of the heavy launcher (300 s between 155 s and 450 s, 7 shared stations): the first
+  two bending pairs 0.5 % [0.3 %]; higher modes are far off [29 %] and partly unmatched —
+  the slices there are flagged.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rocketlin.analysis import flight_margins, slice_margins
+from rocketlin.errors import AnalysisError
+from rocketlin.vehicle import load_vehicle
+from rocketlin.vehicle.interpolation import flight_events, slice_interpolator
+
+from ._fem_truth import ROOT, heavy_with_truth, quickstart_with_truth
+
+QUIET = pytest.mark.filterwarnings("ignore::rocketlin.vehicle.tracking.ModeTrackingWarning")
+
+
+@pytest.fixture(scope="module")
+def heavy_truth(tmp_path_factory):
+    return heavy_with_truth(tmp_path_factory.mktemp("heavy_truth"))
+
+
+@pytest.fixture(scope="module")
+def quick_truth(tmp_path_factory):
+    return quickstart_with_truth(tmp_path_factory.mktemp("quick_truth"))
+
+
+def _verdicts(vehicle, ts):
+    rep = slice_margins(vehicle, ts, axis="pitch").report
+    return rep, {v.name: v.value for v in rep.verdicts}
+
+
+def _compare(vehicle, truth, t, *, freq, rigid_gm, rigid_pm, aero_gm=None, delay=None,
+             modes=None):  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s = slice_interpolator(vehicle).at(t)
+    ts = truth[t]
+    assert s.modes.count == ts.modes.count
+    np.testing.assert_allclose(np.sort(s.modes.frequencies), np.sort(ts.modes.frequencies),
+                               rtol=freq)  # fmt: skip
+    rep_t, want = _verdicts(vehicle, ts)
+    rep_i, got = _verdicts(vehicle, s)
+    assert rep_i.stable == rep_t.stable
+    assert got["rigid_gain_margin"] == pytest.approx(want["rigid_gain_margin"], abs=rigid_gm)
+    assert got["rigid_phase_margin"] == pytest.approx(want["rigid_phase_margin"], abs=rigid_pm)
+    if aero_gm is not None:
+        assert got["aero_gain_margin"] == pytest.approx(want["aero_gain_margin"], abs=aero_gm)
+    if delay is not None:
+        assert got["delay_margin"] == pytest.approx(want["delay_margin"], rel=delay)
+    for name in modes or ():
+        tol = 1.0 if name.endswith("phase_stabilised") else 0.3
+        assert got[name] == pytest.approx(want[name], abs=tol), name
+    return s
+
+
+@QUIET
+@pytest.mark.parametrize("t", [66.0, 77.0])
+def test_heavy_closely_spaced_deliveries_interpolate_to_the_fem(heavy_truth, t):
+    v, truth = heavy_truth
+    low = [n for n in _verdicts(v, truth[t])[1]
+           if n.startswith(("slosh.lox", "slosh.fuel", "bend1.", "bend2.", "bend3."))]  # fmt: skip
+    assert len(low) >= 6
+    _compare(v, truth, t, freq=0.005, rigid_gm=0.3, rigid_pm=0.5, aero_gm=0.5, modes=low)
+
+
+@QUIET
+@pytest.mark.parametrize("t", [30.0, 110.0])
+def test_heavy_widely_spaced_deliveries_within_their_stated_tolerance(heavy_truth, t):
+    v, truth = heavy_truth
+    s = _compare(v, truth, t, freq=0.10, rigid_gm=1.0, rigid_pm=2.0)
+    if t == 30.0:  # the liftoff → transonic pair with no match: kept and flagged
+        assert "FLAGGED" in s.modes.source
+
+
+@QUIET
+def test_heavy_stage2_low_modes_and_flags(heavy_truth):
+    v, truth = heavy_truth
+    interp = slice_interpolator(v)
+    s, ts = interp.at(300.0), truth[300.0]
+    np.testing.assert_allclose(np.sort(s.modes.frequencies)[:4], np.sort(ts.modes.frequencies)[:4],
+                               rtol=0.005)  # fmt: skip
+    assert interp.notes(300.0) and s.modes.count == ts.modes.count
+
+
+@pytest.mark.parametrize("t", [18.0, 50.0, 55.0])
+def test_quickstart_interpolates_to_the_fem_within_its_tolerance(quick_truth, t):
+    v, truth = quick_truth
+    _compare(v, truth, t, freq=0.08, rigid_gm=1.5, rigid_pm=1.5, delay=0.15)
+
+
+# --------------------------------------------------------------------------- flight_margins
+@pytest.fixture(scope="module")
+def quick_flight():
+    v = load_vehicle(ROOT / "vehicles" / "quickstart.toml")
+    return v, flight_margins(v, step=10.0, axes=("pitch",))
+
+
+def test_the_flight_grid_holds_slices_grid_times_and_events(quick_flight):
+    v, fm = quick_flight
+    ts = fm.times
+    for s in v.slices:  # every delivered slice, not interpolated
+        p = next(p for p in fm.points if p.t == s.t)
+        assert p.kind == "slice" and not p.interpolated and p.label == s.name
+    grid = [p.t for p in fm.points if p.kind == "grid"]
+    np.testing.assert_allclose(grid, [10.0, 20.0, 30.0, 40.0, 50.0, 60.0])
+    assert all(p.interpolated for p in fm.points if p.kind != "slice")
+    events = {p.label: p.t for p in fm.points if p.kind == "event"}
+    for e in flight_events(v):
+        assert events[e.name.replace("_", "-")] == pytest.approx(e.t)
+    assert list(ts) == sorted(ts) and ts[0] == v.slices[0].t and ts[-1] == v.slices[-1].t
+    assert fm.gaps == ()
+
+
+def test_each_point_is_the_analysis_of_the_interpolated_slice(quick_flight):
+    """An independent recomputation at a grid time gives the same verdicts."""
+    v, fm = quick_flight
+    p = next(p for p in fm.points if p.t == 50.0)
+    ref = slice_margins(v, slice_interpolator(v).at(50.0), axis="pitch").report
+    assert [(x.name, x.value) for x in p.margins.report.verdicts] == [
+        (x.name, x.value) for x in ref.verdicts
+    ]
+
+
+def test_the_worst_margin_is_the_minimum_over_every_point(quick_flight):
+    v, fm = quick_flight
+    w = fm.worst
+    brute = min(
+        ((x.value - x.required) / (abs(x.required) or 1.0), p.t, x.name)
+        for p in fm.points
+        for x in p.margins.report.verdicts
+        if math.isfinite(x.value) and x.name != "closed_loop_stable"
+    )
+    assert w.relative == pytest.approx(brute[0], rel=1e-12) and w.t == brute[1]
+    assert brute[2].endswith(w.name.split(".")[-1])
+    assert f"t = {w.t:g} s" in fm.summary()
+    # it is found between the slices: the slices alone do not see it
+    at_slices = min(
+        (x.value - x.required) / (abs(x.required) or 1.0)
+        for p in fm.points
+        if not p.interpolated
+        for x in p.margins.report.verdicts
+        if math.isfinite(x.value) and x.name != "closed_loop_stable"
+    )
+    assert w.relative <= at_slices
+    doc = fm.to_dict()
+    assert doc["worst"][0]["t"] == w.t and len(doc["points"]) == len(fm.points)
+
+
+def test_a_configuration_change_is_a_gap_not_a_blend():
+    v = load_vehicle(ROOT / "vehicles" / "quickstart.toml")
+    last = replace(v.slices[2], slosh=())  # the tank's slosh gone: another configuration
+    v = replace(v, slices=(*v.slices[:2], last))
+    fm = flight_margins(v, step=10.0, axes=("pitch",), events=False)
+    assert [(g.t_start, g.t_end) for g in fm.gaps] == [(35.0, 65.0)]
+    assert "slosh tanks" in fm.gaps[0].reason
+    assert not any(35.0 < p.t < 65.0 for p in fm.points)
+    assert "no plant 35 … 65 s" in fm.summary()
+
+
+def test_bad_step_is_refused():
+    v = load_vehicle(ROOT / "vehicles" / "quickstart.toml")
+    with pytest.raises(AnalysisError, match="positive time"):
+        flight_margins(v, step=0.0)
