@@ -2,7 +2,10 @@
 
 Prints, per loop, every classified margin (aero GM, rigid GM and PM, each bending and slosh
 mode, delay and disk margins, stability) with its frequency, the requirement and the verdict,
-then a one-line-per-loop summary. Exit code 0 when every loop meets every criterion, 1
+then a one-line-per-loop summary. With ``--every STEP`` every loop is also analysed on a grid
+of STEP s between the slices plus flight events (max q̄, max μ_α, Mach 1), and the worst margin
+of each criterion over the whole flight is printed with its time (interpolated points marked).
+Exit code 0 when every loop meets every criterion (at every grid point with ``--every``), 1
 otherwise, 2 on bad input.
 """
 
@@ -12,7 +15,14 @@ import argparse
 import sys
 
 from .._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
-from .report import add_selection_arguments, compute, parse_axes, select_slices
+from .report import (
+    add_selection_arguments,
+    compute,
+    flight_analysis,
+    parse_axes,
+    parse_every,
+    select_slices,
+)
 
 
 def register(sub) -> None:
@@ -27,7 +37,23 @@ def register(sub) -> None:
                    help="slices by flight time in s or by name (default all)")  # fmt: skip
     add_selection_arguments(p, slices_flag="--slice")
     p.add_argument("--no-summary", action="store_true", help="omit the summary table")
+    p.add_argument("--every", metavar="STEP",
+                   help="also analyse every loop on a grid of STEP s (e.g. 5 or 1s) between the "
+                        "slices plus flight events, and print the worst margins over the flight")  # fmt: skip
     p.set_defaults(func=run)
+
+
+def flight_table_text(fm) -> str:
+    """The flight summary and the worst point of each criterion as aligned text."""
+    lines = [fm.summary(), "", f"  {'criterion':<28} {'axis':<6} {'t [s]':>8} {'worst':>12} "
+             f"{'required':>10}  point"]  # fmt: skip
+    for w in fm.worst_by_criterion():
+        mark = "" if w.value >= w.required else "  FAIL"
+        lines.append(
+            f"  {w.name:<28} {w.axis:<6} {w.t:>8.4g} {w.value:>9.4g} {w.unit:<2} "
+            f"{w.required:>10.4g}  {w.label}{' (interpolated)' if w.interpolated else ''}{mark}"
+        )
+    return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -38,6 +64,10 @@ def run(args: argparse.Namespace) -> int:
     axes = parse_axes(args.axes)
     if isinstance(axes, str):
         sys.stderr.write(f"rocketlin margins: error: {axes}\n")
+        return EXIT_BAD_INPUT
+    step = parse_every(args.every)
+    if isinstance(step, str):
+        sys.stderr.write(f"rocketlin margins: error: {step}\n")
         return EXIT_BAD_INPUT
     vehicle = load_vehicle(args.vehicle)
     slices = select_slices(vehicle, args.slices)
@@ -51,5 +81,9 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_summary and len(results) > 1:
         out.write(summary_table_text(results))
     passed = all(r.passed for r in results) and bool(results)
+    if step is not None and len(vehicle.slices) > 1:
+        fm, seconds = flight_analysis(vehicle, axes, step, quiet=args.quiet)
+        out.write(flight_table_text(fm) + f"  ({seconds:.1f} s)\n")
+        passed = passed and fm.passed
     out.write("all criteria met\n" if passed else "criteria violated\n")
     return EXIT_OK if passed else EXIT_CRITERIA

@@ -2,9 +2,14 @@
 
 Writes ``reports/<vehicle>/`` (or ``--out``): index.html (summary, margins against time, gain
 schedule, Nichols overlays), one page per slice (Bode, Nichols, Nyquist, classified margins,
-closed-loop poles, model summary), report.pdf, margins.json and margins.csv. Exit code 0 when
-every loop is stable and meets every criterion, 1 otherwise (also when a slice failed), 2 on bad
-input.
+closed-loop poles, model summary), report.pdf, margins.json and margins.csv. Unless ``--every
+0``, every loop is also analysed on a grid (default every 5 s) between the slices plus flight
+events: the "Margins over the flight" section charts the margins against flight time with the
+delivered slices marked and gives the worst margin of each criterion with its time
+(flight_margins.json holds the points). Exit code 0 when every loop at the delivered slices is
+stable and meets every criterion, 1 otherwise (also when a slice failed), 2 on bad input; the
+flight-wide result is printed and reported (``rocketlin margins --every`` makes it decide the
+exit code).
 """
 
 from __future__ import annotations
@@ -25,6 +30,37 @@ def add_selection_arguments(p: argparse.ArgumentParser, *, slices_flag: str = "-
     p.add_argument("--axes", default="pitch,yaw",
                    help="comma-separated loops to analyse: pitch, yaw, roll (default pitch,yaw)")  # fmt: skip
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+
+def parse_every(text) -> float | None | str:
+    """The grid step of ``--every`` in s (``5``, ``5s``; ``0`` or ``off``: None), or an error."""
+    if text is None:
+        return None
+    raw = str(text).strip().lower()
+    if raw in ("0", "off", "none", "no"):
+        return None
+    try:
+        step = float(raw[:-1] if raw.endswith("s") else raw)
+    except ValueError:
+        step = float("nan")
+    if not step > 0 or step == float("inf"):
+        return f"--every: expected a grid step in s such as 5 or 2.5s (0 or off: none); got {text!r}"
+    return step
+
+
+def flight_analysis(vehicle, axes, step: float, *, quiet: bool):
+    """flight_margins with a progress bar; returns (FlightMargins, seconds)."""
+    import time
+
+    from ...analysis.flight import flight_margins
+    from ...report.progress import progress_bar
+
+    t0 = time.perf_counter()
+    span = float(vehicle.times[-1] - vehicle.times[0])
+    estimate = (int(span / step) + len(vehicle.slices) + 3) * len(axes)
+    with progress_bar(estimate, description="flight", quiet=quiet) as advance:
+        fm = flight_margins(vehicle, step=step, axes=axes, progress=advance)
+    return fm, time.perf_counter() - t0
 
 
 def parse_axes(text: str) -> tuple[str, ...] | str:
@@ -87,6 +123,10 @@ def register(sub) -> None:
         action="store_true",
         help="add a time-domain section: `rocketlin simulate`'s default run (pitch)",
     )
+    p.add_argument("--every", default="5", metavar="STEP",
+                   help="also analyse every loop on a grid of STEP s between the slices plus "
+                        "flight events (margins over the whole flight); 0 or off: slices only "
+                        "(default 5)")  # fmt: skip
     p.add_argument("--format", default="html,pdf,json,csv",
                    help="comma-separated outputs: html, pdf, json, csv (default all)")  # fmt: skip
     add_selection_arguments(p)
@@ -113,11 +153,21 @@ def run(args: argparse.Namespace) -> int:
     axes = parse_axes(args.axes)
     if isinstance(axes, str):
         return _bad(axes)
+    step = parse_every(getattr(args, "every", None))
+    if isinstance(step, str):
+        return _bad(step)
     vehicle = load_vehicle(args.vehicle)
     slices = select_slices(vehicle, args.slices)
     if isinstance(slices, str):
         return _bad(slices)
     results = compute(vehicle, slices, axes, quiet=args.quiet)
+    flight_sections: tuple = ()
+    flight = None
+    if step is not None and len(vehicle.slices) > 1:
+        from ...report.flight import flight_section
+
+        flight, seconds = flight_analysis(vehicle, axes, step, quiet=args.quiet)
+        flight_sections = (flight_section(flight, criteria=vehicle.criteria, seconds=seconds),)
     out = args.out or default_report_folder(vehicle)
     with progress_bar(len(slices), description="report", quiet=args.quiet) as advance:
         files = write_report(
@@ -126,8 +176,12 @@ def run(args: argparse.Namespace) -> int:
             out,
             formats=formats,
             progress=advance,
-            extra_sections=_extra_sections(vehicle, args),
+            extra_sections=flight_sections + _extra_sections(vehicle, args),
         )
+    if flight is not None:
+        from ...report.flight import flight_json
+
+        (files.folder / "flight_margins.json").write_text(flight_json(flight), encoding="utf-8")
     counts = {
         k: sum(status_of(r) == k for r in results) for k in ("pass", "fail", "unstable", "error")
     }
@@ -140,6 +194,8 @@ def run(args: argparse.Namespace) -> int:
     for r in results:
         if r.report is None:
             sys.stdout.write(f"  {r.slice_name} {r.axis}: ERROR: {r.error}\n")
+    if flight is not None:
+        sys.stdout.write(flight.summary() + "\n")
     sys.stdout.write("all criteria met\n" if files.passed else "criteria violated\n")
     return EXIT_OK if files.passed else EXIT_CRITERIA
 

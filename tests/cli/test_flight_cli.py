@@ -1,0 +1,69 @@
+"""``rocketlin margins --every`` and the report's "Margins over the flight" section."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from rocketlin.analysis import flight_margins
+from rocketlin.cli import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK, main
+from rocketlin.plot.flight import flight_margin_plot
+from rocketlin.report.flight import flight_json, flight_section
+from rocketlin.vehicle import load_vehicle
+
+ROOT = Path(__file__).resolve().parents[2]
+QUICKSTART = ROOT / "vehicles" / "quickstart.toml"
+
+
+@pytest.fixture(scope="module")
+def quick_flight():
+    v = load_vehicle(QUICKSTART)
+    return v, flight_margins(v, step=20.0, axes=("pitch",))
+
+
+def test_margins_every_prints_the_worst_margins_over_the_flight(capsys, quick_flight):
+    _v, fm = quick_flight
+    code = main(["margins", str(QUICKSTART), "--every", "20s", "--axes", "pitch", "-q",
+                 "--no-summary"])  # fmt: skip
+    out = capsys.readouterr().out
+    assert code == (EXIT_OK if fm.passed else EXIT_CRITERIA)
+    w = fm.worst
+    assert f"worst margin: {w.name} {w.value:.4g}" in out and f"at t = {w.t:g} s" in out
+    for x in fm.worst_by_criterion():
+        assert any(line.strip().startswith(x.name) for line in out.splitlines())
+
+
+@pytest.mark.parametrize("bad", ["-1", "abc", "inf"])
+def test_margins_every_refuses_a_bad_step(capsys, bad):
+    assert main(["margins", str(QUICKSTART), f"--every={bad}", "-q"]) == EXIT_BAD_INPUT
+    assert "--every: expected a grid step in s" in capsys.readouterr().err
+
+
+def test_the_flight_section_and_chart_mark_slices_grid_and_worst(quick_flight):
+    v, fm = quick_flight
+    out = flight_margin_plot(fm, "rigid_phase_margin", criteria=v.criteria)
+    n_slices = sum(len(a.get_xdata()) for a in out["slices"])
+    n_interp = sum(len(a.get_xdata()) for a in out["interpolated"])
+    assert n_slices == len(v.slices)
+    assert n_slices + n_interp + sum(len(a.get_xdata()) for a in out["flagged"]) == len(fm.points)
+    assert out["requirement"] is not None and out["worst"] is not None
+    section = flight_section(fm, criteria=v.criteria, seconds=1.5)
+    assert "worst margin over the flight" in section.html and len(section.figures) == 1
+    assert f"at t = {fm.worst.t:g} s" in section.html
+    doc = json.loads(flight_json(fm))
+    assert doc["step"] == 20.0 and len(doc["points"]) == len(fm.points)
+
+
+def test_report_writes_the_flight_section_and_json(tmp_path, capsys):
+    out = tmp_path / "rep"
+    code = main(["report", str(QUICKSTART), "--out", str(out), "--every", "20", "--axes",
+                 "pitch", "--format", "html,json", "-q"])  # fmt: skip
+    assert code in (EXIT_OK, EXIT_CRITERIA)
+    text = capsys.readouterr().out
+    assert "flight-wide margins at" in text
+    index = (out / "index.html").read_text(encoding="utf-8")
+    assert "Margins over the flight" in index
+    doc = json.loads((out / "flight_margins.json").read_text(encoding="utf-8"))
+    assert {p["kind"] for p in doc["points"]} >= {"slice", "grid", "event"}
