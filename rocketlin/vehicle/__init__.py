@@ -30,7 +30,15 @@ from .model import (
     Vehicle,
 )
 from .summary import SliceSummary, slice_summary
-from .tracking import ModeDelivery, ModeTrackingWarning, ModeTracks, mac_matrix, track_modes
+from .tracking import (
+    ModeDelivery,
+    ModeGroup,
+    ModeTrackingWarning,
+    ModeTracks,
+    TrackingOptions,
+    mac_matrix,
+    track_modes,
+)
 from .writer import vehicle_document, write_vehicle
 
 __all__ = [
@@ -43,6 +51,8 @@ __all__ = [
     "slice_summary",
     "slice_interpolator",
     "SliceInterpolator",
+    "ModeGroup",
+    "TrackingOptions",
     "flight_events",
     "event_slices",
     "grid_slices",
