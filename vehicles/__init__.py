@@ -1,0 +1,1 @@
+"""Example vehicles shipped with rocketlin (installed as ``rocketlin._vehicles``; see rocketlin.examples)."""
