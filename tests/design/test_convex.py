@@ -9,8 +9,6 @@ from hypothesis import strategies as st
 from rocketlin.design import DesignOptions, design_vehicle, disk_exclusion
 from rocketlin.vehicle import load_vehicle
 
-finite = st.floats(-3.0, 3.0, allow_nan=False)
-
 
 def test_disks_cover_the_classical_exclusion_region():
     (c1, r1), (c2, r2) = disk_exclusion(30.0, 20 * np.log10(2.0))
@@ -23,14 +21,21 @@ def test_disks_cover_the_classical_exclusion_region():
 
 
 @settings(max_examples=200, deadline=None)
-@given(finite, finite, finite, finite, st.floats(0.05, 1.0), finite)
-def test_linearised_distance_constraint_implies_the_original(x, y, x0, y0, r, c):
-    L, L0 = complex(x, y), complex(x0, y0)
-    if abs(L0 - c) < 1e-6:
-        return
-    u = np.conj(L0 - c) / abs(L0 - c)
-    if ((L - c) * u).real >= r:
-        assert abs(L - c) >= r - 1e-12
+@given(st.floats(10.0, 70.0), st.floats(1.0, 12.0), st.floats(-1.0, 1.0))
+def test_disks_cover_the_exclusion_region_for_any_requirement(pm, gm, t):
+    """D1 passes through the PM points on the unit circle and holds the arc between them; D2
+    has the gain-reduction segment [−10^(GM/20), −1] as a diameter (hand geometry)."""
+    (c1, r1), (c2, r2) = disk_exclusion(pm, gm)
+    for sign in (1.0, -1.0):
+        edge = np.exp(1j * np.radians(180.0 - sign * pm))
+        assert abs(edge - complex(c1)) == pytest.approx(r1, rel=1e-12)
+    inside_arc = np.exp(1j * np.radians(180.0 + t * pm * 0.999))
+    assert abs(inside_arc - complex(c1)) < r1
+    g = 10 ** (gm / 20.0)
+    assert abs(-g - c2) == pytest.approx(r2, rel=1e-12)
+    assert abs(-1.0 - c2) == pytest.approx(r2, rel=1e-12)
+    on_segment = -1.0 - (g - 1.0) * (t + 1.0) / 2.0
+    assert abs(on_segment - c2) <= r2 * (1 + 1e-12)
 
 
 def test_convex_design_meets_the_criteria_and_is_compared_with_per_slice_pd():

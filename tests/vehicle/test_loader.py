@@ -57,10 +57,18 @@ def assert_same_vehicle(a, b, *, rtol=1e-11):
         np.testing.assert_allclose(ma.damping, mb.damping, rtol=rtol)
         common = [s for s in ma.stations if s in mb.stations]
         assert common
+        # Mode shapes come from an eigensolver whose last digits depend on BLAS threading. The
+        # error of an eigenvector is ~ eps·‖K‖/gap (Davis–Kahan): scale the absolute tolerance
+        # by the retained spectrum's λ_max/min gap, with 1e-12 (≈ 4500 eps) covering the FEM's
+        # ‖K‖ beyond the retained modes. A unit or frame error is O(1) relative, far above it.
+        lam = np.sort(np.asarray(ma.frequencies) ** 2)
+        gaps = np.diff(lam)
+        gaps = gaps[gaps > 1e-9 * lam.max()]  # degenerate pitch/yaw pairs are separate planes
+        conditioning = lam.max() / gaps.min() if gaps.size else 1.0
         scale = np.abs(ma.shapes).max()
         for name in common:
             np.testing.assert_allclose(
-                ma.shape(name), mb.shape(name), rtol=1e-9, atol=1e-12 * scale
+                ma.shape(name), mb.shape(name), rtol=1e-9, atol=1e-12 * conditioning * scale
             )
 
 
