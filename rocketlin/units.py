@@ -102,6 +102,11 @@ DIMENSIONS: dict[str, Dimension] = {
         Dimension("rotational_stiffness", mass=1, length=2, time=-2),
         Dimension("mode_translation", mass=-0.5),
         Dimension("mode_rotation", length=-1, mass=-0.5),
+        Dimension("per_length", length=-1),
+        Dimension("frequency_squared", time=-2),
+        Dimension("gain_per_length", length=-1),
+        Dimension("gain_per_velocity", length=-1, time=1),
+        Dimension("gain_per_acceleration", length=-1, time=2),
     )
 }
 
@@ -130,4 +135,9 @@ _UNIT_NAMES = {
     "rotational_stiffness": lambda s: f"{s.force_unit}·{s.length_unit}/rad",
     "mode_translation": lambda s: f"1/√{s.mass_unit}",
     "mode_rotation": lambda s: f"rad/({s.length_unit}·√{s.mass_unit})",
+    "per_length": lambda s: f"1/{s.length_unit}",
+    "frequency_squared": lambda s: "1/s²",
+    "gain_per_length": lambda s: f"rad/{s.length_unit}",
+    "gain_per_velocity": lambda s: f"rad/({s.length_unit}/s)",
+    "gain_per_acceleration": lambda s: f"rad/({s.length_unit}/s²)",
 }

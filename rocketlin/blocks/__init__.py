@@ -7,7 +7,14 @@ which give a Padé state space on request. Signal names follow the plant's conve
 plant → ``{sensor}.{axis}.rate|attitude|accel`` → control law → ``cmd.{axis}``.
 """
 
-from .actuators import actuator, first_order_actuator, second_order_actuator, third_order_actuator
+from .actuators import (
+    ACTUATOR_MODELS,
+    actuator,
+    first_order_actuator,
+    ideal_actuator,
+    second_order_actuator,
+    third_order_actuator,
+)
 from .control_law import control_law, engine_mixing, gains_at, mixing_from_spec
 from .delays import (
     ExactDelay,
@@ -37,7 +44,9 @@ from .sensors import SENSOR_QUANTITY, sensor_dynamics, sensor_signal
 
 __all__ = [
     # actuators
+    "ACTUATOR_MODELS",
     "actuator",
+    "ideal_actuator",
     "first_order_actuator",
     "second_order_actuator",
     "third_order_actuator",

@@ -1,4 +1,4 @@
-"""TVC actuators for the prescribed-motion formulation: first, second and third order.
+"""TVC actuators for the prescribed-motion formulation: ideal, first, second and third order.
 
 Each block takes the nozzle command ``cmd.{ch}`` (rad) and produces the engine motion the plant
 needs, ``tvc.{ch}.delta`` (rad), ``tvc.{ch}.delta_dot`` (rad/s) and, where it is proper,
@@ -7,9 +7,15 @@ planar axis (``'pitch'``, ``'yaw'``) or ``'{engine}.{pitch|yaw}'`` for multi-eng
 
 Models (domain notes §5), δ(s)/u(s):
 
+- ideal ``1``: δ = u, no states; it offers δ only (δ̇ = u̇ is not proper). With engines that
+  carry mass the plant's δ̇ and δ̈ inputs are folded into δ where that is exact
+  (:func:`rocketlin.plant.fold_derivative_inputs`); it is exact only for massless engines (no
+  tail-wags-dog), and the vehicle loader rejects an ideal actuator on engines with inertia.
 - first order ``ω_a/(s + ω_a)``: δ̇ = ω_a(u − δ). Its δ̈ = ω_a(u̇ − δ̇) needs the command's
-  derivative (direct feedthrough of s·u: not proper), so this block offers δ and δ̇ only;
-  plants driven by a prescribed δ̈ (engine inertia terms) need a second- or higher-order model.
+  derivative (direct feedthrough of s·u: not proper), so this block offers δ and δ̇ only; the
+  loop assembly folds the plant's δ̈ input into its δ̇ input by an exact change of state
+  (:func:`rocketlin.plant.fold_derivative_inputs`), valid for every output without direct
+  feedthrough from δ̈ (all but accelerometers on vehicles whose engines carry mass).
 - second order ``ω_a²/(s² + 2ζ_aω_a s + ω_a²)``: states δ, δ̇; δ̈ = ω_a²(u − δ) − 2ζ_aω_a δ̇
   has direct feedthrough ω_a² from the command (proper).
 - third order: the second-order model behind an extra real pole p/(s + p) (servo-valve lag):
@@ -25,11 +31,14 @@ import numpy as np
 
 from ..errors import ModelError
 from ..linsys import LinearSystem
-from ..vehicle.model import ActuatorSpec
+from ..vehicle.model import ACTUATOR_MODELS, ActuatorSpec
 from ._realize import check_positive
 from .hydraulic import HydraulicParameters, hydraulic_actuator
 
-__all__ = ["first_order_actuator", "second_order_actuator", "third_order_actuator", "actuator"]
+__all__ = [
+    "ACTUATOR_MODELS",
+    "ideal_actuator",
+    "first_order_actuator", "second_order_actuator", "third_order_actuator", "actuator"]
 
 
 def _names(channel: str) -> tuple[str, str, str, str]:
@@ -37,6 +46,27 @@ def _names(channel: str) -> tuple[str, str, str, str]:
         raise ModelError(f"actuator channel must be a non-empty string; got {channel!r}")
     tvc = f"tvc.{channel}"
     return f"cmd.{channel}", f"{tvc}.delta", f"{tvc}.delta_dot", f"{tvc}.delta_ddot"
+
+
+def ideal_actuator(*, channel: str = "pitch") -> LinearSystem:
+    """δ = u: no states, output δ only.
+
+    Parameters
+    ----------
+    channel : str
+        ``'pitch'``, ``'yaw'`` or ``'{engine}.{pitch|yaw}'``.
+    """
+    cmd, d, _, _ = _names(channel)
+    return LinearSystem(
+        np.zeros((0, 0)),
+        np.zeros((0, 1)),
+        np.zeros((1, 0)),
+        [[1.0]],
+        (),
+        (cmd,),
+        (d,),
+        name=f"act.{channel}",
+    )
 
 
 def first_order_actuator(bandwidth: float, *, channel: str = "pitch") -> LinearSystem:
@@ -129,6 +159,8 @@ def actuator(spec: ActuatorSpec, *, channel: str = "pitch") -> LinearSystem:
     (parameters from :attr:`ActuatorSpec.hydraulic`, loop gain defaulting to
     :attr:`ActuatorSpec.bandwidth`).
     """
+    if spec.model == "ideal":
+        return ideal_actuator(channel=channel)
     if spec.model == "first_order":
         return first_order_actuator(spec.bandwidth, channel=channel)
     if spec.model == "second_order":
@@ -142,6 +174,5 @@ def actuator(spec: ActuatorSpec, *, channel: str = "pitch") -> LinearSystem:
         params.setdefault("loop_gain", spec.bandwidth)
         return hydraulic_actuator(HydraulicParameters.from_mapping(params), channel=channel)
     raise ModelError(
-        f"unknown actuator model {spec.model!r}; expected 'first_order', 'second_order',"
-        " 'third_order' or 'hydraulic'"
+        f"unknown actuator model {spec.model!r}; expected one of {ACTUATOR_MODELS}"
     )

@@ -4,18 +4,23 @@
 
     θ̇_m = Σ_g w_g·ω_g            blended rate gyros, weights :attr:`ControllerSpec.rate_blend`
     r = F_rate(θ̇_m),  t = F_att(θ_m),  f = F_accel(a_m)
-    v = kp·t + kd·r + ki·∫t dt + ka·f + kv·∫f dt
+    v = kp·t + kd·r + ki·∫t dt + ka·f + kv·∫f dt + kpos·z_n + kvel·ż_n
     cmd = −F_command(v)
 
 F_path is the series of the :class:`FilterSpec` entries with that ``path`` (in the order
-listed, the same filters on every axis); kv is the drift gain on the integrated accelerometer
-signal (a lateral-velocity, i.e. drift, feedback; Garner, NASA TM X-53036, 1964), ka the
-load-relief accelerometer gain. The minus sign makes the loop negative feedback in the domain
+listed, the same filters on every axis); ka is the load-relief accelerometer gain, kv the drift
+gain on the integrated accelerometer signal (a lateral-velocity feedback; Garner, NASA TM
+X-53036, 1964), kpos and kvel the drift feedback of the navigation solution's lateral position
+z_n and velocity ż_n at the navigation sensor's station (drift-minimum and load-relief designs;
+Greensite, NASA CR-820 series). Position and velocity are along the plane's positive lateral
+direction (pitch: −z body, yaw: +y), so a positive kpos turns the vehicle back towards the
+reference path through the thrust tilt (F − D)·θ. The minus sign makes the loop negative feedback in the domain
 notes' convention (δ > 0 gives a nose-up moment +T_c·l_c·δ): with an ideal actuator the rigid
 loop is θ̈ = μ_c·δ = −μ_c(kp·θ + kd·θ̇) (domain notes §7).
 
 Signals: inputs ``{gyro}.{a}.rate`` for every gyro in the blend, ``{imu}.{a}.attitude``,
-``{accelerometer}.{a}.accel`` (each present when its sensor is configured); output ``cmd.{a}``
+``{accelerometer}.{a}.accel``, ``{nav}.{a}.position`` and ``{nav}.{a}.velocity`` (each present
+when its sensor is configured); output ``cmd.{a}``
 (or ``command``). The states are named ``ctrl.{a}.{path}.x…``, ``ctrl.{a}.attitude.integral``
 and ``ctrl.{a}.accel.integral``; an integrator exists only while its gain is non-zero, so the
 state count of a scheduled law can change where ki or kv crosses zero.
@@ -44,7 +49,7 @@ from .filters import filter_from_spec, interpolate_schedule
 
 __all__ = ["gains_at", "control_law", "engine_mixing", "mixing_from_spec"]
 
-_GAIN_NAMES = ("kp", "kd", "ki", "ka")
+_GAIN_NAMES = ("kp", "kd", "ki", "ka", "kv", "kpos", "kvel")
 _PATHS = ("rate", "attitude", "accel", "command")
 
 
@@ -111,7 +116,7 @@ def control_law(
     *,
     t: float | None = None,
     gains: AxisGains | None = None,
-    drift_gain: float = 0.0,
+    drift_gain: float | None = None,
     command: str | None = None,
     outside: Literal["error", "hold"] = "error",
 ) -> LinearSystem:
@@ -127,8 +132,9 @@ def control_law(
         Flight time, s, for scheduled gains and filters.
     gains : AxisGains or None
         Gains to use instead of the spec's (e.g. from a design iteration).
-    drift_gain : float
-        kv, rad per (m/s), on the integrated accelerometer signal.
+    drift_gain : float or None
+        kv, rad per (m/s), on the integrated accelerometer signal, replacing the gains' ``kv``
+        (None keeps it).
     command : str or None
         Output name; default ``'cmd.{axis}'``.
     outside : {"error", "hold"}
@@ -141,7 +147,7 @@ def control_law(
         filter errors.
     """
     g = gains if gains is not None else gains_at(spec, axis, t=t, outside=outside)
-    kv = float(drift_gain)
+    kv = float(g.kv if drift_gain is None else drift_gain)
     gyros = list(spec.rate_blend)
     weights = np.array([float(spec.rate_blend[k]) for k in gyros])
     if gyros and abs(weights.sum() - 1.0) > 1e-9:
@@ -153,6 +159,10 @@ def control_law(
             bool(spec.attitude_sensor),
         ),
         "accelerometer": (g.ka != 0.0 or kv != 0.0, spec.accelerometer is not None),
+        "navigation sensor (navigation)": (
+            g.kpos != 0.0 or g.kvel != 0.0,
+            spec.navigation is not None,
+        ),
     }
     missing = [k for k, (used, have) in need.items() if used and not have]
     if missing:
@@ -171,9 +181,14 @@ def control_law(
     if spec.accelerometer is not None:
         acc = f"{spec.accelerometer}.{axis}.accel"
         channels.append(([acc], np.ones(1), "accel", g.ka, kv))
+    if spec.navigation is not None:
+        nav = spec.navigation
+        channels.append(([f"{nav}.{axis}.position"], np.ones(1), "position", g.kpos, 0.0))
+        channels.append(([f"{nav}.{axis}.velocity"], np.ones(1), "velocity", g.kvel, 0.0))
     if not channels:
         raise ModelError(
-            "controller has no sensors configured (rate_blend, attitude_sensor, accelerometer)"
+            "controller has no sensors configured (rate_blend, attitude_sensor, accelerometer,"
+            " navigation)"
         )
 
     inputs = [name for ch in channels for name in ch[0]]

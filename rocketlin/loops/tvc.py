@@ -35,7 +35,13 @@ import numpy as np
 from ..blocks import ExactDelay, actuator, control_law, gains_at, sensor_dynamics, sensor_signal
 from ..errors import ModelError
 from ..linsys import LinearSystem
-from ..plant import PlantModel, PlantOptions, build_plant, with_axis_inputs
+from ..plant import (
+    PlantModel,
+    PlantOptions,
+    build_plant,
+    fold_derivative_inputs,
+    with_axis_inputs,
+)
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from .breaking import OpenLoop, break_loop
 
@@ -149,24 +155,36 @@ def tvc_loop(
         plant_options = replace(options.plant, plane=axis, engine=engine)
         plant = build_plant(vehicle, time_slice, options=plant_options)
         channels = (axis,)
-    blocks = [plant.system]
+    acts = {ch: actuator(vehicle.actuator, channel=ch) for ch in channels}
+    plant_system, no_output = _fold_for_actuators(plant.system, acts)
+    blocks = [plant_system]
     unread_law_inputs: list[str] = []
     used = set(ctl.rate_blend) | ({ctl.attitude_sensor} if ctl.attitude_sensor else set())
     hold = 0.5 / ctl.sample_rate if (options.sampling and ctl.sample_rate) else 0.0
     delay = float(ctl.delay + hold)
     for ch in channels:
         ch_gains = gains if ch == axis else gains_at(ctl, ch, t=time_slice.t, outside="hold")
-        blocks.append(actuator(vehicle.actuator, channel=ch))
+        blocks.append(acts[ch])
         law = control_law(ctl, ch, t=time_slice.t, gains=ch_gains)
         blocks.append(law)
-        missing = [u for u in law.inputs if u not in plant.system.outputs]
-        if missing and ch_gains.ka:
+        missing = [u for u in law.inputs if u not in plant_system.outputs]
+        read = [u for u in missing if _input_gain(u, ctl, ch_gains) != 0.0]
+        if read:
+            why = (
+                f" (removed: the {vehicle.actuator.model} actuator gives no δ̈, and these "
+                "outputs feed through from it because the engines carry mass; use a second- or "
+                "higher-order actuator, or massless engines)"
+                if set(read) & set(no_output)
+                else ""
+            )
             raise ModelError(
-                f"tvc_loop: the {ch} law reads {missing}, which the plant does not output"
+                f"tvc_loop: the {ch} law reads {read}, which the plant does not output{why}"
             )
         unread_law_inputs.extend(missing)  # only unused channels (accelerometer in roll, gain 0)
-        if ctl.accelerometer and ch_gains.ka:
+        if ctl.accelerometer and (ch_gains.ka or ch_gains.kv):
             used.add(ctl.accelerometer)
+        if ctl.navigation and (ch_gains.kpos or ch_gains.kvel):
+            used.add(ctl.navigation)
         element = ExactDelay(tau=delay, input=f"cmd.{ch}", output=f"cmd.{ch}")
         # the delays of the channels closed around the broken one sit inside L: Padé there
         blocks.append(element if ch == axis else element.pade(_CLOSED_CHANNEL_PADE_ORDER))
@@ -174,16 +192,16 @@ def tvc_loop(
         for sensor in vehicle.sensors:
             if sensor.name in used and sensor.bandwidth is not None:
                 for ch in channels:
-                    if sensor_signal(sensor, ch) in plant.system.outputs:
+                    if sensor_signal(sensor, ch) in plant_system.outputs:
                         blocks.append(sensor_dynamics(sensor, axis=ch))
     model = f"transport {ctl.delay * 1e3:.1f} ms" + (
         f" + ZOH T/2 = {hold * 1e3:.1f} ms at {ctl.sample_rate:g} Hz" if hold else ""
     )
     command = f"cmd.{axis}"
-    zero = [name for name in plant.system.inputs if name.startswith("wind.")]
+    zero = [name for name in plant_system.inputs if name.startswith("wind.")]
     unused = [
         u
-        for u in plant.system.inputs
+        for u in plant_system.inputs
         if u.startswith("tvc.") and not any(u.startswith(f"tvc.{ch}.") for ch in channels)
     ]
     zero += unused + unread_law_inputs
@@ -203,6 +221,37 @@ def tvc_loop(
         gains=gains,
         delay_model=model,
     )
+
+
+def _fold_for_actuators(
+    system: LinearSystem, acts: dict[str, LinearSystem]
+) -> tuple[LinearSystem, tuple[str, ...]]:
+    """Fold the plant's δ̈ / δ̇ inputs that an actuator does not supply (ideal, first order)."""
+    pairs = []
+    for ch, act in acts.items():
+        base = f"tvc.{ch}.delta"
+        for deriv, lower in ((f"{base}_ddot", f"{base}_dot"), (f"{base}_dot", base)):
+            if deriv in system.inputs and deriv not in act.outputs:
+                pairs.append((deriv, lower))
+    if not pairs:
+        return system, ()
+    return fold_derivative_inputs(system, pairs)
+
+
+def _input_gain(signal: str, ctl, gains: AxisGains) -> float:
+    """The gain (fixed part) with which the law reads ``signal``; 1 for rates and attitudes."""
+    quantity = signal.rsplit(".", 1)[-1]
+    if quantity == "accel":
+        return abs(gains.ka) + abs(gains.kv)
+    if quantity == "position":
+        return abs(gains.kpos)
+    if quantity == "velocity":
+        return abs(gains.kvel)
+    if quantity == "rate":
+        return abs(gains.kd)
+    if quantity == "attitude":
+        return abs(gains.kp) + abs(gains.ki)
+    return 1.0
 
 
 def drop_unread_states(sys: LinearSystem) -> LinearSystem:

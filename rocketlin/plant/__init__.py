@@ -8,6 +8,7 @@ or pendulum slosh — in planar pitch, planar yaw or coupled three-axis form, an
 """
 
 from .builder import build_plant, build_plants
+from .derivative_inputs import fold_derivative_inputs
 from .mixing import MIXING_AXES, engine_mixing, steering_engines, with_axis_inputs
 from .model import MassMatrixWarning, PlantModel
 from .options import EngineFormulation, Plane, PlantOptions, SloshFormulation
@@ -16,6 +17,7 @@ from .reduction import Reduction, residualize_modes, truncate_modes
 __all__ = [
     "build_plant",
     "build_plants",
+    "fold_derivative_inputs",
     "PlantModel",
     "PlantOptions",
     "Plane",

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ModelError
 from ..vehicle.model import TimeSlice, Vehicle
 from .bodies import attached_bodies, axial_stiffness, body_part, elastic_terms, inertia_matrix
 from .forces import aero_terms, drag_stiffness, thrust_stiffness
@@ -80,6 +81,12 @@ def build_plant(
     """
     options = PlantOptions() if options is None else options
     ts = time_slice
+    if options.plane == "three_axis" and ts.mass.planar:
+        raise ModelError(
+            f"{vehicle.source}: slice {ts.name!r} gives planar mass properties only "
+            "(inertia_pitch / inertia_yaw, or the coefficient form): roll and three-axis models "
+            "need the full 3×3 inertia tensor [slices.mass] inertia"
+        )
     layout = make_layout(vehicle, ts, options)
     bodies = attached_bodies(vehicle, ts, layout)
     part = body_part(ts, bodies)

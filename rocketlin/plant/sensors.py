@@ -11,6 +11,9 @@ Jacobians ``J_u(p)``, ``J_r(p)`` (rigid plus mode shapes there):
   nominal acceleration ``a_x X̂`` has the component ``a_x Ω·(e_a × x̂)`` on the turned axis, so
   ``f = e_a · J_u q̈ + a_x (e_a × x̂) · J_r q`` — in the pitch plane
   ``z̈ + x_a θ̈ + Σ φ_i q̈_i − a_x (θ + Σ σ_i q_i)``. Gravity is not included;
+- navigation ``{sensor}.{a}.position`` = ``e_a · J_u q`` = z + x_n θ + Σ φ_i(x_n) q_i (m) and
+  ``{sensor}.{a}.velocity`` = ``e_a · J_u q̇`` (m/s): the lateral position and velocity of the
+  navigation point relative to the reference path (lateral planes only; drift feedback);
 - blended rate ``rate.{a}`` = Σ w_k ``{gyro_k}.{a}.rate`` with ``ControllerSpec.rate_blend``
   weights, which must sum to 1;
 - rigid attitude ``{a}.theta`` (θ, ψ or φ) and angle of attack ``{a}.alpha`` = θ − ż/V + α_w;
@@ -76,10 +79,15 @@ def plant_outputs(layout: Layout, vehicle: Vehicle, ts: TimeSlice) -> list[Outpu
                 rows.append(
                     _row(layout, f"{s.name}.{a}.accel", ca=e @ ju, cq=a_x * np.cross(e, X_HAT) @ jr)
                 )
+        elif s.kind == "navigation":
+            for a in lateral:
+                e = LATERAL[a]
+                rows.append(_row(layout, f"{s.name}.{a}.position", cq=e @ ju))
+                rows.append(_row(layout, f"{s.name}.{a}.velocity", cv=e @ ju))
         else:
             raise ModelError(
                 f"{vehicle.source}: sensor {s.name!r} has kind {s.kind!r}; expected "
-                "'rate_gyro', 'attitude' or 'accelerometer'"
+                "'rate_gyro', 'attitude', 'accelerometer' or 'navigation'"
             )
     blend = dict(vehicle.controller.rate_blend)
     if blend:

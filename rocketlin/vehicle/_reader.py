@@ -1,12 +1,18 @@
 """A checked view of one TOML table: typed getters that convert to SI and name the key path.
 
 Every getter records the key it read, so :meth:`TableReader.finish` can reject unknown keys
-(typos such as ``cg_ofset`` are errors, not silently ignored data). Messages have the form
+(typos such as ``cg_ofset`` are errors, not silently ignored data, and the message names the
+closest known key). Messages have the form
 ``<file>: <key.path>: expected <what> in <unit>, shape <shape>; got <value>``.
+
+A reader bound to a table of :mod:`rocketlin.vehicle.schema` takes the defaults of its keys from
+there (a getter called without ``default=``) and refuses to read a key the schema does not list,
+so the schema stays the one definition of the format.
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Iterable, Mapping
 from typing import Any
@@ -15,6 +21,7 @@ import numpy as np
 
 from ..errors import VehicleDataError
 from ..units import DIMENSIONS, UnitSystem
+from .schema import table_keys
 
 _MISSING = object()
 
@@ -41,9 +48,19 @@ class TableReader:
         File name for messages.
     units : UnitSystem
         Unit system the numbers are written in.
+    schema_path : str or None
+        The table's path in :data:`rocketlin.vehicle.schema.SCHEMA` (``'engines[]'``,
+        ``'stations.*'``); None for a table without an entry (its keys are free).
     """
 
-    def __init__(self, data: Any, path: str, source: str, units: UnitSystem) -> None:
+    def __init__(
+        self,
+        data: Any,
+        path: str,
+        source: str,
+        units: UnitSystem,
+        schema_path: str | None = None,
+    ) -> None:
         if not isinstance(data, Mapping):
             raise VehicleDataError(
                 f"{source}: {path or '<root>'}: expected a table, got {_describe(data)}"
@@ -52,6 +69,8 @@ class TableReader:
         self.path = path
         self.source = source
         self.units = units
+        self.schema_path = schema_path
+        self.schema = table_keys(schema_path) if schema_path is not None else None
         self._seen: set[str] = set()
 
     # --------------------------------------------------------------------------- helpers
@@ -63,19 +82,57 @@ class TableReader:
         """A VehicleDataError for ``key`` with file and key path."""
         return VehicleDataError(f"{self.source}: {self.key_path(key)}: {message}")
 
+    def _child(self, suffix: str) -> str | None:
+        if self.schema_path is None:
+            return None
+        return f"{self.schema_path}{suffix}" if self.schema_path else suffix.lstrip(".")
+
+    def _declared(self, key: str) -> None:
+        if self.schema is not None and key not in self.schema:
+            raise RuntimeError(  # a loader bug, not a data error
+                f"vehicle schema table {self.schema_path!r} does not declare key {key!r}"
+            )
+
     def has(self, key: str) -> bool:
         """True when ``key`` is present (marks it as known)."""
+        self._declared(key)
         self._seen.add(key)
         return key in self.data
 
     def raw(self, key: str, default: Any = _MISSING) -> Any:
-        """The raw value of ``key`` (required unless a default is given)."""
+        """The raw value of ``key`` (required unless a default is given or the schema has one)."""
+        self._declared(key)
         self._seen.add(key)
         if key in self.data:
             return self.data[key]
+        if self.schema is not None and self.schema[key].constant_default:
+            spec = self.schema[key]
+            if default is _MISSING:
+                default = spec.default
+            elif default != spec.default:
+                raise RuntimeError(  # the default is defined in the schema only
+                    f"loader default {default!r} of {self.schema_path}.{key} differs from the "
+                    f"schema's {spec.default!r}"
+                )
         if default is _MISSING:
-            raise self.error(key, "required key is missing")
+            near = self._near_misses(key)
+            hint = f"; the table has {near}, a misspelling?" if near else ""
+            raise self.error(key, f"required key is missing{hint}")
         return default
+
+    def default(self, key: str) -> Any:
+        """The schema's constant default of ``key`` (``_MISSING`` when there is none)."""
+        self._declared(key)
+        spec = self.schema.get(key) if self.schema is not None else None
+        return spec.default if spec is not None and spec.constant_default else _MISSING
+
+    def _known(self) -> list[str]:
+        return sorted(set(self.schema or ()) | self._seen)
+
+    def _near_misses(self, key: str) -> list[str]:
+        known = set(self._known())
+        unknown = [k for k in self.data if k not in known and isinstance(k, str)]
+        return difflib.get_close_matches(key, unknown, n=3, cutoff=0.6)
 
     def _unit(self, dim: str) -> str:
         return self.units.unit_name(DIMENSIONS[dim])
@@ -88,7 +145,9 @@ class TableReader:
             return None
         if not isinstance(value, Mapping):
             raise self.error(key, f"expected a table, got {_describe(value)}")
-        return TableReader(value, self.key_path(key), self.source, self.units)
+        return TableReader(
+            value, self.key_path(key), self.source, self.units, self._child(f".{key}")
+        )
 
     def tables(self, key: str, *, required: bool = True) -> list[TableReader]:
         """Array of tables ``key`` (``[[key]]``) as readers."""
@@ -97,8 +156,9 @@ class TableReader:
             raise self.error(
                 key, f"expected an array of tables ([[{key}]]), got {_describe(value)}"
             )
+        child = self._child(f".{key}[]")
         return [
-            TableReader(v, f"{self.key_path(key)}[{i}]", self.source, self.units)
+            TableReader(v, f"{self.key_path(key)}[{i}]", self.source, self.units, child)
             for i, v in enumerate(value)
         ]
 
@@ -108,8 +168,13 @@ class TableReader:
         if outer is None:
             return {}
         out = {}
+        child = outer._child(".*")
         for name in outer.data:
-            out[name] = outer.table(name)
+            outer._seen.add(name)
+            value = outer.data[name]
+            if not isinstance(value, Mapping):
+                raise outer.error(name, f"expected a table, got {_describe(value)}")
+            out[name] = TableReader(value, outer.key_path(name), self.source, self.units, child)
         return out
 
     def string(
@@ -200,9 +265,14 @@ class TableReader:
         """Raise for keys that no getter asked for (unknown or misspelt keys)."""
         unknown = [k for k in self.data if k not in self._seen]
         if unknown:
+            known = self._known()
+            hints = []
+            for k in unknown:
+                close = difflib.get_close_matches(str(k), known, n=1, cutoff=0.6)
+                hints.append(f"{k!r} (did you mean {close[0]!r}?)" if close else repr(k))
             raise VehicleDataError(
-                f"{self.source}: {self.path or '<root>'}: unknown key(s) {unknown}; "
-                f"known keys here are {sorted(self._seen)} (see vehicles/README.md)"
+                f"{self.source}: {self.path or '<root>'}: unknown key(s) {', '.join(hints)}; "
+                f"known keys here are {known} (see vehicles/README.md)"
             )
 
 

@@ -29,6 +29,7 @@ from ..units import unit_system
 from ._reader import TableReader
 from .modefiles import MODE_FORMATS, read_mode_file, to_mode_set
 from .model import (
+    ACTUATOR_MODELS,
     ActuatorSpec,
     Aero,
     AxisGains,
@@ -46,11 +47,23 @@ from .model import (
     Station,
     TimeSlice,
     Vehicle,
+    rigid_modes,
 )
 
 __all__ = ["load_vehicle", "vehicle_from_dict"]
 
 AXES = ("pitch", "yaw", "roll")
+
+_GAIN_DIMS = {
+    "kp": "dimensionless",
+    "kd": "time",
+    "ki": "frequency",
+    "ka": "gain_per_acceleration",
+    "kv": "gain_per_velocity",
+    "kpos": "gain_per_length",
+    "kvel": "gain_per_velocity",
+}
+"""Gains of :class:`AxisGains` and their dimensions (fixed gains and schedules alike)."""
 
 _HYDRAULIC_DIMS = {
     "servo_bandwidth": "frequency",
@@ -69,6 +82,24 @@ _FILTER_PARAMS = {
     "leadlag": {"omega_zero": "frequency", "omega_pole": "frequency"},
     "tf": {"num": "list", "den": "list"},
 }
+
+
+def _planar_mass(mass: float, cg: np.ndarray, i_yy: float, i_zz: float) -> MassProperties:
+    """Mass properties from the pitch and yaw inertias only (see :class:`MassProperties`)."""
+    return MassProperties(
+        mass=mass, cg=cg, inertia=np.diag([i_yy + i_zz, i_yy, i_zz]), planar=True
+    )
+
+
+def _gain_used(spec: ControllerSpec, names: tuple[str, ...]) -> list[str]:
+    """``'{axis}.{gain}'`` for every gain in ``names`` that is non-zero, fixed or scheduled."""
+    out = [
+        f"{axis}.{k}" for axis, g in spec.axes.items() for k in names if getattr(g, k) != 0.0
+    ]
+    if spec.schedule is not None:
+        for axis, table in spec.schedule.gains.items():
+            out += [f"schedule.{axis}.{k}" for k in names if k in table and np.any(table[k])]
+    return out
 
 
 def load_vehicle(path: str | Path) -> Vehicle:
@@ -123,7 +154,7 @@ class _Loader:
                 f"{source}: units.system: required key is missing; expected one of 'SI', 'in-slinch-s', 'ft-slug-s'"
             )
         self.units = unit_system(name, where=f"{source}: units.system")
-        self.root = TableReader(data, "", source, self.units)
+        self.root = TableReader(data, "", source, self.units, schema_path="")
 
     # ------------------------------------------------------------------------------ top level
     def vehicle(self) -> Vehicle:
@@ -148,7 +179,7 @@ class _Loader:
             includes_engines=fem.boolean("includes_engines"),
         )
         self.default_damping = fem.number(
-            "default_damping", "dimensionless", default=0.005, nonnegative=True, below=1.0
+            "default_damping", "dimensionless", nonnegative=True, below=1.0
         )
         fem.finish()
         self.fem_body = fem_body
@@ -167,6 +198,7 @@ class _Loader:
         self.sensors = {s.name: s for s in sensors}
         actuator = self._actuator(root.table("actuator", required=False))
         controller = self._controller(root.table("controller", required=False))
+        self._check_actuator(actuator, controller, engines)
         criteria = self._criteria(root.table("criteria", required=False))
         slices = tuple(self._slice(t) for t in root.tables("slices"))
         if not slices:
@@ -242,13 +274,11 @@ class _Loader:
             name=tab.string("name"),
             station=station,
             position=pos,
-            mass=tab.number("mass", "mass", positive=True),
+            mass=tab.number("mass", "mass", nonnegative=True),
             cg_offset=tab.number("cg_offset", "length", nonnegative=True),
             inertia_gimbal=tab.number("inertia_gimbal", "inertia", nonnegative=True),
-            gimballed=tab.boolean("gimballed", default=True),
-            max_deflection=tab.number(
-                "max_deflection", "angle", default=np.deg2rad(8.0), positive=True
-            ),
+            gimballed=tab.boolean("gimballed"),
+            max_deflection=tab.number("max_deflection", "angle", positive=True),
         )
         if engine.inertia_gimbal < engine.mass * engine.cg_offset**2 * (1 - 1e-9):
             raise tab.error(
@@ -265,8 +295,8 @@ class _Loader:
             name=tab.string("name"),
             station=station,
             position=pos,
-            model=tab.string("model", choices=("spring", "pendulum"), default="spring"),
-            propellant=tab.string("propellant", default=""),
+            model=tab.string("model", choices=("spring", "pendulum")),
+            propellant=tab.string("propellant"),
         )
         tab.finish()
         return tank
@@ -275,27 +305,31 @@ class _Loader:
         station, pos = self._station_ref(tab)
         sensor = Sensor(
             name=tab.string("name"),
-            kind=tab.string("kind", choices=("rate_gyro", "attitude", "accelerometer")),
+            kind=tab.string(
+                "kind", choices=("rate_gyro", "attitude", "accelerometer", "navigation")
+            ),
             station=station,
             position=pos,
             bandwidth=tab.number("bandwidth", "frequency", default=None, positive=True),
-            damping=tab.number("damping", "dimensionless", default=0.7, positive=True),
+            damping=tab.number("damping", "dimensionless", positive=True),
         )
+        if sensor.kind == "navigation" and sensor.bandwidth is not None:
+            raise tab.error(
+                "bandwidth",
+                "a navigation sensor is the navigation solution's position and velocity, "
+                "without instrument dynamics; remove bandwidth",
+            )
         tab.finish()
         return sensor
 
     def _actuator(self, tab: TableReader | None) -> ActuatorSpec:
         if tab is None:
             return ActuatorSpec()
-        model = tab.string(
-            "model",
-            choices=("first_order", "second_order", "third_order", "hydraulic"),
-            default="second_order",
-        )
+        model = tab.string("model", choices=ACTUATOR_MODELS)
         spec_kwargs: dict[str, Any] = {
             "model": model,
-            "bandwidth": tab.number("bandwidth", "frequency", default=60.0, positive=True),
-            "damping": tab.number("damping", "dimensionless", default=0.6, positive=True),
+            "bandwidth": tab.number("bandwidth", "frequency", positive=True),
+            "damping": tab.number("damping", "dimensionless", positive=True),
             "pole": tab.number("pole", "frequency", default=None, positive=True),
             "rate_limit": tab.number("rate_limit", "frequency", default=None, positive=True),
             "position_limit": tab.number("position_limit", "angle", default=None, positive=True),
@@ -317,14 +351,34 @@ class _Loader:
         return ActuatorSpec(hydraulic=hydraulic, **spec_kwargs)
 
     def _gains(self, tab: TableReader) -> AxisGains:
-        gains = AxisGains(
-            kp=tab.number("kp", "dimensionless", default=0.0),
-            kd=tab.number("kd", "time", default=0.0),
-            ki=tab.number("ki", "frequency", default=0.0),
-            ka=tab.number("ka", "dimensionless", default=0.0) / self.units.length_m,
-        )
+        gains = AxisGains(**{k: tab.number(k, dim) for k, dim in _GAIN_DIMS.items()})
         tab.finish()
         return gains
+
+    def _check_actuator(
+        self, actuator: ActuatorSpec, controller: ControllerSpec, engines: tuple[Engine, ...]
+    ) -> None:
+        """Actuator models that cannot drive the plant the engines make: an error at load."""
+        heavy = [e.name for e in engines if e.gimballed and (e.mass > 0 or e.inertia_gimbal > 0)]
+        if not heavy:
+            return
+        where = f"{self.source}: actuator.model"
+        if actuator.model == "ideal":
+            raise VehicleDataError(
+                f"{where}: an ideal actuator (δ = command) cannot drive engines with inertia "
+                f"{heavy}: their tail-wags-dog reaction needs δ̇ and δ̈, which an ideal actuator "
+                "makes infinite (an improper loop). Give those engines mass = 0 and "
+                "inertia_gimbal = 0 (no tail-wags-dog), or use a first- or second-order actuator"
+            )
+        if actuator.model == "first_order" and controller.accelerometer is not None:
+            uses = _gain_used(controller, ("ka", "kv"))
+            if uses:
+                raise VehicleDataError(
+                    f"{where}: a first-order actuator gives no δ̈, and the accelerometer "
+                    f"{controller.accelerometer!r} read by {uses} feels the engines' inertial "
+                    f"reaction S_e·δ̈ (engines {heavy}): the loop would be improper. Use a "
+                    "second- or higher-order actuator, or massless engines"
+                )
 
     def _controller(self, tab: TableReader | None) -> ControllerSpec:
         if tab is None:
@@ -343,12 +397,15 @@ class _Loader:
             raise tab.error(
                 "rate_blend", f"gyro blending weights must sum to 1, got {sum(blend.values()):.12g}"
             )
-        attitude = tab.string("attitude_sensor", default="")
+        attitude = tab.string("attitude_sensor")
         if attitude:
             self._check_sensor(tab, "attitude_sensor", attitude, "attitude")
         accel = tab.string("accelerometer", default=None)
         if accel is not None:
             self._check_sensor(tab, "accelerometer", accel, "accelerometer")
+        nav = tab.string("navigation", default=None)
+        if nav is not None:
+            self._check_sensor(tab, "navigation", nav, "navigation")
         filters = tuple(self._filter(f) for f in tab.tables("filters", required=False))
         mixing = None
         if tab.has("mixing"):
@@ -360,8 +417,9 @@ class _Loader:
             rate_blend=blend,
             attitude_sensor=attitude,
             accelerometer=accel,
+            navigation=nav,
             filters=filters,
-            delay=tab.number("delay", "time", default=0.0, nonnegative=True),
+            delay=tab.number("delay", "time", nonnegative=True),
             sample_rate=tab.number("sample_rate", "frequency", default=None, positive=True),
             schedule=schedule,
             mixing=mixing,
@@ -396,10 +454,8 @@ class _Loader:
         spec = FilterSpec(
             kind=kind,
             params=params,
-            path=tab.string(
-                "path", choices=("rate", "attitude", "command", "accel"), default="command"
-            ),
-            name=tab.string("name", default=""),
+            path=tab.string("path", choices=("rate", "attitude", "command", "accel")),
+            name=tab.string("name"),
         )
         tab.finish()
         return spec
@@ -410,8 +466,8 @@ class _Loader:
         times = tab.array("times", "time", shape=(None,))
         if times.size < 2 or np.any(np.diff(times) <= 0):
             raise tab.error("times", "expected at least two strictly increasing times in s")
-        interpolation = tab.string("interpolation", choices=("linear", "pchip"), default="linear")
-        dims = {"kp": "dimensionless", "kd": "time", "ki": "frequency", "ka": "dimensionless"}
+        interpolation = tab.string("interpolation", choices=("linear", "pchip"))
+        dims = _GAIN_DIMS
         gains = {}
         for axis in AXES:
             sub = tab.table(axis, required=False)
@@ -421,8 +477,7 @@ class _Loader:
             for key in list(sub.data):
                 if key not in dims:
                     raise sub.error(key, f"unknown gain; known: {sorted(dims)}")
-                values = sub.array(key, dims[key], shape=(times.size,))
-                gains[axis][key] = values / self.units.length_m if key == "ka" else values
+                gains[axis][key] = sub.array(key, dims[key], shape=(times.size,))
             sub.finish()
         tab.finish()
         return GainSchedule(times=times, gains=gains, interpolation=interpolation)
@@ -431,46 +486,77 @@ class _Loader:
         if tab is None:
             return Criteria()
         kwargs = {}
-        for field_name, default in Criteria().__dict__.items():
+        for field_name in Criteria().__dict__:
             dim = "time" if field_name.endswith("_s") else "dimensionless"
-            kwargs[field_name] = tab.number(field_name, dim, default=default, nonnegative=True)
+            kwargs[field_name] = tab.number(field_name, dim, nonnegative=True)
         tab.finish()
         return Criteria(**kwargs)
 
     # ------------------------------------------------------------------------------ slices
     def _slice(self, tab: TableReader) -> TimeSlice:
         t = tab.number("t", "time", nonnegative=True)
-        mass = self._mass(tab.table("mass"))
-        thrust = tab.mapping_of_numbers("thrust", "force", nonnegative=True)
-        for name in thrust:
-            if name not in self.engines:
-                raise tab.error(
-                    f"thrust.{name}",
-                    f"no engine called {name!r}; declared engines: {sorted(self.engines)}",
-                )
-        if not thrust:
-            raise tab.error("thrust", "expected the thrust of at least one engine, in force units")
-        drag = tab.number("drag", "force", default=0.0)
         qbar = tab.number("qbar", "pressure", nonnegative=True)
         velocity = tab.number("velocity", "velocity", nonnegative=True)
+        coef_tab = tab.table("coefficients", required=False)
+        coef_modes: list[TableReader] = []
+        coefficients: dict[str, float] = {}
+        if coef_tab is not None:
+            both = [k for k in ("mass", "aero", "thrust", "drag") if tab.has(k)]
+            if both:
+                raise tab.error(
+                    "coefficients",
+                    f"a slice is given either in coefficient form or in physical form; "
+                    f"remove {both} or [slices.coefficients]",
+                )
+            mass, thrust, drag, aero, coefficients = self._coefficients(coef_tab)
+            coef_modes = coef_tab.tables("modes", required=False)
+            coef_tab.finish()
+        else:
+            mass = self._mass(tab.table("mass"))
+            thrust = tab.mapping_of_numbers("thrust", "force", nonnegative=True)
+            for name in thrust:
+                if name not in self.engines:
+                    raise tab.error(
+                        f"thrust.{name}",
+                        f"no engine called {name!r}; declared engines: {sorted(self.engines)}",
+                    )
+            if not thrust:
+                raise tab.error(
+                    "thrust", "expected the thrust of at least one engine, in force units"
+                )
+            drag = tab.number("drag", "force")
+            aero = None
         accel = (sum(thrust.values()) - drag) / mass.mass
         if not accel > 0:
             raise tab.error(
-                "thrust",
+                "thrust" if coef_tab is None else "coefficients.a_x",
                 f"axial acceleration (F − D)/m = {accel:.4g} m/s² must be positive for slosh and follower-thrust models",
             )
-        aero = self._aero(tab.table("aero"), qbar)
+        if aero is None:
+            aero = self._aero(tab.table("aero"), qbar)
         if qbar > 0 and aero.n_alpha != 0 and velocity <= 0:
             raise tab.error("velocity", "expected a positive airspeed where q̄ > 0")
         slosh = tuple(
             self._slosh(name, sub, accel)
             for name, sub in tab.subtables("slosh", required=False).items()
         )
-        label = tab.string("label", default="")
+        label = tab.string("label")
         used_stations = {self.engines[e].station for e in thrust}
         used_stations |= {self.tanks[s.tank].station for s in slosh}
         used_stations |= {s.station for s in self.sensors.values()}
-        modes = self._modes(tab.table("modes"), sorted(used_stations))
+        modes_tab = tab.table("modes", required=False)
+        if modes_tab is not None and coef_modes:
+            raise tab.error(
+                "modes",
+                "give the bending modes either as [[slices.coefficients.modes]] or as a "
+                "[slices.modes] mode file, not both",
+            )
+        if modes_tab is not None:
+            modes = self._modes(modes_tab, sorted(used_stations))
+        elif coef_modes:
+            modes = self._coefficient_modes(coef_modes, sorted(used_stations), thrust, tab.path)
+        else:
+            modes = rigid_modes(self.fem_body, f"{self.source}: {tab.path}: rigid (no modes)")
         both = sorted(set(modes.hydroelastic) & {s.tank for s in slosh})
         if both:
             raise tab.error(
@@ -494,11 +580,22 @@ class _Loader:
             slosh=slosh,
             modes=modes,
             label=label,
+            form="coefficients" if coef_tab is not None else "physical",
+            coefficients=coefficients,
         )
 
     def _mass(self, tab: TableReader) -> MassProperties:
         mass = tab.number("mass", "mass", positive=True)
         cg = self.frame.to_body(tab.array("cg", "length", shape=(3,)))
+        if tab.has("inertia_pitch") or tab.has("inertia_yaw"):
+            if tab.has("inertia"):
+                raise tab.error(
+                    "inertia", "give either the 3×3 inertia or inertia_pitch (planar), not both"
+                )
+            i_yy = tab.number("inertia_pitch", "inertia", positive=True)
+            i_zz = tab.number("inertia_yaw", "inertia", default=i_yy, positive=True)
+            tab.finish()
+            return _planar_mass(mass, cg, i_yy, i_zz)
         inertia_file = tab.array("inertia", "inertia", shape=(3, 3))
         if not np.allclose(
             inertia_file, inertia_file.T, rtol=1e-9, atol=1e-12 * np.abs(inertia_file).max()
@@ -518,6 +615,125 @@ class _Loader:
         tab.finish()
         return MassProperties(mass=mass, cg=cg, inertia=self.frame.tensor_to_body(inertia_file))
 
+    def _coefficients(self, tab: TableReader):
+        """Physical slice data equivalent to the coefficient form (module docstring)."""
+        mass = tab.number("mass", "mass", positive=True)
+        mu_alpha = tab.number("mu_alpha", "frequency_squared")
+        mu_c = tab.number("mu_c", "frequency_squared", positive=True)
+        z_alpha = tab.number("z_alpha", "acceleration", nonnegative=True)
+        z_c = tab.number("z_c", "acceleration", positive=True)
+        a_x = tab.number("a_x", "acceleration", positive=True)
+        l_c = tab.number("l_c", "length", positive=True)
+        steering = [e for e in self.engines.values() if e.gimballed]
+        if not steering:
+            raise tab.error("z_c", "the coefficient form needs at least one gimballed engine")
+        xs = {float(e.position[0]) for e in steering}
+        if max(xs) - min(xs) > 1e-9 * max(1.0, max(abs(x) for x in xs)):
+            raise tab.error(
+                "l_c",
+                f"the coefficient form needs the gimballed engines {[e.name for e in steering]} "
+                "at one axial station (l_c is measured from it); give the slice in physical form",
+            )
+        t_c = mass * z_c
+        n_alpha = mass * z_alpha
+        inertia = t_c * l_c / mu_c
+        if n_alpha == 0.0 and mu_alpha != 0.0:
+            raise tab.error("mu_alpha", "μ_α ≠ 0 needs a normal force: z_alpha > 0")
+        l_alpha = mu_alpha * inertia / n_alpha if n_alpha else 0.0
+        x_cg = float(steering[0].position[0]) + l_c
+        mass_props = _planar_mass(mass, np.array([x_cg, 0.0, 0.0]), inertia, inertia)
+        thrust = {e.name: t_c / len(steering) for e in steering}
+        drag = t_c - mass * a_x
+        aero = Aero(n_alpha=n_alpha, x_cp=x_cg + l_alpha, n_beta=n_alpha)
+        given = {
+            "mass": mass,
+            "mu_alpha": mu_alpha,
+            "mu_c": mu_c,
+            "z_alpha": z_alpha,
+            "z_c": z_c,
+            "a_x": a_x,
+            "l_c": l_c,
+        }
+        return mass_props, thrust, drag, aero, given
+
+    def _coefficient_modes(
+        self, tabs: list[TableReader], needed: list[str], thrust: dict, where: str
+    ) -> ModeSet:
+        """Planar modes in coefficient form → mass-normalised 6-DOF shapes, pitch and yaw."""
+        sign = float(self.frame.rotation[0, 0])
+        freqs, damps, labels, columns = [], [], [], []
+        stations = sorted({name for t in tabs for name in (t.data.get("stations") or {})})
+        missing = [s for s in needed if s not in stations]
+        if missing:
+            raise VehicleDataError(
+                f"{self.source}: {where}.coefficients.modes: no shapes at station(s) {missing} "
+                "used by engines, tanks or sensors (give phi and sigma there in every mode)"
+            )
+        gimbal = self.engines[next(iter(thrust))].station
+        t_c = float(sum(thrust.values()))
+        for tab in tabs:
+            label = tab.string("label")
+            if tab.has("omega") == tab.has("frequency_hz"):
+                raise tab.error("omega", "give exactly one of omega (rad/s) or frequency_hz (Hz)")
+            if tab.has("omega"):
+                omega = tab.number("omega", "frequency", positive=True)
+            else:
+                omega = 2 * np.pi * tab.number("frequency_hz", "dimensionless", positive=True)
+            zeta = tab.number(
+                "damping", "dimensionless", default=self.default_damping, nonnegative=True,
+                below=1.0,
+            )
+            shapes = {}
+            for name, st in tab.subtables("stations").items():
+                if name not in self.stations:
+                    raise st.error("phi", f"station {name!r} is not declared in [stations]")
+                shapes[name] = (st.number("phi", "dimensionless"), st.number("sigma", "per_length"))
+                st.finish()
+            for s in needed:
+                if s not in shapes:
+                    raise tab.error(f"stations.{s}", "required: this station is used by the slice")
+            if tab.has("generalised_mass") == tab.has("thrust_force"):
+                raise tab.error(
+                    "generalised_mass",
+                    "give exactly one of generalised_mass (M) or thrust_force (T_c·φ(x_g)/M_i)",
+                )
+            if tab.has("generalised_mass"):
+                gen = tab.number("generalised_mass", "mass", positive=True)
+            else:
+                force = tab.number("thrust_force", "acceleration")
+                phi_g = shapes.get(gimbal, (0.0, 0.0))[0]
+                gen = t_c * phi_g / force if force else 0.0
+                if not gen > 0:
+                    raise tab.error(
+                        "thrust_force",
+                        f"T_c·φ(x_g)/thrust_force = {gen:.4g} kg must be a positive generalised "
+                        f"mass (φ at the gimbal station {gimbal!r} is {phi_g:g})",
+                    )
+            tab.finish()
+            root = np.sqrt(gen)
+            for plane in ("pitch", "yaw"):
+                col = np.zeros((len(stations), 6))
+                for i, name in enumerate(stations):
+                    phi, sigma = shapes.get(name, (0.0, 0.0))
+                    phi, sigma = phi / root, sign * sigma / root
+                    if plane == "pitch":
+                        col[i, 2], col[i, 4] = -phi, sigma  # φ_p = −t_z, σ_p = r_y
+                    else:
+                        col[i, 1], col[i, 5] = phi, sigma  # φ_y = t_y, σ_y = r_z
+                columns.append(col)
+                freqs.append(omega)
+                damps.append(zeta)
+                labels.append(f"{label}.{plane}")
+        return ModeSet(
+            frequencies=np.array(freqs),
+            damping=np.array(damps),
+            stations=tuple(stations),
+            shapes=np.stack(columns, axis=-1) if columns else np.zeros((len(stations), 6, 0)),
+            labels=tuple(labels),
+            body=self.fem_body,
+            source=f"{self.source}: {where}.coefficients.modes",
+        )
+
     def _aero(self, tab: TableReader, qbar: float) -> Aero:
         sign = self.frame.rotation[0, 0]
         x_cp = sign * tab.number("x_cp", "length")
@@ -527,12 +743,14 @@ class _Loader:
                     "n_alpha", "give either n_alpha or cn_alpha with ref_area, not both"
                 )
             n_alpha = tab.number("n_alpha", "force_per_angle", nonnegative=True)
-            n_beta = tab.number("n_beta", "force_per_angle", default=n_alpha, nonnegative=True)
+            n_beta = tab.number("n_beta", "force_per_angle", default=None, nonnegative=True)
+            n_beta = n_alpha if n_beta is None else n_beta
             aero = Aero(n_alpha=n_alpha, x_cp=x_cp, n_beta=n_beta)
         else:
             cn_alpha = tab.number("cn_alpha", "dimensionless", nonnegative=True)
             ref_area = tab.number("ref_area", "area", positive=True)
-            cn_beta = tab.number("cn_beta", "dimensionless", default=cn_alpha, nonnegative=True)
+            cn_beta = tab.number("cn_beta", "dimensionless", default=None, nonnegative=True)
+            cn_beta = cn_alpha if cn_beta is None else cn_beta
             aero = Aero(
                 n_alpha=qbar * ref_area * cn_alpha,
                 x_cp=x_cp,
@@ -575,9 +793,7 @@ class _Loader:
             mass=mass,
             position=position,
             frequency=float(omega),
-            damping=tab.number(
-                "damping", "dimensionless", default=0.005, nonnegative=True, below=1.0
-            ),
+            damping=tab.number("damping", "dimensionless", nonnegative=True, below=1.0),
             pendulum_length=float(length),
         )
         tab.finish()
@@ -612,7 +828,7 @@ class _Loader:
                     raise nodes_tab.error(name, f"station {name!r} is not declared in [stations]")
                 station_points[name] = node
         missing = [s for s in needed_stations if s not in station_points]
-        if missing:
+        if missing and raw.frequencies.size:
             where = "station_nodes" if fmt != "stations" else "file"
             raise tab.error(
                 where,
@@ -634,7 +850,7 @@ class _Loader:
                 damping = tab.array("damping", "dimensionless", shape=(None,))
             else:
                 damping = tab.number("damping", "dimensionless", nonnegative=True, below=1.0)
-        renormalise = tab.boolean("renormalise", default=False)
+        renormalise = tab.boolean("renormalise")
         labels = tab.raw("labels", None)
         if labels is not None and (
             not isinstance(labels, list) or not all(isinstance(x, str) for x in labels)

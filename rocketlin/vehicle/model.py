@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 
@@ -30,6 +30,7 @@ from ..errors import VehicleDataError
 from ..frames import Frame
 
 __all__ = [
+    "ACTUATOR_MODELS",
     "DOF_NAMES",
     "FEMBody",
     "Station",
@@ -46,6 +47,7 @@ __all__ = [
     "Aero",
     "SloshState",
     "ModeSet",
+    "rigid_modes",
     "TimeSlice",
     "Vehicle",
 ]
@@ -53,9 +55,11 @@ __all__ = [
 DOF_NAMES = ("tx", "ty", "tz", "rx", "ry", "rz")
 """Order of the 6 degrees of freedom in every mode-shape array."""
 
-SensorKind = Literal["rate_gyro", "attitude", "accelerometer"]
+SensorKind = Literal["rate_gyro", "attitude", "accelerometer", "navigation"]
 SloshModel = Literal["spring", "pendulum"]
-ActuatorModel = Literal["first_order", "second_order", "third_order", "hydraulic"]
+ActuatorModel = Literal["ideal", "first_order", "second_order", "third_order", "hydraulic"]
+ACTUATOR_MODELS: tuple[str, ...] = get_args(ActuatorModel)
+"""Every actuator model a vehicle file may name (``actuator.model``)."""
 FilterKind = Literal["lowpass2", "butterworth", "notch", "leadlag", "tf"]
 
 
@@ -163,8 +167,10 @@ class SloshTank:
 class Sensor:
     """A motion sensor at a station (noise-free; dynamics are blocks, see ``rocketlin.blocks``).
 
-    ``kind``: ``'rate_gyro'`` (angular rate), ``'attitude'`` (IMU attitude) or
-    ``'accelerometer'`` (lateral specific force). ``position`` (3,) m, body frame.
+    ``kind``: ``'rate_gyro'`` (angular rate), ``'attitude'`` (IMU attitude),
+    ``'accelerometer'`` (lateral specific force) or ``'navigation'`` (the navigation solution's
+    lateral position and velocity of the sensor point, for drift feedback). ``position`` (3,) m,
+    body frame.
     """
 
     name: str
@@ -184,7 +190,8 @@ class ActuatorSpec:
 
     Parameters
     ----------
-    model : {"first_order", "second_order", "third_order", "hydraulic"}
+    model : {"ideal", "first_order", "second_order", "third_order", "hydraulic"}
+        ``'ideal'``: δ = command (massless engines only: no tail-wags-dog).
     bandwidth : float
         ω_a, rad/s (first order: 1/τ; second order: natural frequency).
     damping : float
@@ -233,12 +240,38 @@ class FilterSpec:
 
 @dataclass(frozen=True)
 class AxisGains:
-    """Gains of one control axis: δ = −(kp·θ + kd·θ̇ + ki·∫θ + ka·a_lat), rad per rad (or per m/s²)."""
+    """Gains of one control axis (law in :mod:`rocketlin.blocks.control_law`), SI.
+
+    δ = −(kp·θ + kd·θ̇ + ki·∫θ dt + ka·a + kv·∫a dt + kpos·z_n + kvel·ż_n), with θ, θ̇ the
+    measured attitude and rate, a the accelerometer's lateral specific force and z_n, ż_n the
+    navigation's lateral position and velocity of its sensor point (pitch: along −z body, "up"
+    in the pitch plane; yaw: along +y).
+
+    Parameters
+    ----------
+    kp : float
+        rad/rad.
+    kd : float
+        rad/(rad/s), i.e. s.
+    ki : float
+        rad/(rad·s), i.e. 1/s.
+    ka : float
+        rad/(m/s²), load relief.
+    kv : float
+        rad/(m/s) on the integrated accelerometer signal (drift, Garner 1964).
+    kpos : float
+        rad/m on the navigation lateral position (drift feedback).
+    kvel : float
+        rad/(m/s) on the navigation lateral velocity (drift feedback).
+    """
 
     kp: float = 0.0
     kd: float = 0.0
     ki: float = 0.0
     ka: float = 0.0
+    kv: float = 0.0
+    kpos: float = 0.0
+    kvel: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -276,7 +309,9 @@ class ControllerSpec:
     attitude_sensor : str
         Name of the IMU (attitude) sensor.
     accelerometer : str or None
-        Name of the accelerometer used for load relief.
+        Name of the accelerometer used for load relief (ka) and its integral (kv).
+    navigation : str or None
+        Name of the navigation sensor whose lateral position and velocity feed kpos and kvel.
     filters : tuple of FilterSpec
     delay : float
         Transport delay of the loop, s.
@@ -292,6 +327,7 @@ class ControllerSpec:
     rate_blend: Mapping[str, float] = field(default_factory=dict)
     attitude_sensor: str = ""
     accelerometer: str | None = None
+    navigation: str | None = None
     filters: tuple[FilterSpec, ...] = ()
     delay: float = 0.0
     sample_rate: float | None = None
@@ -329,11 +365,18 @@ class Criteria:
 
 @dataclass(frozen=True)
 class MassProperties:
-    """Whole-vehicle mass properties. mass kg; cg (3,) m body frame; inertia (3,3) kg·m² about cg."""
+    """Whole-vehicle mass properties. mass kg; cg (3,) m body frame; inertia (3,3) kg·m² about cg.
+
+    ``planar`` marks data that give only the pitch and yaw moments of inertia (I_yy, I_zz):
+    the tensor is then ``diag(I_yy + I_zz, I_yy, I_zz)``, whose xx entry is a placeholder that
+    keeps it the tensor of a possible body (no planar build reads it), and roll or three-axis
+    models are refused (:func:`rocketlin.plant.build_plant`).
+    """
 
     mass: float
     cg: np.ndarray
     inertia: np.ndarray
+    planar: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "cg", frozen_array(self.cg))
@@ -503,6 +546,19 @@ class ModeSet:
         return frozen_mapping({k: tuple(v) for k, v in out.items()})
 
 
+def rigid_modes(body: FEMBody, source: str = "") -> ModeSet:
+    """An empty :class:`ModeSet` (no bending modes): the modes of a rigid-only slice."""
+    return ModeSet(
+        frequencies=np.zeros(0),
+        damping=np.zeros(0),
+        stations=(),
+        shapes=np.zeros((0, 6, 0)),
+        labels=(),
+        body=body,
+        source=source,
+    )
+
+
 @dataclass(frozen=True)
 class TimeSlice:
     """The vehicle frozen at one flight time.
@@ -525,8 +581,12 @@ class TimeSlice:
     aero : Aero
     slosh : tuple of SloshState
     modes : ModeSet
+        Bending modes (none for a rigid-only slice).
     label : str
         Name of the slice (e.g. ``'max-q'``).
+    form : {"physical", "coefficients"}
+        How the file gave the slice; ``coefficients`` holds the values given in coefficient form
+        (SI: ``mass`` kg, ``mu_alpha``/``mu_c`` 1/s², ``z_alpha``/``z_c``/``a_x`` m/s², ``l_c`` m).
     """
 
     t: float
@@ -540,10 +600,13 @@ class TimeSlice:
     slosh: tuple[SloshState, ...]
     modes: ModeSet
     label: str = ""
+    form: Literal["physical", "coefficients"] = "physical"
+    coefficients: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "thrust", frozen_mapping(self.thrust))
         object.__setattr__(self, "slosh", tuple(self.slosh))
+        object.__setattr__(self, "coefficients", frozen_mapping(self.coefficients))
 
     @property
     def total_thrust(self) -> float:

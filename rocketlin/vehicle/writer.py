@@ -1,7 +1,9 @@
 """Write a :class:`~rocketlin.vehicle.model.Vehicle` back to a TOML vehicle file.
 
 The inverse of :mod:`rocketlin.vehicle.loader`: SI body-frame values are converted to the chosen
-unit system and frame (``v_file = Rᵀ v_body``, ``I_file = Rᵀ I R``). Mode sets are written by
+unit system and frame (``v_file = Rᵀ v_body``, ``I_file = Rᵀ I R``). Every slice is written in
+physical form (a slice loaded from coefficients gets its equivalent mass properties, thrust and
+aerodynamics, and its modes as a mode file); rigid-only slices get no ``[slices.modes]``. Mode sets are written by
 :mod:`rocketlin.vehicle.modefiles`; :func:`vehicle_document` takes the ``[slices.modes]`` table of
 each slice from the caller so that any mode file format can be referenced.
 """
@@ -18,6 +20,7 @@ import tomli_w
 from ..frames import Frame
 from ..units import DIMENSIONS, unit_system
 from .modefiles import write_station_modes
+from .loader import _GAIN_DIMS
 from .model import TimeSlice, Vehicle
 
 __all__ = ["vehicle_document", "write_vehicle"]
@@ -98,7 +101,7 @@ def vehicle_document(
                 entry["bandwidth"] = s.bandwidth
             sensors.append(entry)
         doc["sensors"] = sensors
-    a = vehicle.actuator
+    a = vehicle.actuator  # always written, so the file states the actuator it is analysed with
     act: dict[str, Any] = {"model": a.model, "bandwidth": a.bandwidth, "damping": a.damping}
     for key in ("pole", "rate_limit", "position_limit"):
         if getattr(a, key) is not None:
@@ -119,13 +122,15 @@ def _controller_table(vehicle: Vehicle, us) -> dict[str, Any]:
     ctl = vehicle.controller
     out: dict[str, Any] = {}
     for axis, g in ctl.axes.items():
-        out[axis] = {"kp": g.kp, "kd": g.kd, "ki": g.ki, "ka": g.ka * us.length_m}
+        out[axis] = {k: _gain_to_file(k, getattr(g, k), us) for k in _GAIN_DIMS}
     if ctl.rate_blend:
         out["rate_blend"] = dict(ctl.rate_blend)
     if ctl.attitude_sensor:
         out["attitude_sensor"] = ctl.attitude_sensor
     if ctl.accelerometer:
         out["accelerometer"] = ctl.accelerometer
+    if ctl.navigation:
+        out["navigation"] = ctl.navigation
     out["delay"] = ctl.delay
     if ctl.sample_rate is not None:
         out["sample_rate"] = ctl.sample_rate
@@ -148,11 +153,14 @@ def _controller_table(vehicle: Vehicle, us) -> dict[str, Any]:
         }
         for axis, gains in ctl.schedule.gains.items():
             sched[axis] = {
-                k: (np.asarray(v) * (us.length_m if k == "ka" else 1.0)).tolist()
-                for k, v in gains.items()
+                k: [_gain_to_file(k, x, us) for x in np.asarray(v)] for k, v in gains.items()
             }
         out["schedule"] = sched
     return out
+
+
+def _gain_to_file(name: str, value: float, us) -> float:
+    return float(value) / us.factor(DIMENSIONS[_GAIN_DIMS[name]])
 
 
 def _plain(value: Any) -> Any:
@@ -178,11 +186,12 @@ def _slice_table(
         }
     )
     inertia = frame.tensor_from_body(s.mass.inertia)
-    table["mass"] = {
-        "mass": c(s.mass.mass, "mass"),
-        "cg": pos(s.mass.cg),
-        "inertia": [[c(v, "inertia") for v in row] for row in np.asarray(inertia)],
-    }
+    table["mass"] = {"mass": c(s.mass.mass, "mass"), "cg": pos(s.mass.cg)}
+    if s.mass.planar:
+        table["mass"]["inertia_pitch"] = c(s.mass.inertia[1, 1], "inertia")
+        table["mass"]["inertia_yaw"] = c(s.mass.inertia[2, 2], "inertia")
+    else:
+        table["mass"]["inertia"] = [[c(v, "inertia") for v in row] for row in np.asarray(inertia)]
     aero = {"x_cp": c(sign * s.aero.x_cp, "length")}
     if s.aero.cn_alpha is not None and s.aero.ref_area is not None:
         aero.update({"cn_alpha": s.aero.cn_alpha, "ref_area": c(s.aero.ref_area, "area")})
@@ -206,7 +215,8 @@ def _slice_table(
             }
             for st in s.slosh
         }
-    table["modes"] = modes
+    if modes:
+        table["modes"] = modes
     return table
 
 
@@ -227,6 +237,9 @@ def write_vehicle(
     mode_dir.mkdir(parents=True, exist_ok=True)
     tables = []
     for k, s in enumerate(vehicle.slices):
+        if s.modes.count == 0:
+            tables.append({})  # rigid-only slice: no [slices.modes]
+            continue
         mode_path = mode_dir / f"slice{k:02d}.toml"
         write_station_modes(mode_path, s.modes, units=unit_system(units), frame=frame)
         table: dict = {"file": str(mode_path.relative_to(path.parent)), "format": "stations"}

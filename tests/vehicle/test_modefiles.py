@@ -734,7 +734,8 @@ def test_missing_node_names_station_node_and_file(tmp_path, fmt):
         (TX, r"missing table \[modes\]"),
         (_toml(MASS), "exactly one of frequency_hz"),
         (_toml(OMEGA, "frequency_hz = [1.0]\n", MASS), "exactly one"),
-        (_toml("omega = []\n", MASS), "empty"),
+        # zero modes is a rigid-only delivery; shapes given for modes that do not exist are not
+        (_toml("omega = []\n", MASS), r"stations\.a\.tx must have shape \(n_modes=0,\)"),
         (_toml(OMEGA), "generalised_mass is required"),
         (_toml(OMEGA, "generalized_mass = 1.0\n"), "modes.generalized_mass"),
         (_toml("omega = [1.0, 2.0]\n", MASS), r"stations\.a\.tx must have shape \(n_modes=2,\)"),

@@ -100,9 +100,9 @@ class RawModeData:
         freq = frozen_array(self.frequencies)
         shapes = frozen_array(self.shapes)
         n = freq.shape[0] if freq.ndim == 1 else -1
-        if n < 1:
+        if n < 0:  # n_modes = 0 is a rigid-only delivery
             raise ModeDataError(
-                f"{self.source}: frequencies must have shape (n_modes,) with n_modes ≥ 1;"
+                f"{self.source}: frequencies must have shape (n_modes,) with n_modes ≥ 0;"
                 f" got {freq.shape}"
             )
         points = tuple(self.points)

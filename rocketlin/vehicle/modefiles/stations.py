@@ -81,18 +81,17 @@ def read_station_modes(path: str | os.PathLike) -> RawModeData:
     unit = "Hz" if fkey == "frequency_hz" else "rad/s"
     freq = _numbers(source, modes[fkey], f"modes.{fkey}", unit, None)
     n = freq.shape[0]
-    if n == 0:
-        raise ModeDataError(f"{source}: modes.{fkey} is empty; need at least one mode ({unit})")
+    # n == 0 is a rigid-only delivery: no generalised masses or stations are needed
     omega = 2.0 * math.pi * freq if fkey == "frequency_hz" else freq
 
-    if "generalised_mass" not in modes:
+    if "generalised_mass" not in modes and n > 0:
         raise ModeDataError(
             f"{source}: modes.generalised_mass is required (file mass unit, {n} values or one"
             " number; 1 for mass-normalised modes); it is never assumed"
         )
     mgen = _numbers(
         source,
-        modes["generalised_mass"],
+        modes.get("generalised_mass", []),
         "modes.generalised_mass",
         "file mass unit",
         n,
@@ -116,8 +115,8 @@ def read_station_modes(path: str | os.PathLike) -> RawModeData:
                 f"{source}: modes.labels must be {n} distinct non-empty strings; got {labels!r}"
             )
 
-    stations = _table(source, doc, "stations")
-    if not stations:
+    stations = _table(source, doc, "stations") if (n > 0 or "stations" in doc) else {}
+    if not stations and n > 0:
         raise ModeDataError(
             f"{source}: [stations] is empty; need at least one [stations.<name>] table"
         )
