@@ -166,7 +166,7 @@ class _Loader:
             )
         meta = root.table("metadata")
         name = meta.string("name")
-        description = meta.string("description", default="")
+        description = meta.string("description")
         meta.raw("author", None)
         meta.finish()
         units = root.table("units")
@@ -230,7 +230,26 @@ class _Loader:
             source=self.source,
             units=self.units.name,
             frame=self.frame,
+            notes=tuple(self._notes(root, actuator, engines, slices)),
         )
+
+    def _notes(self, root, actuator, engines, slices) -> list[str]:
+        notes = []
+        if "actuator" not in root.data:
+            notes.append(
+                f"no [actuator] table: the default {actuator.model} actuator is used "
+                f"(ω_a = {actuator.bandwidth:g} rad/s, ζ_a = {actuator.damping:g})"
+            )
+        for e in engines:
+            if e.gimballed and e.mass == 0 and e.inertia_gimbal == 0:
+                notes.append(f"engine {e.name!r} is massless: no tail-wags-dog")
+        rigid = [s.name for s in slices if s.modes.count == 0]
+        if rigid:
+            notes.append(f"rigid only (no bending modes): {rigid}")
+        planar = [s.name for s in slices if s.mass.planar]
+        if planar:
+            notes.append(f"planar inertia only (no roll or three-axis analysis): {planar}")
+        return notes
 
     def _frame(self, tab: TableReader | None, where: str) -> Frame:
         if tab is None:
@@ -245,8 +264,8 @@ class _Loader:
 
     def _position(self, tab: TableReader, key_x: str = "x") -> np.ndarray:
         x = tab.number(key_x, "length")
-        y = tab.number("y", "length", default=0.0)
-        z = tab.number("z", "length", default=0.0)
+        y = tab.number("y", "length")
+        z = tab.number("z", "length")
         return self.frame.to_body(np.array([x, y, z]))
 
     def _stations(self, root: TableReader) -> dict[str, Station]:

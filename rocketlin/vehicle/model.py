@@ -628,7 +628,9 @@ class TimeSlice:
 class Vehicle:
     """A launch vehicle: configuration plus its time slices (SI, body frame).
 
-    ``units`` and ``frame`` record how the source file was written (for writing it back).
+    ``units`` and ``frame`` record how the source file was written (for writing it back);
+    ``notes`` are the loader's remarks on defaults it applied and simplifications the data imply
+    (printed by ``rocketlin validate``; not part of equality).
     """
 
     name: str
@@ -645,6 +647,7 @@ class Vehicle:
     source: str = ""
     units: str = "SI"
     frame: Frame = field(default_factory=Frame)
+    notes: tuple[str, ...] = field(default=(), compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "stations", frozen_mapping(self.stations))

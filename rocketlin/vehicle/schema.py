@@ -32,9 +32,13 @@ REQUIRED: Any = _Required()
 
 @dataclass(frozen=True)
 class Derived:
-    """Default of an optional key that is not a constant: ``text`` says what the loader uses."""
+    """Default of an optional key that is not a constant: ``text`` says what the loader uses.
+
+    ``same_as`` names the sibling key whose value an absent key takes (``n_beta`` → ``n_alpha``).
+    """
 
     text: str
+    same_as: str | None = None
 
 
 @dataclass(frozen=True)
@@ -263,15 +267,15 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
             "3×3 tensor about the c.g. (off-diagonals −∫xy dm); or inertia_pitch",
         ),
         Key("inertia_pitch", "I", NONE, "planar-only: I_yy (no roll / three-axis analysis)"),
-        Key("inertia_yaw", "I", Derived("inertia_pitch"), "planar-only: I_zz"),
+        Key("inertia_yaw", "I", Derived("inertia_pitch", "inertia_pitch"), "planar-only: I_zz"),
     ),
     "slices[].aero": (
         Key("x_cp", "L", doc="centre-of-pressure station (file frame)"),
         Key("n_alpha", "F/rad", Derived("q̄·S·C_Nα"), "N_α directly, or cn_alpha + ref_area"),
-        Key("n_beta", "F/rad", Derived("n_alpha"), "yaw side-force slope"),
+        Key("n_beta", "F/rad", Derived("n_alpha", "n_alpha"), "yaw side-force slope"),
         Key("cn_alpha", "1/rad", NONE, "C_Nα (with ref_area)"),
         Key("ref_area", "L²", NONE, "S (with cn_alpha)"),
-        Key("cn_beta", "1/rad", Derived("cn_alpha"), "yaw C_Nβ"),
+        Key("cn_beta", "1/rad", Derived("cn_alpha", "cn_alpha"), "yaw C_Nβ"),
     ),
     "slices[].coefficients": (
         Key("mass", "M", doc="whole-vehicle mass m (scales the forces)"),

@@ -19,7 +19,11 @@ __all__ = ["SliceSummary", "slice_summary"]
 
 @dataclass(frozen=True)
 class SliceSummary:
-    """Summary of one slice. Units: s, kg, m, 1/s², Hz."""
+    """Summary of one slice. Units: s, kg, m, 1/s², N, Hz.
+
+    ``control_thrust`` T_c is the thrust of the gimballed engines firing at the slice,
+    ``total_thrust`` F that of every engine; ``form`` how the file gave the slice.
+    """
 
     t: float
     label: str
@@ -28,6 +32,10 @@ class SliceSummary:
     mu_alpha: float
     mu_c: float
     axial_acceleration: float
+    control_thrust: float
+    total_thrust: float
+    drag: float
+    form: str
     mode_frequencies_hz: tuple[float, ...]
     slosh_frequencies_hz: tuple[tuple[str, float], ...]
 
@@ -41,6 +49,10 @@ class SliceSummary:
             "mu_alpha": self.mu_alpha,
             "mu_c": self.mu_c,
             "axial_acceleration": self.axial_acceleration,
+            "control_thrust": self.control_thrust,
+            "total_thrust": self.total_thrust,
+            "drag": self.drag,
+            "form": self.form,
             "mode_frequencies_hz": list(self.mode_frequencies_hz),
             "slosh_frequencies_hz": dict(self.slosh_frequencies_hz),
         }
@@ -63,6 +75,10 @@ def slice_summary(vehicle: Vehicle, s: TimeSlice) -> SliceSummary:
         mu_alpha=float(mu_alpha),
         mu_c=float(moment / i_yy) if t_c else 0.0,
         axial_acceleration=float(s.axial_acceleration),
+        control_thrust=float(t_c),
+        total_thrust=float(s.total_thrust),
+        drag=float(s.drag),
+        form=s.form,
         mode_frequencies_hz=freqs,
         slosh_frequencies_hz=tuple((st.tank, st.frequency / (2 * np.pi)) for st in s.slosh),
     )

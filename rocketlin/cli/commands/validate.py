@@ -29,6 +29,15 @@ def run(args: argparse.Namespace) -> int:
         f"{len(vehicle.tanks)} slosh tanks, {len(vehicle.sensors)} sensors "
         f"(file in {vehicle.units}, x {vehicle.frame.x}; FEM body: {vehicle.fem_body.kind})\n"
     )
+    a = vehicle.actuator
+    out.write(
+        f"actuator: {a.model}"
+        + (f", ω_a {a.bandwidth:g} rad/s" if a.model != "ideal" else "")
+        + (f", ζ_a {a.damping:g}" if a.model in ("second_order", "third_order") else "")
+        + "\n"
+    )
+    for note in vehicle.notes:
+        out.write(f"note: {note}\n")
     header = (
         f"{'slice':>15} {'t [s]':>7} {'mass [t]':>9} {'x_cg [m]':>9} {'mu_a [1/s2]':>11} "
         f"{'mu_c [1/s2]':>11}  modes [Hz] / slosh [Hz]"
@@ -43,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
         out.write(
             f"{sm.label:>15} {sm.t:7.1f} {sm.mass / 1000:9.2f} {sm.x_cg:9.3f} {sm.mu_alpha:11.4f} "
             f"{sm.mu_c:11.4f}  {modes}\n{'':>68}slosh: {slosh}\n"
+            f"{'':>68}{sm.form} form; T_c {sm.control_thrust:.4g} N of F {sm.total_thrust:.4g} N,"
+            f" D {sm.drag:.4g} N\n"
         )
     out.write("valid\n")
     return EXIT_OK
