@@ -151,8 +151,8 @@ def loop_response(
     s = 1j * w
     att = g.kp + (g.ki / s if g.ki else 0.0)
     total = att * f["attitude"] * H[0] + g.kd * f["rate"] * H[1]
-    if g.ka:
-        total = total + g.ka * f["accel"] * H[2]
+    if g.ka or g.kv:
+        total = total + (g.ka + (g.kv / s if g.kv else 0.0)) * f["accel"] * H[2]
     total = total * f["command"]
     if delay and channels.delay:
         total = total * np.exp(-s * channels.delay)
@@ -160,10 +160,16 @@ def loop_response(
 
 
 def _check_gains(channels: LoopChannels, gains: AxisGains) -> None:
-    if gains.ka and "accel" not in channels.available:
+    if (gains.ka or gains.kv) and "accel" not in channels.available:
         raise ModelError(
-            f"{channels.vehicle} {channels.slice_name}: ka ≠ 0 needs channels built with"
+            f"{channels.vehicle} {channels.slice_name}: ka or kv ≠ 0 needs channels built with"
             " accelerometer=True"
+        )
+    if gains.kpos or gains.kvel:
+        raise ModelError(
+            f"{channels.vehicle} {channels.slice_name}: the design channels carry no navigation"
+            " (drift) signals; design with kpos = kvel = 0, or analyse the loop with"
+            " rocketlin.loops.tvc_loop, which includes them"
         )
 
 

@@ -877,6 +877,8 @@ class _Loader:
             raise tab.error("labels", f"expected a list of mode names (strings), got {labels!r}")
         hydro = tab.raw("hydroelastic", None)
         tab.finish()
+        if raw.frequencies.size == 0:  # a zero-mode delivery: the slice is rigid only
+            return rigid_modes(self.fem_body, f"{self.source}: {tab.path}: {rel} (no modes)")
         modes = to_mode_set(
             raw,
             units=units,
