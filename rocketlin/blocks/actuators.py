@@ -38,7 +38,11 @@ from .hydraulic import HydraulicParameters, hydraulic_actuator
 __all__ = [
     "ACTUATOR_MODELS",
     "ideal_actuator",
-    "first_order_actuator", "second_order_actuator", "third_order_actuator", "actuator"]
+    "first_order_actuator",
+    "second_order_actuator",
+    "third_order_actuator",
+    "actuator",
+]
 
 
 def _names(channel: str) -> tuple[str, str, str, str]:
@@ -173,6 +177,4 @@ def actuator(spec: ActuatorSpec, *, channel: str = "pitch") -> LinearSystem:
         params = dict(spec.hydraulic)
         params.setdefault("loop_gain", spec.bandwidth)
         return hydraulic_actuator(HydraulicParameters.from_mapping(params), channel=channel)
-    raise ModelError(
-        f"unknown actuator model {spec.model!r}; expected one of {ACTUATOR_MODELS}"
-    )
+    raise ModelError(f"unknown actuator model {spec.model!r}; expected one of {ACTUATOR_MODELS}")

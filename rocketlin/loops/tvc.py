@@ -9,9 +9,13 @@ Blocks (all named, wired by signal name, see :mod:`rocketlin.loops.connect`)::
 - plant: :func:`rocketlin.plant.build_plant` for the axis plane (prescribed engine motion by
   default; a hydraulic actuator selects the torque-driven formulation, as domain.md §5 requires
   when TWD, load resonance and bending are close);
-- actuator: :func:`rocketlin.blocks.actuator` from :attr:`Vehicle.actuator`;
+- actuator: :func:`rocketlin.blocks.actuator` from :attr:`Vehicle.actuator`; where it gives no
+  δ̈ (first order) or no δ̇ (ideal), the plant's derivative inputs are folded into the lower ones
+  by an exact change of state (:func:`rocketlin.plant.fold_derivative_inputs`);
 - sensors: :func:`rocketlin.blocks.sensor_dynamics` for each sensor the law uses;
-- control law: :func:`rocketlin.blocks.control_law` with gains scheduled at the slice time;
+- control law: :func:`rocketlin.blocks.control_law` with gains scheduled at the slice time,
+  including the drift feedback of the navigation sensor's lateral position and velocity
+  (kpos, kvel) and of the integrated accelerometer (kv);
 - transport delay ``controller.delay`` plus, for a sampled controller at rate f_s, the
   zero-order hold's average delay T/2 (T = 1/f_s). The hold's sinc magnitude droop is neglected:
   |sinc(ωT/2)| ≥ 0.99 (−0.09 dB) for ωT ≤ 0.49, i.e. below 3.9 Hz at 50 Hz sampling —

@@ -7,7 +7,22 @@ from the file's frame to the body frame (:mod:`rocketlin.frames`). The schema is
 :class:`~rocketlin.errors.VehicleDataError` naming the file, the key path, the expected unit and
 shape.
 
-Physical checks: positive masses and inertias, an inertia tensor that is symmetric and positive
+The keys, units, defaults and optional flags of every table are defined once, in
+:mod:`rocketlin.vehicle.schema`; the reader takes its defaults from there.
+
+**Coefficient form.** A slice may give ``[slices.coefficients]`` instead of ``mass``, ``aero``,
+``thrust`` and ``drag``: m, μ_α = N_α·l_α/I, μ_c = T_c·l_c/I, z_α = N_α/m, z_c = T_c/m,
+a_x = (F − D)/m and l_c (Greensite, NASA CR-820 series; domain notes §3). The loader builds the
+physical slice with the same planar equations — I = T_c·l_c/μ_c, x_cg = x_g + l_c,
+x_cp = x_cg + μ_α·I/N_α, N_β = N_α, T_c shared by the gimballed engines (one axial station x_g),
+D = T_c − m·a_x, planar inertia I_yy = I_zz = I — so the plant builder, and every loop after it,
+is the one of the physical path. Modes in coefficient form give, per unit modal amplitude η,
+the planar displacement φ and slope σ = dφ/dx at stations and the generalised mass M_i (or the
+gimbal force T_c·φ(x_g)/M_i); the mass-normalised shapes are φ/√M_i, σ/√M_i, placed as
+``t_z = −φ, r_y = σ`` (pitch) and ``t_y = φ, r_z = σ`` (yaw).
+
+Physical checks: non-negative engine masses (zero: massless, no tail-wags-dog), positive
+vehicle masses and inertias, an inertia tensor that is symmetric and positive
 definite and satisfies the triangle inequalities of a real body, non-negative thrust, slice
 times strictly increasing, stations referenced by engines, tanks and sensors declared, and mode
 sets that hold shapes at every station the slice uses. Slosh frequency and pendulum length are
@@ -49,21 +64,11 @@ from .model import (
     Vehicle,
     rigid_modes,
 )
+from .schema import GAIN_DIMENSIONS as _GAIN_DIMS
 
 __all__ = ["load_vehicle", "vehicle_from_dict"]
 
 AXES = ("pitch", "yaw", "roll")
-
-_GAIN_DIMS = {
-    "kp": "dimensionless",
-    "kd": "time",
-    "ki": "frequency",
-    "ka": "gain_per_acceleration",
-    "kv": "gain_per_velocity",
-    "kpos": "gain_per_length",
-    "kvel": "gain_per_velocity",
-}
-"""Gains of :class:`AxisGains` and their dimensions (fixed gains and schedules alike)."""
 
 _HYDRAULIC_DIMS = {
     "servo_bandwidth": "frequency",
@@ -86,16 +91,12 @@ _FILTER_PARAMS = {
 
 def _planar_mass(mass: float, cg: np.ndarray, i_yy: float, i_zz: float) -> MassProperties:
     """Mass properties from the pitch and yaw inertias only (see :class:`MassProperties`)."""
-    return MassProperties(
-        mass=mass, cg=cg, inertia=np.diag([i_yy + i_zz, i_yy, i_zz]), planar=True
-    )
+    return MassProperties(mass=mass, cg=cg, inertia=np.diag([i_yy + i_zz, i_yy, i_zz]), planar=True)
 
 
 def _gain_used(spec: ControllerSpec, names: tuple[str, ...]) -> list[str]:
     """``'{axis}.{gain}'`` for every gain in ``names`` that is non-zero, fixed or scheduled."""
-    out = [
-        f"{axis}.{k}" for axis, g in spec.axes.items() for k in names if getattr(g, k) != 0.0
-    ]
+    out = [f"{axis}.{k}" for axis, g in spec.axes.items() for k in names if getattr(g, k) != 0.0]
     if spec.schedule is not None:
         for axis, table in spec.schedule.gains.items():
             out += [f"schedule.{axis}.{k}" for k in names if k in table and np.any(table[k])]
@@ -699,7 +700,10 @@ class _Loader:
             else:
                 omega = 2 * np.pi * tab.number("frequency_hz", "dimensionless", positive=True)
             zeta = tab.number(
-                "damping", "dimensionless", default=self.default_damping, nonnegative=True,
+                "damping",
+                "dimensionless",
+                default=self.default_damping,
+                nonnegative=True,
                 below=1.0,
             )
             shapes = {}

@@ -18,7 +18,27 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["REQUIRED", "Key", "Derived", "SCHEMA", "table_keys", "render_reference"]
+__all__ = [
+    "REQUIRED",
+    "Key",
+    "Derived",
+    "SCHEMA",
+    "GAIN_DIMENSIONS",
+    "table_keys",
+    "render_reference",
+]
+
+GAIN_DIMENSIONS = {
+    "kp": "dimensionless",
+    "kd": "time",
+    "ki": "frequency",
+    "ka": "gain_per_acceleration",
+    "kv": "gain_per_velocity",
+    "kpos": "gain_per_length",
+    "kvel": "gain_per_velocity",
+}
+"""Gains of an axis (:class:`~rocketlin.vehicle.model.AxisGains`) and their dimensions
+(:data:`rocketlin.units.DIMENSIONS`), for fixed gains and schedules alike."""
 
 
 class _Required:
@@ -221,7 +241,9 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
     "controller.schedule": (
         Key("times", "s", doc="at least two, increasing"),
         Key("interpolation", "string", "linear", '"linear" | "pchip"'),
-        Key("pitch", "table", NONE, "arrays of gains (kp, kd, ki, ka, kv, kpos, kvel), one per time"),
+        Key(
+            "pitch", "table", NONE, "arrays of gains (kp, kd, ki, ka, kv, kpos, kvel), one per time"
+        ),
         Key("yaw", "table", NONE, "as pitch"),
         Key("roll", "table", NONE, "as pitch"),
     ),
@@ -361,7 +383,12 @@ def render_reference() -> str:
         if path == "slices[].modes.frame":
             lines += [f"`{_heading(path)}`: the keys of `[frame]`.", ""]
             continue
-        lines += [f"`{_heading(path)}`", "", "| key | unit | default | meaning |", "|---|---|---|---|"]
+        lines += [
+            f"`{_heading(path)}`",
+            "",
+            "| key | unit | default | meaning |",
+            "|---|---|---|---|",
+        ]
         for k in keys:
             lines.append(f"| `{k.name}` | {k.unit} | {_default_text(k)} | {k.doc} |")
         lines.append("")

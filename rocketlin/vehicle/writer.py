@@ -20,8 +20,8 @@ import tomli_w
 from ..frames import Frame
 from ..units import DIMENSIONS, unit_system
 from .modefiles import write_station_modes
-from .loader import _GAIN_DIMS
 from .model import TimeSlice, Vehicle
+from .schema import GAIN_DIMENSIONS as _GAIN_DIMS
 
 __all__ = ["vehicle_document", "write_vehicle"]
 

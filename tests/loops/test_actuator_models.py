@@ -101,8 +101,16 @@ def test_fold_derivative_inputs_is_exact_and_drops_feedthrough_outputs():
     c = rng.normal(size=(3, 4))
     d = np.zeros((3, 3))
     d[2, 2] = 0.7  # output y2 feeds through from the derivative input
-    sys = LinearSystem(a, b, c, d, tuple(f"x{i}" for i in range(4)), ("u", "v", "vdot"),
-                       ("y0", "y1", "y2"), name="s")
+    sys = LinearSystem(
+        a,
+        b,
+        c,
+        d,
+        tuple(f"x{i}" for i in range(4)),
+        ("u", "v", "vdot"),
+        ("y0", "y1", "y2"),
+        name="s",
+    )
     folded, removed = fold_derivative_inputs(sys, [("vdot", "v")])
     assert removed == ("y2",) and folded.inputs == ("u", "v") and folded.outputs == ("y0", "y1")
     w = np.logspace(-2, 2, 50)

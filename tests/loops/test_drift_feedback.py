@@ -6,14 +6,14 @@ the c.g. along the pitch-plane "up" direction, ideal actuator, massless engine (
 no delay, no filters:
 
     m ẇ = (F − D)·θ + N_α·(θ − w/V) − T_c·δ
-    I θ̈ = N_α·l_α·(θ − w/V) + T_c·l_c·δ
+    I_Y θ̈ = N_α·l_α·(θ − w/V) + T_c·l_c·δ
     δ = −k·[kp·θ + kd·θ̇ + kvel·ẇ_n + kpos·z_n],   z_n = z + ℓ_n·θ  (navigation ℓ_n forward of c.g.)
 
 With the navigation at the c.g. and kpos = 0 the closed loop is the cubic
 a₃s³ + a₂s² + a₁s + a₀ with
 
-    a₃ = m·I
-    a₂ = N_α·I/V + k·T_c·(l_c·kd·m − kvel·I)
+    a₃ = m·I_Y
+    a₂ = N_α·I_Y/V + k·T_c·(l_c·kd·m − kvel·I_Y)
     a₁ = −m·N_α·l_α + k·T_c·(l_c·kp·m + kd·N_α·(l_c + l_α)/V)
     a₀ = (F − D)·N_α·l_α/V + k·T_c·[kp·N_α·(l_c + l_α)/V + kvel·(N_α·(l_α + l_c) + (F − D)·l_c)]
 
@@ -32,10 +32,10 @@ from rocketlin.analysis import stability_margins
 from rocketlin.loops import tvc_loop
 from rocketlin.vehicle import vehicle_from_dict
 
-M, I, T_C, DRAG, N_A, V = 5.0e4, 2.0e6, 1.0e6, 1.0e5, 5.0e5, 300.0
+M, I_Y, T_C, DRAG, N_A, V = 5.0e4, 2.0e6, 1.0e6, 1.0e5, 5.0e5, 300.0
 X_CG, X_G, X_CP = -12.0, -20.0, -6.0
 L_C, L_A = X_CG - X_G, X_CP - X_CG
-MU_A, MU_C = N_A * L_A / I, T_C * L_C / I
+MU_A, MU_C = N_A * L_A / I_Y, T_C * L_C / I_Y
 KP, KD = 2 * MU_A / MU_C, np.sqrt(MU_A) / MU_C
 
 
@@ -70,7 +70,7 @@ def _vehicle(*, kvel=0.0, kpos=0.0, x_nav=X_CG):
                 "velocity": V,
                 "drag": DRAG,
                 "thrust": {"e": T_C},
-                "mass": {"mass": M, "cg": [X_CG, 0.0, 0.0], "inertia_pitch": I},
+                "mass": {"mass": M, "cg": [X_CG, 0.0, 0.0], "inertia_pitch": I_Y},
                 "aero": {"n_alpha": N_A, "x_cp": X_CP},
             }
         ],
@@ -89,8 +89,8 @@ def _aero_margin(vehicle):
 
 def _hand(kvel):
     f_d = T_C - DRAG
-    a3 = M * I
-    a2 = (N_A * I / V, T_C * (L_C * KD * M - kvel * I))
+    a3 = M * I_Y
+    a2 = (N_A * I_Y / V, T_C * (L_C * KD * M - kvel * I_Y))
     a1 = (-M * N_A * L_A, T_C * (L_C * KP * M + KD * N_A * (L_C + L_A) / V))
     a0 = (
         f_d * N_A * L_A / V,
@@ -127,10 +127,11 @@ def _hand_general(kvel, kpos, ell):
     c_w = P([kpos, kvel])  # w channel times s (the 1/s of z = w/s cleared)
     s = P([0.0, 1.0])
     row1_w, row1_th = M * s + N_A / V, P([-(f_d + N_A)])
-    row2_w, row2_th = P([N_A * L_A / V]), I * s**2 - N_A * L_A
+    row2_w, row2_th = P([N_A * L_A / V]), I_Y * s**2 - N_A * L_A
     den = s * (row1_w * row2_th - row1_th * row2_w)
     num = -T_C * c_w * row2_th + T_C * L_C * c_th * s * row1_w
     num = num + T_C * c_th * s * (N_A * L_A / V) + (f_d + N_A) * T_C * L_C * c_w
+
     # phase crossings: Im(num(jω)·conj(den(jω))) = 0, a polynomial in ω
     def at(poly, w):
         return poly(1j * w)

@@ -67,14 +67,19 @@ def test_readme_example_loads_and_its_coefficient_slice_too():
 def test_unknown_key_names_the_closest_known_key():
     doc = _example()
     doc["controller"]["pitch"]["kpp"] = 1.0
-    with pytest.raises(VehicleDataError, match=r"controller\.pitch: unknown key.*'kpp' \(did you mean 'kp'\?\)"):
+    with pytest.raises(
+        VehicleDataError, match=r"controller\.pitch: unknown key.*'kpp' \(did you mean 'kp'\?\)"
+    ):
         vehicle_from_dict(doc, source="x.toml")
 
 
 def test_misspelt_required_key_is_named_beside_the_missing_one():
     doc = _example()
     doc["engines"][0]["mas"] = doc["engines"][0].pop("mass")
-    with pytest.raises(VehicleDataError, match=r"engines\[0\]\.mass: required key is missing; the table has \['mas'\]"):
+    with pytest.raises(
+        VehicleDataError,
+        match=r"engines\[0\]\.mass: required key is missing; the table has \['mas'\]",
+    ):
         vehicle_from_dict(doc, source="x.toml")
 
 
