@@ -32,7 +32,7 @@ from ..blocks import control_law, gains_at, sensor_dynamics
 from ..errors import AssemblyError, ModelError
 from ..linsys import LinearSystem
 from ..loops import LoopOptions, connect
-from ..loops.tvc import drop_unread_states
+from ..loops.tvc import _fold_for_actuators, drop_unread_states
 from ..plant import build_plant
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 
@@ -123,9 +123,12 @@ def loop_model(
     gains = options.gains or gains_at(ctl, axis, t=time_slice.t, outside="hold")
     law_name = f"law.{axis}"
     law = control_law(ctl, axis, t=time_slice.t, gains=gains, command=law_name)
-    blocks = [plant.system, law]
+    act = actuator_block(vehicle.actuator, channel=axis) if actuator else None
+    # ideal / first-order actuators: fold the plant's δ̇ / δ̈ inputs (exact; see tvc_loop)
+    plant_system = _fold_for_actuators(plant.system, {axis: act})[0] if act else plant.system
+    blocks = [plant_system, law]
     used = set(ctl.rate_blend) | ({ctl.attitude_sensor} if ctl.attitude_sensor else set())
-    if ctl.accelerometer and gains.ka:
+    if ctl.accelerometer and (gains.ka or gains.kv):
         used.add(ctl.accelerometer)
     if options.sensor_dynamics:
         for sensor in vehicle.sensors:
@@ -136,10 +139,10 @@ def loop_model(
     if ctl.attitude_sensor:
         outputs.append(f"{ctl.attitude_sensor}.{axis}.attitude")
     outputs += [f"{s}.{axis}.deflection" for s in stations]
-    if actuator:
-        blocks.append(actuator_block(vehicle.actuator, channel=axis))
+    if act is not None:
+        blocks.append(act)
         inputs = [f"cmd.{axis}", wind]
-        outputs += [f"tvc.{axis}.delta", f"tvc.{axis}.delta_dot"]
+        outputs += [o for o in (f"tvc.{axis}.delta", f"tvc.{axis}.delta_dot") if o in act.outputs]
     else:
         inputs = [name for name in plant.system.inputs if name.startswith(f"tvc.{axis}.")]
         inputs.append(wind)
