@@ -114,3 +114,28 @@ def test_navigation_sensor_has_no_instrument_dynamics():
     doc["sensors"][2]["bandwidth"] = 50.0
     with pytest.raises(VehicleDataError, match=r"sensors\[2\]\.bandwidth: a navigation sensor"):
         vehicle_from_dict(doc, source="x.toml")
+
+
+def test_validate_prints_the_default_actuator_the_form_and_the_thrusts(tmp_path, capsys):
+    import tomli_w
+
+    from rocketlin.cli import EXIT_OK, main
+
+    doc = _example()
+    del doc["actuator"]
+    coef = tomllib.loads(
+        re.findall(
+            r"^```toml\n(.*?)^```",
+            (ROOT / "vehicles" / "README.md").read_text(encoding="utf-8"),
+            flags=re.S | re.M,
+        )[2]
+    )
+    doc["slices"].append({**coef["slices"][0], "t": 60.0})
+    path = tmp_path / "v.toml"
+    path.write_text(tomli_w.dumps(doc), encoding="utf-8")
+    assert main(["validate", str(path)]) == EXIT_OK
+    out = capsys.readouterr().out
+    assert "actuator: second_order, ω_a 60 rad/s, ζ_a 0.6" in out
+    assert "note: no [actuator] table: the default second_order actuator is used" in out
+    assert "physical form; T_c 4e+05 N of F 4e+05 N, D 2e+04 N" in out
+    assert "coefficient form" in out

@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         out.write(
             f"{sm.label:>15} {sm.t:7.1f} {sm.mass / 1000:9.2f} {sm.x_cg:9.3f} {sm.mu_alpha:11.4f} "
             f"{sm.mu_c:11.4f}  {modes}\n{'':>68}slosh: {slosh}\n"
-            f"{'':>68}{sm.form} form; T_c {sm.control_thrust:.4g} N of F {sm.total_thrust:.4g} N,"
+            f"{'':>68}{sm.form.removesuffix('s')} form; T_c {sm.control_thrust:.4g} N of F {sm.total_thrust:.4g} N,"
             f" D {sm.drag:.4g} N\n"
         )
     out.write("valid\n")
