@@ -10,6 +10,7 @@ from .interpolation import (
 from .loader import load_vehicle, vehicle_from_dict
 from .modefiles import read_mode_file, to_mode_set
 from .model import (
+    ACTUATOR_MODELS,
     DOF_NAMES,
     ActuatorSpec,
     Aero,
@@ -28,6 +29,7 @@ from .model import (
     Station,
     TimeSlice,
     Vehicle,
+    rigid_modes,
 )
 from .summary import SliceSummary, slice_summary
 from .tracking import ModeDelivery, ModeTrackingWarning, ModeTracks, mac_matrix, track_modes
@@ -53,6 +55,8 @@ __all__ = [
     "mac_matrix",
     "SliceSummary",
     "DOF_NAMES",
+    "ACTUATOR_MODELS",
+    "rigid_modes",
     "ActuatorSpec",
     "Aero",
     "AxisGains",

@@ -547,7 +547,15 @@ class ModeSet:
 
 
 def rigid_modes(body: FEMBody, source: str = "") -> ModeSet:
-    """An empty :class:`ModeSet` (no bending modes): the modes of a rigid-only slice."""
+    """An empty :class:`ModeSet` (no bending modes): the modes of a rigid-only slice.
+
+    Parameters
+    ----------
+    body : FEMBody
+        The vehicle's declaration of which masses its FEM contains (kept for consistency).
+    source : str
+        Where the slice was given (for messages).
+    """
     return ModeSet(
         frequencies=np.zeros(0),
         damping=np.zeros(0),
