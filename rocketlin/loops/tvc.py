@@ -172,7 +172,7 @@ def tvc_loop(
         law = control_law(ctl, ch, t=time_slice.t, gains=ch_gains)
         blocks.append(law)
         missing = [u for u in law.inputs if u not in plant_system.outputs]
-        read = [u for u in missing if _input_gain(u, ctl, ch_gains) != 0.0]
+        read = [u for u in missing if _input_gain(u, ch_gains) != 0.0]
         if read:
             why = (
                 f" (removed: the {vehicle.actuator.model} actuator gives no δ̈, and these "
@@ -242,8 +242,8 @@ def _fold_for_actuators(
     return fold_derivative_inputs(system, pairs)
 
 
-def _input_gain(signal: str, ctl, gains: AxisGains) -> float:
-    """The gain (fixed part) with which the law reads ``signal``; 1 for rates and attitudes."""
+def _input_gain(signal: str, gains: AxisGains) -> float:
+    """Size of the gains with which the law reads ``signal`` (0: the signal is not used)."""
     quantity = signal.rsplit(".", 1)[-1]
     if quantity == "accel":
         return abs(gains.ka) + abs(gains.kv)
