@@ -9,9 +9,13 @@ Blocks (all named, wired by signal name, see :mod:`rocketlin.loops.connect`)::
 - plant: :func:`rocketlin.plant.build_plant` for the axis plane (prescribed engine motion by
   default; a hydraulic actuator selects the torque-driven formulation, as domain.md §5 requires
   when TWD, load resonance and bending are close);
-- actuator: :func:`rocketlin.blocks.actuator` from :attr:`Vehicle.actuator`;
+- actuator: :func:`rocketlin.blocks.actuator` from :attr:`Vehicle.actuator`; where it gives no
+  δ̈ (first order) or no δ̇ (ideal), the plant's derivative inputs are folded into the lower ones
+  by an exact change of state (:func:`rocketlin.plant.fold_derivative_inputs`);
 - sensors: :func:`rocketlin.blocks.sensor_dynamics` for each sensor the law uses;
-- control law: :func:`rocketlin.blocks.control_law` with gains scheduled at the slice time;
+- control law: :func:`rocketlin.blocks.control_law` with gains scheduled at the slice time,
+  including the drift feedback of the navigation sensor's lateral position and velocity
+  (kpos, kvel) and of the integrated accelerometer (kv);
 - analog anti-aliasing filters ``controller.anti_aliasing`` on the sensor signals (every model);
 - the flight computer, by one of three sampling models (``LoopOptions.sampling`` or the vehicle
   file's ``[controller] sampling``):
@@ -64,7 +68,13 @@ from ..blocks import (
 from ..blocks.sampling import discretize_delayed
 from ..errors import ModelError
 from ..linsys import LinearSystem
-from ..plant import PlantModel, PlantOptions, build_plant, with_axis_inputs
+from ..plant import (
+    PlantModel,
+    PlantOptions,
+    build_plant,
+    fold_derivative_inputs,
+    with_axis_inputs,
+)
 from ..vehicle.model import AxisGains, ControllerSpec, TimeSlice, Vehicle
 from .breaking import OpenLoop, break_loop
 from .connect import connect
@@ -194,7 +204,9 @@ def tvc_loop(
         plant_options = replace(options.plant, plane=axis, engine=engine)
         plant = build_plant(vehicle, time_slice, options=plant_options)
         channels = (axis,)
-    analog = [plant.system]  # continuous blocks between the hold and the sampler
+    acts = {ch: actuator(vehicle.actuator, channel=ch) for ch in channels}
+    plant_system, no_output = _fold_for_actuators(plant.system, acts)
+    analog = [plant_system]  # continuous blocks between the hold and the sampler
     laws: list[LinearSystem] = []
     unread_law_inputs: list[str] = []
     used = set(ctl.rate_blend) | ({ctl.attitude_sensor} if ctl.attitude_sensor else set())
@@ -203,34 +215,44 @@ def tvc_loop(
     prewarp = model == "exact" and ctl.discretisation == "tustin_prewarp"
     for ch in channels:
         ch_gains = gains if ch == axis else gains_at(ctl, ch, t=time_slice.t, outside="hold")
-        analog.append(actuator(vehicle.actuator, channel=ch))
+        analog.append(acts[ch])
         law = control_law(
             ctl, ch, t=time_slice.t, gains=ch_gains, sample_period=period, prewarp=prewarp
         )
         laws.append(law)
-        missing = [u for u in law.inputs if u not in plant.system.outputs]
-        if missing and ch_gains.ka:
+        missing = [u for u in law.inputs if u not in plant_system.outputs]
+        read = [u for u in missing if _input_gain(u, ch_gains) != 0.0]
+        if read:
+            why = (
+                f" (removed: the {vehicle.actuator.model} actuator gives no δ̈, and these "
+                "outputs feed through from it because the engines carry mass; use a second- or "
+                "higher-order actuator, or massless engines)"
+                if set(read) & set(no_output)
+                else ""
+            )
             raise ModelError(
-                f"tvc_loop: the {ch} law reads {missing}, which the plant does not output"
+                f"tvc_loop: the {ch} law reads {read}, which the plant does not output{why}"
             )
         unread_law_inputs.extend(missing)  # only unused channels (accelerometer in roll, gain 0)
-        if ctl.accelerometer and ch_gains.ka:
+        if ctl.accelerometer and (ch_gains.ka or ch_gains.kv):
             used.add(ctl.accelerometer)
+        if ctl.navigation and (ch_gains.kpos or ch_gains.kvel):
+            used.add(ctl.navigation)
     for sensor in vehicle.sensors:
         if sensor.name not in used:
             continue
         for ch in channels:
             signal = sensor_signal(sensor, ch)
-            if signal not in plant.system.outputs:
+            if signal not in plant_system.outputs:
                 continue
             if options.sensor_dynamics and sensor.bandwidth is not None:
                 analog.append(sensor_dynamics(sensor, axis=ch))
             analog.extend(anti_aliasing_blocks(ctl, sensor.name, signal))
     command = f"cmd.{axis}"
-    zero = [name for name in plant.system.inputs if name.startswith("wind.")]
+    zero = [name for name in plant_system.inputs if name.startswith("wind.")]
     zero += [
         u
-        for u in plant.system.inputs
+        for u in plant_system.inputs
         if u.startswith("tvc.") and not any(u.startswith(f"tvc.{ch}.") for ch in channels)
     ]
     if model == "exact":
@@ -377,6 +399,37 @@ def _shift_register(signal: str, frames: int, period: float) -> LinearSystem:
     states = tuple(f"{signal}.frame{i}" for i in range(frames))
     return LinearSystem(a, b, c, np.zeros((1, 1)), states, (signal,), (signal,), dt=period,
                         name=f"{signal}.frames")  # fmt: skip
+
+
+def _fold_for_actuators(
+    system: LinearSystem, acts: dict[str, LinearSystem]
+) -> tuple[LinearSystem, tuple[str, ...]]:
+    """Fold the plant's δ̈ / δ̇ inputs that an actuator does not supply (ideal, first order)."""
+    pairs = []
+    for ch, act in acts.items():
+        base = f"tvc.{ch}.delta"
+        for deriv, lower in ((f"{base}_ddot", f"{base}_dot"), (f"{base}_dot", base)):
+            if deriv in system.inputs and deriv not in act.outputs:
+                pairs.append((deriv, lower))
+    if not pairs:
+        return system, ()
+    return fold_derivative_inputs(system, pairs)
+
+
+def _input_gain(signal: str, gains: AxisGains) -> float:
+    """Size of the gains with which the law reads ``signal`` (0: the signal is not used)."""
+    quantity = signal.rsplit(".", 1)[-1]
+    if quantity == "accel":
+        return abs(gains.ka) + abs(gains.kv)
+    if quantity == "position":
+        return abs(gains.kpos)
+    if quantity == "velocity":
+        return abs(gains.kvel)
+    if quantity == "rate":
+        return abs(gains.kd)
+    if quantity == "attitude":
+        return abs(gains.kp) + abs(gains.ki)
+    return 1.0
 
 
 def drop_unread_states(sys: LinearSystem) -> LinearSystem:
