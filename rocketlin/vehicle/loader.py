@@ -457,10 +457,10 @@ class _Loader:
         """[controller] keys of the flight computer model (sampling, delays, anti-aliasing)."""
         out: dict[str, Any] = {
             "sampling": tab.string(
-                "sampling", choices=("half_period", "exact", "continuous"), default="half_period"
+                "sampling", choices=("half_period", "exact", "continuous")
             ),
             "discretisation": tab.string(
-                "discretisation", choices=("tustin_prewarp", "tustin"), default="tustin_prewarp"
+                "discretisation", choices=("tustin_prewarp", "tustin")
             ),
             "attitude_sample_rate": tab.number(
                 "attitude_sample_rate", "frequency", default=None, positive=True
@@ -487,7 +487,8 @@ class _Loader:
             raise tab.error("sampling", "sampling = 'exact' needs sample_rate (Hz)")
         aa = []
         for sub in tab.tables("anti_aliasing", required=False):
-            raw = sub.raw("sensors", default=[])
+            raw = sub.raw("sensors", default=None)
+            raw = [] if raw is None else raw
             if not isinstance(raw, list) or not all(isinstance(v, str) for v in raw):
                 raise sub.error("sensors", f"expected a list of sensor names, got {raw!r}")
             names = tuple(raw)

@@ -210,6 +210,22 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
         Key("navigation", "string", NONE, 'a "navigation" sensor (kpos, kvel)'),
         Key("delay", "s", 0.0, "transport delay"),
         Key("sample_rate", "Hz", NONE, "flight computer rate (none: continuous)"),
+        Key(
+            "sampling",
+            "string",
+            "half_period",
+            '"half_period" (ZOH as T/2 delay) | "exact" (sampled-data loop in z) | "continuous"',
+        ),
+        Key("computation_delay", "s", NONE, "computation delay (none: 0); or the next key"),
+        Key("computation_delay_frames", "1", NONE, "computation delay as a fraction of a frame"),
+        Key(
+            "discretisation",
+            "string",
+            "tustin_prewarp",
+            'exact model: law filters by "tustin_prewarp" | "tustin"',
+        ),
+        Key("attitude_sample_rate", "Hz", NONE, "slower attitude path (multi-rate; half_period)"),
+        Key("anti_aliasing", "table", NONE, "array of tables [[controller.anti_aliasing]]"),
         Key("mixing", "1", NONE, "(2·n_gimballed × n_axes) axis → engine map (none: geometry)"),
         Key("pitch", "table", NONE, "gains, also yaw and roll"),
         Key("yaw", "table", NONE, "gains"),
@@ -224,7 +240,7 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
         Key(
             "kind",
             "string",
-            doc='"lowpass2" | "butterworth" | "notch" | "leadlag" | "tf"',
+            doc='"lowpass2" | "butterworth" | "notch" | "leadlag" | "tf" | "discrete"',
         ),
         Key("path", "string", "command", '"rate" | "attitude" | "accel" | "command"'),
         Key("name", "string", "", "label"),
@@ -235,7 +251,36 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
         Key("zeta_den", "1", NONE, "notch (required there)"),
         Key("omega_zero", "rad/s", NONE, "leadlag (required there)"),
         Key("omega_pole", "rad/s", NONE, "leadlag (required there)"),
-        Key("num", "1", NONE, "tf: coefficients in s, highest power first (required there)"),
+        Key(
+            "num",
+            "1",
+            NONE,
+            "tf: coefficients in s, highest power first; discrete: in z at sample_rate (required)",
+        ),
+        Key("den", "1", NONE, "tf (required there)"),
+    ),
+    "controller.anti_aliasing[]": (
+        Key(
+            "kind",
+            "string",
+            doc='"lowpass2" | "butterworth" | "notch" | "leadlag" | "tf" | "discrete"',
+        ),
+        Key("path", "string", "command", '"rate" | "attitude" | "accel" | "command"'),
+        Key("name", "string", "", "label"),
+        Key("sensors", "string", NONE, "sensor names it filters (none: every sensor the law reads)"),
+        Key("omega", "rad/s", NONE, "lowpass2, butterworth, notch (required there)"),
+        Key("zeta", "1", NONE, "lowpass2 (required there)"),
+        Key("order", "1", NONE, "butterworth (required there)"),
+        Key("zeta_num", "1", NONE, "notch (required there)"),
+        Key("zeta_den", "1", NONE, "notch (required there)"),
+        Key("omega_zero", "rad/s", NONE, "leadlag (required there)"),
+        Key("omega_pole", "rad/s", NONE, "leadlag (required there)"),
+        Key(
+            "num",
+            "1",
+            NONE,
+            "tf: coefficients in s, highest power first; discrete: in z at sample_rate (required)",
+        ),
         Key("den", "1", NONE, "tf (required there)"),
     ),
     "controller.schedule": (
@@ -259,6 +304,13 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
         Key("disk_margin_db", "dB", 0.0, ""),
         Key("dispersed_gain_margin_db", "dB", 3.0, ""),
         Key("dispersed_phase_margin_deg", "deg", 20.0, ""),
+        Key(
+            "bending_frequency_uncertainty",
+            "1",
+            0.0,
+            "relative; each bending mode judged at its worst case over ±this of its frequency",
+        ),
+        Key("slosh_frequency_uncertainty", "1", 0.0, "relative, as for bending"),
     ),
     "slices[]": (
         Key("t", "s", doc="flight time"),
@@ -390,6 +442,7 @@ def render_reference() -> str:
             "|---|---|---|---|",
         ]
         for k in keys:
-            lines.append(f"| `{k.name}` | {k.unit} | {_default_text(k)} | {k.doc} |")
+            doc = k.doc.replace("|", "\\|")  # a literal bar inside a Markdown table cell
+            lines.append(f"| `{k.name}` | {k.unit} | {_default_text(k)} | {doc} |")
         lines.append("")
     return "\n".join(lines).rstrip() + "\n"
