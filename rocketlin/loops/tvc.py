@@ -28,6 +28,7 @@ References: domain.md §§5–7; Greensite (NASA CR-820 series) for the loop str
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -61,12 +62,16 @@ class LoopOptions:
         Add the zero-order hold's T/2 to the delay for a sampled controller.
     gains : AxisGains or None
         Gains to use instead of the vehicle's (design iterations, dispersions).
+    coupled : bool
+        Pitch and yaw on the coupled three-axis plant too, broken with the other two channels
+        closed (as roll always is); False: the planar plant of the axis.
     """
 
     plant: PlantOptions = field(default_factory=PlantOptions)
     sensor_dynamics: bool = True
     sampling: bool = True
     gains: AxisGains | None = None
+    coupled: bool = False
 
 
 @dataclass(frozen=True)
@@ -111,6 +116,7 @@ def tvc_loop(
     *,
     axis: str = "pitch",
     options: LoopOptions | None = None,
+    at: Sequence[str] | None = None,
 ) -> TVCLoop:
     """Assemble the TVC loop of ``axis`` at ``time_slice`` and break it at ``cmd.{axis}``.
 
@@ -118,25 +124,39 @@ def tvc_loop(
     ----------
     vehicle : Vehicle
     time_slice : TimeSlice
-    axis : {"pitch", "yaw", "roll"}
-        Pitch and yaw use the planar plant. Roll uses the coupled three-axis plant with axis-level
+    axis : {"pitch", "yaw", "roll", "all"}
+        Pitch and yaw use the planar plant (the three-axis one with ``options.coupled``). Roll uses the coupled three-axis plant with axis-level
         engine inputs (mixing matrix, :func:`rocketlin.plant.with_axis_inputs`), all three
         channels' actuators, laws and delays, and is broken at ``cmd.roll`` with the pitch and
         yaw loops closed (loop-at-a-time; their delays as 6th-order Padé, the roll delay exact).
+        ``"all"``: the three-axis loop broken at ``cmd.pitch``, ``cmd.yaw`` and ``cmd.roll`` at
+        once (the 3 × 3 MIMO L, every delay exact; ``gains`` then holds the pitch channel's).
     options : LoopOptions, optional
+    at : sequence of str, optional
+        With ``axis="all"`` only: break points other than the axis commands, all at once (e.g.
+        the control laws' sensor inputs, for margins at the sensor outputs). The delays then sit
+        inside L, evaluated exactly by ``open_loop.response``; ``open_loop.delay`` may be None.
 
     Raises
     ------
     ModelError
         Unknown axis or inconsistent data; AssemblyError for wiring problems.
     """
-    if axis not in _AXES:
-        raise ModelError(f"tvc_loop: axis must be one of {_AXES}, got {axis!r}")
+    if axis not in (*_AXES, "all"):
+        raise ModelError(f"tvc_loop: axis must be one of {(*_AXES, 'all')}, got {axis!r}")
     options = options or LoopOptions()
     engine = "torque" if vehicle.actuator.model == "hydraulic" else options.plant.engine
     ctl = vehicle.controller
-    gains = options.gains or gains_at(ctl, axis, t=time_slice.t, outside="hold")
-    if axis == "roll":
+    every = axis == "all"
+    if at is not None and not every:
+        raise ModelError("tvc_loop: at= needs axis='all'")
+    if every and options.gains is not None:
+        raise ModelError("tvc_loop: axis='all' takes each channel's scheduled gains; gains= "
+                         "applies to one axis")
+    gains = options.gains or gains_at(
+        ctl, "pitch" if every else axis, t=time_slice.t, outside="hold"
+    )
+    if axis == "roll" or every or options.coupled:
         plant_options = replace(options.plant, plane="three_axis", engine=engine)
         plant = with_axis_inputs(build_plant(vehicle, time_slice, options=plant_options))
         if plant.mixing is None or not np.any(np.asarray(plant.mixing)[:, 2]):
@@ -169,7 +189,9 @@ def tvc_loop(
             used.add(ctl.accelerometer)
         element = ExactDelay(tau=delay, input=f"cmd.{ch}", output=f"cmd.{ch}")
         # the delays of the channels closed around the broken one sit inside L: Padé there
-        blocks.append(element if ch == axis else element.pade(_CLOSED_CHANNEL_PADE_ORDER))
+        blocks.append(
+            element if ch == axis or every else element.pade(_CLOSED_CHANNEL_PADE_ORDER)
+        )
     if options.sensor_dynamics:
         for sensor in vehicle.sensors:
             if sensor.name in used and sensor.bandwidth is not None:
@@ -179,7 +201,9 @@ def tvc_loop(
     model = f"transport {ctl.delay * 1e3:.1f} ms" + (
         f" + ZOH T/2 = {hold * 1e3:.1f} ms at {ctl.sample_rate:g} Hz" if hold else ""
     )
-    command = f"cmd.{axis}"
+    command = [f"cmd.{ch}" for ch in channels] if every else f"cmd.{axis}"
+    if at is not None:
+        command = list(at)
     zero = [name for name in plant.system.inputs if name.startswith("wind.")]
     unused = [
         u
@@ -188,7 +212,7 @@ def tvc_loop(
     ]
     zero += unused + unread_law_inputs
     ol = break_loop(blocks, at=command, zero_inputs=zero, name=f"L.{axis}")
-    if ol.delay is None or abs(ol.delay - delay) > 1e-12:
+    if at is None and (ol.delay is None or abs(ol.delay - delay) > 1e-12):
         raise ModelError(
             f"tvc_loop: the delay did not factor out of L (got {ol.delay!r}, expected {delay})"
         )
