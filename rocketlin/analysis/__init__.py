@@ -12,8 +12,10 @@ Typical use::
                                18.0, 0.005),)), criteria=vehicle.criteria)
     report.stable, report.crossings.all, report.classified, report.verdicts
 
-Loop-at-a-time analysis of MIMO loops (break one loop, others closed) is not yet provided:
-break the loop with ``rocketlin.loops`` and pass the SISO result.
+Multi-loop robustness: :func:`multiloop_disk_margin` (simultaneous disk margins of a square
+MIMO loop, with the loop-at-a-time ones beside them), :func:`singular_value_data`
+(σ(I + L), σ(I + L⁻¹)), :func:`three_axis_margins` (a vehicle's coupled pitch/yaw/roll loops
+at a slice) and :func:`worst_case` over a :class:`ParameterBox` of parameter intervals.
 """
 
 from .certificate import StabilityCertificate, nyquist_certificate
@@ -31,7 +33,16 @@ from .disk import DiskMargin, disk_from_alpha, disk_margin
 from .grid import DEFAULT_CLUSTER_OFFSETS, frequency_grid
 from .margins import MarginReport, delay_margin, stability_margins
 from .response import PreparedLoop, prepare_loop
+from .mimo import (
+    MultiloopDiskMargin,
+    SingularValueData,
+    mu_bounds,
+    multiloop_disk_margin,
+    singular_value_data,
+)
+from .multiloop import ThreeAxisMargins, three_axis_margins, vehicle_three_axis_margins
 from .vehicle import SliceMargins, loop_modes, slice_margins, vehicle_margins
+from .worst_case import BoxWorstCase, ParameterBox, worst_case
 
 __all__ = [
     "PreparedLoop",
@@ -61,4 +72,15 @@ __all__ = [
     "loop_modes",
     "slice_margins",
     "vehicle_margins",
+    "MultiloopDiskMargin",
+    "SingularValueData",
+    "multiloop_disk_margin",
+    "singular_value_data",
+    "mu_bounds",
+    "ThreeAxisMargins",
+    "three_axis_margins",
+    "vehicle_three_axis_margins",
+    "ParameterBox",
+    "BoxWorstCase",
+    "worst_case",
 ]

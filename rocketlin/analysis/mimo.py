@@ -61,6 +61,7 @@ __all__ = [
 _PADE_ORDER = 8
 _N_PEAKS = 8
 _X_BOUND = 30.0
+_CYCLIC_TOL = 1e-9
 _SIDES = ("input", "output", "points")
 
 
@@ -200,7 +201,16 @@ class _Loop:
             raise AnalysisError("multiloop_disk_margin: I + L(∞) is singular") from exc
         if a_cl.size == 0:
             return True
-        return bool(np.all(np.linalg.eigvals(a_cl).real < 0.0))
+        lam = np.linalg.eigvals(a_cl)
+        scale = max(1.0, float(np.abs(a_cl).max()))
+        bad = lam[lam.real >= 0.0]
+        b_cl = ss.B @ np.linalg.inv(k)
+        # a pole at s = 0 that the loop neither excites nor sees (PBH test) is a cyclic
+        # coordinate (lateral position, roll angle of a loop without roll feedback): not a
+        # closed-loop instability of L
+        return all(
+            abs(x) <= _CYCLIC_TOL * scale and _hidden(a_cl, b_cl, ss.C, x) for x in bad
+        )
 
     def d_inf(self) -> np.ndarray:
         """L(∞) (delays do not change |·| of the limit but rotate it: use a large ω instead)."""
@@ -263,6 +273,16 @@ def _open_loop_response(ol):
         return -(g[:, :p, :p] + (g[:, :p, p:] * delta[:, None, :]) @ np.linalg.solve(lhs, g[:, p:, :p]))
 
     return response
+
+
+def _hidden(a: np.ndarray, b: np.ndarray, c: np.ndarray, lam: complex) -> bool:
+    """PBH: λ is uncontrollable from B or unobservable from C (rank tests, relative 1e-9)."""
+    n = a.shape[0]
+    m = lam * np.eye(n) - a
+    tol = 1e-9 * max(1.0, np.linalg.norm(a, 2))
+    ctrb = np.linalg.svd(np.hstack([m, b]), compute_uv=False)
+    obsv = np.linalg.svd(np.vstack([m, c]), compute_uv=False)
+    return bool(ctrb[n - 1] <= tol * max(1.0, np.linalg.norm(b, 2)) or obsv[n - 1] <= tol * max(1.0, np.linalg.norm(c, 2)))
 
 
 def _as_system(loop) -> LinearSystem:

@@ -16,6 +16,7 @@ Specification schema: :mod:`rocketlin.dispersions.spec`; sampling:
 
 from ._errors import DispersionRunError, DispersionSpecError, DispersionStoreError
 from .apply import CaseBuilder, Column, case_columns, dispersed_case
+from .box import SliceWorstCase, dispersion_box, margin_metric, slice_worst_case
 from .distributions import Discrete, Normal, TruncatedNormal, Uniform
 from .engine import BatchResult, NicholsGrid, SliceTask, evaluate_cases
 from .executors import DaskExecutor, Executor, ProcessExecutor, SerialExecutor, available_cores
@@ -58,6 +59,10 @@ __all__ = [
     "Column",
     "CaseBuilder",
     "case_columns",
+    "dispersion_box",
+    "margin_metric",
+    "slice_worst_case",
+    "SliceWorstCase",
     "dispersed_case",
     "CaseDesign",
     "case_design",
