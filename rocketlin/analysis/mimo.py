@@ -480,9 +480,17 @@ def multiloop_disk_margin(
     ub = _scaled_norm(m, x)
     diag = np.abs(np.diagonal(m, axis1=1, axis2=2))  # (n, p): loop-at-a-time
     m_inf = _m_inf(lp, c)
+    # max over the grid of the optimised bound: the Osborne bound is larger at every point, so
+    # points are optimised in its descending order until it falls below the best value found
+    opt = np.full(w.size, -np.inf)
+    for i in np.argsort(ub)[::-1]:
+        if ub[i] <= opt.max():
+            break
+        opt[i] = _upper(m[i], x[i])[0]
+    opt = np.where(np.isfinite(opt), opt, ub * 0.0)  # unoptimised points: below the maximum
     best, best_w = -1.0, np.nan
-    for i in _peaks(ub, _N_PEAKS):
-        val, _ = _upper(m[i], x[i])
+    for i in _peaks(np.where(opt > 0, opt, 0.0), _N_PEAKS):
+        val = float(opt[i])
         if val > best:
             best, best_w = val, float(w[i])
         if refine and 0 < i < w.size - 1:

@@ -11,7 +11,7 @@ import numpy as np
 from rocketlin.plant import engine_mixing
 from rocketlin.vehicle.model import AxisGains, ControllerSpec, Engine, FilterSpec, SloshState
 
-from ..plant.vehicles import STATIONS, beam_like, make_vehicle, mode_set, planar_columns
+from plant.vehicles import STATIONS, beam_like, make_vehicle, mode_set, planar_columns
 
 R = 1.5  # radial offset of the engines, m
 XS = np.array(list(STATIONS.values()))
