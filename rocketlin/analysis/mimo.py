@@ -377,7 +377,7 @@ def _upper(m: np.ndarray, x0: np.ndarray | None = None) -> tuple[float, np.ndarr
     # bounded: a reducible (block-triangular) M drives D to infinity, the bound to its limit
     res = minimize(f, np.clip(x0[1:], -_X_BOUND, _X_BOUND), jac=True, method="L-BFGS-B",
                    bounds=[(-_X_BOUND, _X_BOUND)] * (p - 1),
-                   options={"ftol": 1e-13, "gtol": 1e-10 * max(f0, 1e-300)})
+                   options={"ftol": 1e-13, "gtol": 1e-10 * max(f0, 1e-300), "maxiter": 200})
     if res.fun < f0:
         return float(res.fun), np.concatenate([[0.0], res.x])
     return float(f0), x0
@@ -494,10 +494,7 @@ def multiloop_disk_margin(
         if val > best:
             best, best_w = val, float(w[i])
         if refine and 0 < i < w.size - 1:
-            val, wi = _refine(
-                lambda om, xi=x[i]: _upper(_m_of(lp.response(np.array([om])), c)[0], xi)[0],
-                w[i - 1], w[i + 1], val, w[i],
-            )
+            val, wi = _refine_mu(lp, c, w[i - 1], w[i + 1], val, float(w[i]), m[i], x[i])
             if val > best:
                 best, best_w = val, wi
     inf_val = _upper(m_inf)[0]
@@ -564,9 +561,11 @@ def singular_value_data(
     eye = np.eye(len(lp.at))
     s1 = np.linalg.svd(eye + lw, compute_uv=False)
     s2 = np.full_like(s1, np.inf)
-    ok = np.linalg.cond(lw) < 1e14
-    if np.any(ok):
-        s2[ok] = np.linalg.svd(eye + np.linalg.inv(lw[ok]), compute_uv=False)
+    for k in range(w.size):  # exactly singular L(jω): σ(I + L⁻¹) = inf there
+        try:
+            s2[k] = np.linalg.svd(eye + np.linalg.inv(lw[k]), compute_uv=False)
+        except np.linalg.LinAlgError:
+            pass
     return SingularValueData(lp.at, w, s1, s2)
 
 
@@ -593,6 +592,28 @@ def _peaks(v: np.ndarray, n: int) -> list[int]:
     idx = k[(v[k] >= v[k - 1]) & (v[k] >= v[k + 1])]
     idx = np.concatenate([idx, [0, v.size - 1]]).astype(int)
     return [int(i) for i in idx[np.argsort(v[idx])[::-1][:n]]]
+
+
+def _refine_mu(lp, c, lo, hi, val, w0, m0, x0) -> tuple[float, float]:
+    """Local maximum of the optimised μ bound in (lo, hi): maximise σ̄(D M(ω) D⁻¹) over ω at the
+    D optimised at the current point (an upper bound of the bound, cheap), re-optimise D there;
+    twice."""
+    _, x = _upper(m0, x0)
+    best, best_w = val, w0
+    for _ in range(2):
+        d = np.exp(x)
+
+        def fixed(om, d=d):
+            mm = _m_of(lp.response(np.array([om])), c)[0]
+            return float(np.linalg.norm(mm * d[:, None] / d[None, :], 2))
+
+        res = minimize_scalar(lambda om: -fixed(om), bounds=(lo, hi), method="bounded",
+                              options={"xatol": 1e-7 * max(w0, 1e-12)})
+        mm = _m_of(lp.response(np.array([res.x])), c)[0]
+        v, x = _upper(mm, x)
+        if v > best:
+            best, best_w = v, float(res.x)
+    return best, best_w
 
 
 def _refine(f, lo: float, hi: float, val: float, w0: float) -> tuple[float, float]:

@@ -18,6 +18,7 @@ from .nyquist import compress_radius, nyquist_plot, pole_map_plot
 from .phase import WrappedPhase, anchor_frequency, anchor_phase, choose_phase_offset, wrap_phase
 from .quantities import MARGIN_QUANTITIES, MarginQuantity, quantity, worst_mode_verdict
 from .response import FrequencyResponse, frequency_response
+from .singular_values import multiloop_history_plot, singular_value_plot
 
 __all__ = [
     "FrequencyResponse",
@@ -40,4 +41,6 @@ __all__ = [
     "MARGIN_QUANTITIES",
     "quantity",
     "worst_mode_verdict",
+    "singular_value_plot",
+    "multiloop_history_plot",
 ]

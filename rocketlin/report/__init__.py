@@ -27,6 +27,7 @@ from .baseline import (
 )
 from .errors import BaselineError, ReportError
 from .export import margins_csv, margins_document, margins_json
+from .multiloop import multiloop_section, three_axis_text
 from .section import ReportSection
 from .tables import Cell, MarginRow, margin_rows, status_of, summary_cells
 from .text import margin_table_text, summary_table_text
@@ -37,6 +38,8 @@ __all__ = [
     "write_report",
     "ReportFiles",
     "ReportSection",
+    "multiloop_section",
+    "three_axis_text",
     "FORMATS",
     "default_report_folder",
     "ReportError",

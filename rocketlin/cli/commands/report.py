@@ -87,6 +87,12 @@ def register(sub) -> None:
         action="store_true",
         help="add a time-domain section: `rocketlin simulate`'s default run (pitch)",
     )
+    p.add_argument(
+        "--three-axis",
+        action="store_true",
+        help="add a coupled three-axis section: loops broken with the others closed, "
+        "multi-loop disk margins, σ(I + L) plots",
+    )
     p.add_argument("--format", default="html,pdf,json,csv",
                    help="comma-separated outputs: html, pdf, json, csv (default all)")  # fmt: skip
     add_selection_arguments(p)
@@ -126,7 +132,7 @@ def run(args: argparse.Namespace) -> int:
             out,
             formats=formats,
             progress=advance,
-            extra_sections=_extra_sections(vehicle, args),
+            extra_sections=_extra_sections(vehicle, args, results),
         )
     counts = {
         k: sum(status_of(r) == k for r in results) for k in ("pass", "fail", "unstable", "error")
@@ -144,9 +150,25 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK if files.passed else EXIT_CRITERIA
 
 
-def _extra_sections(vehicle, args) -> tuple:
-    """Dispersion and simulation sections asked for on the command line."""
+def three_axis_slices(vehicle, slices) -> tuple:
+    """The slices where the vehicle has TVC roll authority (a three-axis loop exists)."""
+    from ...plant import engine_mixing
+
+    return tuple(s for s in slices if engine_mixing(vehicle, s)[:, 2:].any())
+
+
+def _extra_sections(vehicle, args, results=()) -> tuple:
+    """Dispersion, three-axis and simulation sections asked for on the command line."""
     sections = []
+    if getattr(args, "three_axis", False):
+        from ...analysis.multiloop import vehicle_three_axis_margins
+        from ...report.multiloop import multiloop_section
+
+        chosen = three_axis_slices(vehicle, [s for s in vehicle.slices
+                                             if s.name in {r.slice_name for r in results}])
+        sections.append(
+            multiloop_section(vehicle_three_axis_margins(vehicle, slices=chosen), planar=results)
+        )
     if getattr(args, "dispersions", None):
         from ...dispersions import load_results
         from ...report.dispersions import dispersion_section
