@@ -62,6 +62,9 @@ _PADE_ORDER = 8
 _N_PEAKS = 8
 _X_BOUND = 30.0
 _CYCLIC_TOL = 1e-9
+_POLE_FLOOR = 1e-6  # rad/s
+_SV_RANGE = (1e-2, 1e3)  # rad/s, default range of the singular-value data
+_INV_COND = 1e12
 _SIDES = ("input", "output", "points")
 
 
@@ -130,7 +133,7 @@ class SingularValueData(ToDict):
     sigma_i_plus_l : ndarray, shape (n, p)
         σ(I + L(jω)), descending.
     sigma_i_plus_l_inv : ndarray, shape (n, p)
-        σ(I + L(jω)⁻¹), descending (inf where L is singular).
+        σ(I + L(jω)⁻¹), descending (inf where L is singular: κ(L) ≥ 1e12).
     """
 
     at: tuple[str, ...]
@@ -553,27 +556,32 @@ def singular_value_data(
     delay : float
         Exact delay in every channel, s.
     omega : sequence of float, optional
-        rad/s.
+        rad/s; default a grid over 0.01–1000 rad/s clustered at the lightly damped poles.
     """
     lp = _Loop(loop, delay=delay, pade_order=_PADE_ORDER)
-    w = _grid(lp) if omega is None else np.asarray(omega, dtype=float)
+    if omega is None:
+        lo, hi = _SV_RANGE
+        w = _grid(lp, omega_min=lo, omega_max=hi, points_per_decade=40.0)
+    else:
+        w = np.asarray(omega, dtype=float)
     lw = lp.response(w)
     eye = np.eye(len(lp.at))
     s1 = np.linalg.svd(eye + lw, compute_uv=False)
     s2 = np.full_like(s1, np.inf)
-    for k in range(w.size):  # exactly singular L(jω): σ(I + L⁻¹) = inf there
-        try:
-            s2[k] = np.linalg.svd(eye + np.linalg.inv(lw[k]), compute_uv=False)
-        except np.linalg.LinAlgError:
-            pass
+    # L⁻¹ only where L is numerically invertible (a sensor-output loop with more sensors than
+    # actuators has rank L ≤ number of actuators: σ(I + L⁻¹) is inf, i.e. not defined)
+    ok = np.linalg.cond(lw) < _INV_COND
+    if np.any(ok):
+        s2[ok] = np.linalg.svd(eye + np.linalg.inv(lw[ok]), compute_uv=False)
     return SingularValueData(lp.at, w, s1, s2)
 
 
 # --------------------------------------------------------------------------- helpers
-def _grid(lp: _Loop) -> np.ndarray:
-    poles = lp.poles[np.abs(lp.poles) > 0] if lp.poles.size else lp.poles
-    w = frequency_grid(poles if poles.size else np.array([1.0]), points_per_decade=60.0)
-    return w
+def _grid(lp: _Loop, **kw) -> np.ndarray:
+    # integrators (roll angle, drift) come out of eig as ±√ε-sized poles: not a frequency scale
+    poles = lp.poles[np.abs(lp.poles) > _POLE_FLOOR] if lp.poles.size else lp.poles
+    kw.setdefault("points_per_decade", 60.0)
+    return frequency_grid(poles if poles.size else np.array([1.0]), **kw)
 
 
 def _m_inf(lp: _Loop, c: float) -> np.ndarray:

@@ -43,7 +43,8 @@ def singular_value_plot(data, *, which: str = "i_plus_l", disk=None, ax=None, la
     Returns
     -------
     dict
-        ``{"lines": [...], "min": Line2D, "marker": Line2D or None}``.
+        ``{"lines": [...], "min": Line2D, "marker": Line2D or None}`` (``min`` None when every
+        value is inf: I + L⁻¹ of a singular L).
     """
     if which not in _WHICH:
         raise ValueError(f"singular_value_plot: which must be one of {tuple(_WHICH)}; got {which!r}")
@@ -53,6 +54,10 @@ def singular_value_plot(data, *, which: str = "i_plus_l", disk=None, ax=None, la
     w = np.asarray(data.omega)
     with np.errstate(divide="ignore"):
         db = 20.0 * np.log10(np.where(np.isfinite(sv), sv, np.nan))
+    if not np.any(np.isfinite(db)):
+        ax.text(0.5, 0.5, f"{name}: L is singular (more sensors than actuators)",
+                ha="center", va="center", transform=ax.transAxes, fontsize=8)  # fmt: skip
+        return {"lines": [], "min": None, "marker": None}
     lines = [
         ax.semilogx(w, db[:, k], color="0.6", lw=0.8)[0] for k in range(db.shape[1] - 1)
     ]

@@ -107,17 +107,17 @@ def multiloop_figures(results: Sequence) -> list:
     for r in results:
         if r.input_sigma is None:
             continue
-        fig = new_figure(figsize=(10.0, 3.8))
+        fig = new_figure(figsize=(10.0, 6.4))
         for j, (sig, disk, where) in enumerate(
             ((r.input_sigma, r.input_disk, "actuator inputs"),
              (r.output_sigma, r.output_disk, "sensor outputs"))
         ):  # fmt: skip
             if sig is None:
                 continue
-            ax = fig.add_subplot(1, 2, j + 1)
+            ax = fig.add_subplot(2, 2, j + 1)
             singular_value_plot(sig, which="i_plus_l", disk=disk, ax=ax)
-            singular_value_plot(sig, which="i_plus_l_inv", ax=ax.twinx(), label="inverse:")
             ax.set_title(f"{r.slice_name} (t = {r.t:g} s), {where}", fontsize=9)
+            singular_value_plot(sig, which="i_plus_l_inv", ax=fig.add_subplot(2, 2, j + 3))
         figs.append(fig)
     return figs
 
