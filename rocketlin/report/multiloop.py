@@ -95,7 +95,16 @@ def _disk_rows(d, name: str) -> str:
 
 
 def multiloop_figures(results: Sequence) -> list:
-    """The section's figures: the history chart, then σ charts per slice (inputs, outputs)."""
+    """The section's figures: the history chart, then σ charts per slice (inputs, outputs).
+
+    Parameters
+    ----------
+    results : sequence of ThreeAxisMargins
+
+    Returns
+    -------
+    list of matplotlib Figure
+    """
     from ..plot.singular_values import multiloop_history_plot, singular_value_plot
 
     figs = []
@@ -168,7 +177,17 @@ def multiloop_section(
 
 
 def three_axis_text(result) -> str:
-    """Plain-text table of one :class:`~rocketlin.analysis.ThreeAxisMargins` (for the CLI)."""
+    """Plain-text table of one slice's three-axis margins (for the CLI).
+
+    Parameters
+    ----------
+    result : ThreeAxisMargins
+
+    Returns
+    -------
+    str
+        Lines without a trailing newline.
+    """
     lines = [f"{result.vehicle} · {result.slice_name} (t = {result.t:g} s) · coupled three-axis"]
     lines.append(f"  {'loop (others closed)':<22}{'rigid PM °':>11}{'rigid GM dB':>12}"
                  f"{'aero GM dB':>11}{'disk GM dB':>11}{'disk PM °':>10}  verdict")  # fmt: skip
