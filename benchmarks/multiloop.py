@@ -59,8 +59,10 @@ def main() -> None:
     print(f"  python-control disk_margins: {t_ctl * 1e3:8.1f} ms   alpha = {dm.min():.8f}")
     print(f"  rocketlin multiloop:         {t_rl * 1e3:8.1f} ms   alpha = {r.alpha:.8f}")
     r, t = _best(lambda: multiloop_disk_margin(loop.open_loop), args.repeat)
-    print(f"  rocketlin, exact delays, own grid + refinement: {t * 1e3:.1f} ms, alpha = "
-          f"{r.alpha:.8f} at {r.frequency:.4f} rad/s")
+    print(
+        f"  rocketlin, exact delays, own grid + refinement: {t * 1e3:.1f} ms, alpha = "
+        f"{r.alpha:.8f} at {r.frequency:.4f} rad/s"
+    )
     _, t = _best(lambda: three_axis_margins(v, s), 1)
     print(f"  three_axis_margins (whole slice): {t:.2f} s")
 

@@ -162,8 +162,8 @@ class _Loop:
             self.poles = loop.system.poles()
             self.dt = loop.system.dt
             self.has_delay = bool(loop.elements)
-            self._state_space = (lambda: loop.with_pade(pade_order)) if self.has_delay else (
-                lambda: loop.system
+            self._state_space = (
+                (lambda: loop.with_pade(pade_order)) if self.has_delay else (lambda: loop.system)
             )
         else:
             sys = _as_system(loop)
@@ -211,9 +211,7 @@ class _Loop:
         # a pole at s = 0 that the loop neither excites nor sees (PBH test) is a cyclic
         # coordinate (lateral position, roll angle of a loop without roll feedback): not a
         # closed-loop instability of L
-        return all(
-            abs(x) <= _CYCLIC_TOL * scale and _hidden(a_cl, b_cl, ss.C, x) for x in bad
-        )
+        return all(abs(x) <= _CYCLIC_TOL * scale and _hidden(a_cl, b_cl, ss.C, x) for x in bad)
 
     def d_inf(self) -> np.ndarray:
         """L(∞) (delays do not change |·| of the limit but rotate it: use a large ω instead)."""
@@ -273,7 +271,9 @@ def _open_loop_response(ol):
         delta = np.stack([e.response(omega) for e in ol.elements], axis=-1)
         ne = delta.shape[1]
         lhs = np.eye(ne)[None] - g[:, p:, p:] * delta[:, None, :]
-        return -(g[:, :p, :p] + (g[:, :p, p:] * delta[:, None, :]) @ np.linalg.solve(lhs, g[:, p:, :p]))
+        return -(
+            g[:, :p, :p] + (g[:, :p, p:] * delta[:, None, :]) @ np.linalg.solve(lhs, g[:, p:, :p])
+        )
 
     return response
 
@@ -285,7 +285,10 @@ def _hidden(a: np.ndarray, b: np.ndarray, c: np.ndarray, lam: complex) -> bool:
     tol = 1e-9 * max(1.0, np.linalg.norm(a, 2))
     ctrb = np.linalg.svd(np.hstack([m, b]), compute_uv=False)
     obsv = np.linalg.svd(np.vstack([m, c]), compute_uv=False)
-    return bool(ctrb[n - 1] <= tol * max(1.0, np.linalg.norm(b, 2)) or obsv[n - 1] <= tol * max(1.0, np.linalg.norm(c, 2)))
+    return bool(
+        ctrb[n - 1] <= tol * max(1.0, np.linalg.norm(b, 2))
+        or obsv[n - 1] <= tol * max(1.0, np.linalg.norm(c, 2))
+    )
 
 
 def _as_system(loop) -> LinearSystem:
@@ -378,9 +381,14 @@ def _upper(m: np.ndarray, x0: np.ndarray | None = None) -> tuple[float, np.ndarr
     if not np.any(off):
         return float(np.max(np.abs(np.diag(m)))), x0
     # bounded: a reducible (block-triangular) M drives D to infinity, the bound to its limit
-    res = minimize(f, np.clip(x0[1:], -_X_BOUND, _X_BOUND), jac=True, method="L-BFGS-B",
-                   bounds=[(-_X_BOUND, _X_BOUND)] * (p - 1),
-                   options={"ftol": 1e-13, "gtol": 1e-10 * max(f0, 1e-300), "maxiter": 200})
+    res = minimize(
+        f,
+        np.clip(x0[1:], -_X_BOUND, _X_BOUND),
+        jac=True,
+        method="L-BFGS-B",
+        bounds=[(-_X_BOUND, _X_BOUND)] * (p - 1),
+        options={"ftol": 1e-13, "gtol": 1e-10 * max(f0, 1e-300), "maxiter": 200},
+    )
     if res.fun < f0:
         return float(res.fun), np.concatenate([[0.0], res.x])
     return float(f0), x0
@@ -398,8 +406,12 @@ def _lower(m: np.ndarray, x: np.ndarray) -> float:
     rho = lambda th: float(np.max(np.abs(np.linalg.eigvals(np.exp(1j * th)[:, None] * m))))  # noqa: E731
     best = max(rho(s) for s in starts)
     for s in starts:
-        res = minimize(lambda t: -rho(np.concatenate([[0.0], t])), (s - s[0])[1:],
-                       method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-14})
+        res = minimize(
+            lambda t: -rho(np.concatenate([[0.0], t])),
+            (s - s[0])[1:],
+            method="Nelder-Mead",
+            options={"xatol": 1e-10, "fatol": 1e-14},
+        )
         best = max(best, -res.fun)
     return best
 
@@ -516,7 +528,10 @@ def multiloop_disk_margin(
         if refine and 0 < i < w.size - 1:
             peak, wk = _refine(
                 lambda om, k=k: float(abs(_m_of(lp.response(np.array([om])), c)[0][k, k])),
-                w[i - 1], w[i + 1], peak, wk,
+                w[i - 1],
+                w[i + 1],
+                peak,
+                wk,
             )
         if abs(m_inf[k, k]) > peak:
             peak, wk = float(abs(m_inf[k, k])), np.inf
@@ -615,8 +630,12 @@ def _refine_mu(lp, c, lo, hi, val, w0, m0, x0) -> tuple[float, float]:
             mm = _m_of(lp.response(np.array([om])), c)[0]
             return float(np.linalg.norm(mm * d[:, None] / d[None, :], 2))
 
-        res = minimize_scalar(lambda om: -fixed(om), bounds=(lo, hi), method="bounded",
-                              options={"xatol": 1e-7 * max(w0, 1e-12)})
+        res = minimize_scalar(
+            lambda om: -fixed(om),
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-7 * max(w0, 1e-12)},
+        )
         mm = _m_of(lp.response(np.array([res.x])), c)[0]
         v, x = _upper(mm, x)
         if v > best:
@@ -625,8 +644,12 @@ def _refine_mu(lp, c, lo, hi, val, w0, m0, x0) -> tuple[float, float]:
 
 
 def _refine(f, lo: float, hi: float, val: float, w0: float) -> tuple[float, float]:
-    res = minimize_scalar(lambda om: -f(om), bounds=(lo, hi), method="bounded",
-                          options={"xatol": 1e-7 * max(w0, 1e-12)})
+    res = minimize_scalar(
+        lambda om: -f(om),
+        bounds=(lo, hi),
+        method="bounded",
+        options={"xatol": 1e-7 * max(w0, 1e-12)},
+    )
     if -res.fun > val:
         return float(-res.fun), float(res.x)
     return val, w0

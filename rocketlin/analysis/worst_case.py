@@ -225,7 +225,9 @@ def worst_case(
     fixed_iv = {names[j]: lo[j] for j in range(len(names)) if j not in free}
     free_names = [names[j] for j in free]
     lo_f, hi_f = lo[free], hi[free]
-    combos = [dict(zip(box.choices, c, strict=True)) for c in itertools.product(*box.choices.values())]
+    combos = [
+        dict(zip(box.choices, c, strict=True)) for c in itertools.product(*box.choices.values())
+    ]
     total = 0
     best_val, best_pt = np.inf, None
     v_best, v_pt = np.inf, None
@@ -234,7 +236,7 @@ def worst_case(
         f = _Counter(metric, free_names, {**fixed_iv, **combo})
         # vertices (corner cases)
         if len(free) <= 10:
-            for corner in itertools.product(*zip(lo_f, hi_f)):
+            for corner in itertools.product(*zip(lo_f, hi_f, strict=True)):
                 val = f(np.array(corner))
                 if val < v_best:
                     v_best, v_pt = val, dict(f.fixed, **dict(zip(free_names, corner, strict=True)))

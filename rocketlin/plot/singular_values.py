@@ -47,7 +47,9 @@ def singular_value_plot(data, *, which: str = "i_plus_l", disk=None, ax=None, la
         value is inf: I + L⁻¹ of a singular L).
     """
     if which not in _WHICH:
-        raise ValueError(f"singular_value_plot: which must be one of {tuple(_WHICH)}; got {which!r}")
+        raise ValueError(
+            f"singular_value_plot: which must be one of {tuple(_WHICH)}; got {which!r}"
+        )
     field, name = _WHICH[which]
     ax = axes_or_new(ax)
     sv = np.asarray(getattr(data, field))
@@ -58,9 +60,7 @@ def singular_value_plot(data, *, which: str = "i_plus_l", disk=None, ax=None, la
         ax.text(0.5, 0.5, f"{name}: L is singular (more sensors than actuators)",
                 ha="center", va="center", transform=ax.transAxes, fontsize=8)  # fmt: skip
         return {"lines": [], "min": None, "marker": None}
-    lines = [
-        ax.semilogx(w, db[:, k], color="0.6", lw=0.8)[0] for k in range(db.shape[1] - 1)
-    ]
+    lines = [ax.semilogx(w, db[:, k], color="0.6", lw=0.8)[0] for k in range(db.shape[1] - 1)]
     low = ax.semilogx(w, db[:, -1], color=AXIS_COLOURS["pitch"], lw=1.8,
                       label=f"{label}σ_min {name[1:]}".strip())[0]  # fmt: skip
     if lines:

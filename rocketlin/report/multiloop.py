@@ -63,17 +63,21 @@ def _loop_row(r, planar) -> str:
 def _disk_rows(d, name: str) -> str:
     if d is None:
         return ""
-    worst = f"<tr><td>{esc(name)}: all {len(d.at)} channels at once</td>" + "".join(
-        f"<td>{esc(x)}</td>"
-        for x in (
-            _fmt(d.alpha),
-            _fmt(d.gain_margin_db),
-            _fmt(d.phase_margin_deg),
-            _fmt(d.frequency),
-            _fmt(d.mu_gap, 2),
-            "stable" if d.stable else "UNSTABLE",
+    worst = (
+        f"<tr><td>{esc(name)}: all {len(d.at)} channels at once</td>"
+        + "".join(
+            f"<td>{esc(x)}</td>"
+            for x in (
+                _fmt(d.alpha),
+                _fmt(d.gain_margin_db),
+                _fmt(d.phase_margin_deg),
+                _fmt(d.frequency),
+                _fmt(d.mu_gap, 2),
+                "stable" if d.stable else "UNSTABLE",
+            )
         )
-    ) + "</tr>"
+        + "</tr>"
+    )
     rows = [worst]
     for k, point in enumerate(d.at):
         rows.append(
@@ -205,7 +209,10 @@ def three_axis_text(result) -> str:
     if result.error is not None:
         lines.append(f"  multi-loop: error: {result.error}")
         return "\n".join(lines)
-    for d, where in ((result.input_disk, "actuator inputs"), (result.output_disk, "sensor outputs")):
+    for d, where in (
+        (result.input_disk, "actuator inputs"),
+        (result.output_disk, "sensor outputs"),
+    ):
         if d is None:
             continue
         lines.append(

@@ -40,8 +40,9 @@ def _random_stable_loop(seed: int, p: int = 3, n: int = 6):
         poles = -np.abs(rng.normal(1.0, 1.0, n)) - 0.05
         q, _ = np.linalg.qr(rng.normal(size=(n, n)))
         a = q @ (np.diag(poles) + np.triu(rng.normal(size=(n, n)), 1)) @ q.T
-        sys = control.ss(a, rng.normal(size=(n, p)), rng.normal(size=(p, n)),
-                         0.3 * rng.normal(size=(p, p)))
+        sys = control.ss(
+            a, rng.normal(size=(n, p)), rng.normal(size=(p, n)), 0.3 * rng.normal(size=(p, p))
+        )
         cl = control.feedback(sys, np.eye(p))
         if np.all(np.linalg.eigvals(cl.A).real < 0):
             return sys
@@ -149,8 +150,9 @@ def test_singular_values_and_errors():
     assert not sv.omega.flags.writeable
     with pytest.raises(AnalysisError, match="square"):
         multiloop_disk_margin(
-            LinearSystem(sys.A, sys.B[:, :2], sys.C, sys.D[:, :2], sys.states, sys.inputs[:2],
-                         sys.outputs)
+            LinearSystem(
+                sys.A, sys.B[:, :2], sys.C, sys.D[:, :2], sys.states, sys.inputs[:2], sys.outputs
+            )
         )
     with pytest.raises(AnalysisError, match="skew"):
         multiloop_disk_margin(sys, skew=np.nan)

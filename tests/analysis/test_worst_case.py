@@ -28,7 +28,7 @@ K, TAU = 0.05, 0.05
 
 
 def _loop(omega, zeta):
-    a = np.array([[0.0, 1.0], [-omega**2, -2 * zeta * omega]])
+    a = np.array([[0.0, 1.0], [-(omega**2), -2 * zeta * omega]])
     return a, np.array([[0.0], [1.0]]), np.array([[K * omega**2, 0.0]]), np.zeros((1, 1))
 
 
@@ -54,7 +54,10 @@ def test_one_mode_frequency_box_equals_the_analytic_worst_case():
     assert r.vertex_value > alpha_star + 1e-5  # a corner-case analysis would miss it
 
 
-def _grid_alpha(p, w=np.linspace(1.0, 80.0, 4000)):
+_W = np.linspace(1.0, 80.0, 4000)
+
+
+def _grid_alpha(p, w=_W):
     """min_ω |1 + L| on a dense grid (fast stand-in metric for the Monte Carlo comparison)."""
     om, z, tau = p["omega"], p["zeta"], p["tau"]
     g = K * om**2 / (om**2 - w**2 + 2j * z * om * w) * np.exp(-1j * w * tau)

@@ -7,11 +7,10 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+from plant.vehicles import STATIONS, beam_like, make_vehicle, mode_set, planar_columns
 
 from rocketlin.plant import engine_mixing
 from rocketlin.vehicle.model import AxisGains, ControllerSpec, Engine, FilterSpec, SloshState
-
-from plant.vehicles import STATIONS, beam_like, make_vehicle, mode_set, planar_columns
 
 R = 1.5  # radial offset of the engines, m
 XS = np.array(list(STATIONS.values()))
@@ -56,7 +55,9 @@ def _controller(mixing=None):
 
 def symmetric_vehicle():
     """Axisymmetric: c.g. on the axis, I_yy = I_zz, no products of inertia, modes mirrored."""
-    v = make_vehicle(engines=_engines(), modes=_modes(), slosh=_slosh(), inertia=np.diag([3e5, 1.5e7, 1.5e7]))
+    v = make_vehicle(
+        engines=_engines(), modes=_modes(), slosh=_slosh(), inertia=np.diag([3e5, 1.5e7, 1.5e7])
+    )
     return replace(v, controller=_controller())
 
 

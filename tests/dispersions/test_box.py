@@ -9,6 +9,7 @@ import pytest
 
 from rocketlin.analysis import slice_margins
 from rocketlin.dispersions import (
+    DispersionSpecError,
     case_columns,
     dispersed_case,
     dispersion_box,
@@ -17,7 +18,6 @@ from rocketlin.dispersions import (
     slice_worst_case,
     spec_from_dict,
 )
-from rocketlin.dispersions import DispersionSpecError
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -35,9 +35,20 @@ def test_box_of_the_quickstart_spec():
     slope = next(c.name for c in cols if c.name.startswith("gyro_slope"))
     assert box.intervals[slope] == pytest.approx((1 - 3 * 0.05, 1 + 3 * 0.05))
     assert dispersion_box(spec, v, s, sigma=2.0).intervals[slope] == pytest.approx((0.9, 1.1))
-    sign = spec_from_dict({"parameters": [{"name": "sign", "target": "sensor.slope",
-                                           "sensors": ["gyro"], "modes": ["bend1.*"],
-                                           "distribution": "discrete", "values": [-1.0, 1.0]}]})
+    sign = spec_from_dict(
+        {
+            "parameters": [
+                {
+                    "name": "sign",
+                    "target": "sensor.slope",
+                    "sensors": ["gyro"],
+                    "modes": ["bend1.*"],
+                    "distribution": "discrete",
+                    "values": [-1.0, 1.0],
+                }
+            ]
+        }
+    )
     assert set(dispersion_box(sign, v, s).choices.values()) == {(-1.0, 1.0)}
     with pytest.raises(DispersionSpecError, match="sigma"):
         dispersion_box(spec, v, s, sigma=0.0)

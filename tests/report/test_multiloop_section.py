@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from analysis.threeaxis_vehicles import symmetric_vehicle
 
 from rocketlin.analysis import three_axis_margins
 from rocketlin.plot import multiloop_history_plot, singular_value_plot
 from rocketlin.report import ReportSection, multiloop_section, three_axis_text
-
-from analysis.threeaxis_vehicles import symmetric_vehicle
 
 
 @pytest.fixture(scope="module")
