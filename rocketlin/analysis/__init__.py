@@ -32,7 +32,6 @@ from .crossings import Crossing, Crossings, find_crossings, wrap_phase_deg
 from .disk import DiskMargin, disk_from_alpha, disk_margin
 from .grid import DEFAULT_CLUSTER_OFFSETS, frequency_grid
 from .margins import MarginReport, delay_margin, stability_margins
-from .response import PreparedLoop, prepare_loop
 from .mimo import (
     MultiloopDiskMargin,
     SingularValueData,
@@ -41,6 +40,7 @@ from .mimo import (
     singular_value_data,
 )
 from .multiloop import ThreeAxisMargins, three_axis_margins, vehicle_three_axis_margins
+from .response import PreparedLoop, prepare_loop
 from .vehicle import SliceMargins, loop_modes, slice_margins, vehicle_margins
 from .worst_case import BoxWorstCase, ParameterBox, worst_case
 
