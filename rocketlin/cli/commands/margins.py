@@ -5,7 +5,9 @@ mode, delay and disk margins, stability) with its frequency, the requirement and
 then a one-line-per-loop summary. With ``--every STEP`` every loop is also analysed on a grid
 of STEP s between the slices plus flight events (max q̄, max μ_α, Mach 1), and the worst margin
 of each criterion over the whole flight is printed with its time (interpolated points marked).
-Exit code 0 when every loop meets every criterion (at every grid point with ``--every``), 1
+With --three-axis, also the coupled three-axis loops of every slice with roll authority
+(loop-at-a-time and simultaneous multi-loop disk margins). Exit code 0 when every loop meets
+every criterion (at every grid point with ``--every``), 1
 otherwise, 2 on bad input.
 """
 
@@ -22,6 +24,7 @@ from .report import (
     parse_axes,
     parse_every,
     select_slices,
+    three_axis_slices,
 )
 
 
@@ -40,6 +43,9 @@ def register(sub) -> None:
     p.add_argument("--every", metavar="STEP",
                    help="also analyse every loop on a grid of STEP s (e.g. 5 or 1s) between the "
                         "slices plus flight events, and print the worst margins over the flight")  # fmt: skip
+    p.add_argument("--three-axis", action="store_true",
+                   help="also the coupled three-axis loops: pitch, yaw, roll each broken with the"
+                        " other two closed, and simultaneous multi-loop disk margins")  # fmt: skip
     p.set_defaults(func=run)
 
 
@@ -85,5 +91,13 @@ def run(args: argparse.Namespace) -> int:
         fm, seconds = flight_analysis(vehicle, axes, step, quiet=args.quiet)
         out.write(flight_table_text(fm) + f"  ({seconds:.1f} s)\n")
         passed = passed and fm.passed
+    if getattr(args, "three_axis", False):
+        from ...analysis.multiloop import vehicle_three_axis_margins
+        from ...report.multiloop import three_axis_text
+
+        coupled = vehicle_three_axis_margins(vehicle, slices=three_axis_slices(vehicle, slices))
+        for r in coupled:
+            out.write(three_axis_text(r) + "\n")
+        passed = passed and all(r.passed for r in coupled)
     out.write("all criteria met\n" if passed else "criteria violated\n")
     return EXIT_OK if passed else EXIT_CRITERIA
