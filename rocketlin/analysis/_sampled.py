@@ -49,12 +49,12 @@ def sampled_scan(
             ):
                 break
             wmax *= 10.0
-    # scale of the indentation radius: the smallest pole off the boundary (a multiple boundary
-    # pole split by rounding, e.g. z = 1 ± 1e-15j, must lie inside its indentation)
-    off = pl.poles[~pl._axis_mask()]
+    ref = np.abs(pl.s_poles)
     if pl.dt is not None:
-        off = np.log(off[np.abs(off) > 1e-300]) / pl.dt
-    ref = np.abs(off)
+        # discrete: the smallest pole off the boundary sets the indentation radius (a multiple
+        # boundary pole split by rounding, z = 1 ± 1e-15j, must lie inside its indentation)
+        off = pl.poles[~pl._axis_mask()]
+        ref = np.abs(np.log(off[np.abs(off) > 1e-300]) / pl.dt)
     ref = float(ref[ref > 0].min()) if np.any(ref > 0) else 1.0
 
     def radius(w: float) -> float:
