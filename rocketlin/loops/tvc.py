@@ -266,8 +266,8 @@ def tvc_loop(
         if ctl.navigation and (ch_gains.kpos or ch_gains.kvel):
             used.add(ctl.navigation)
     for sensor in vehicle.sensors:
-        if sensor.name not in used:
-            continue
+        if sensor.name not in used or sensor.kind == "navigation":
+            continue  # the navigation solution is digital: no instrument dynamics, no anti-aliasing
         for ch in channels:
             signal = sensor_signal(sensor, ch)
             if signal not in plant_system.outputs:

@@ -72,8 +72,8 @@ def test_symmetric_vehicle_reproduces_the_planar_margins(symmetric):
         np.testing.assert_allclose(_rigid(res.report), _rigid(planar.report), rtol=1e-8)
         assert res.report.disk.alpha == pytest.approx(planar.report.disk.alpha, rel=1e-7)
         assert [m.margin for m in res.report.classified.modes] == pytest.approx(
-            [m.margin for m in planar.report.classified.modes], rel=1e-7
-        )
+            [m.margin for m in planar.report.classified.modes], rel=1e-7, nan_ok=True
+        )  # nan: a mode the classification judges not applicable, in both
     d = r.input_disk
     assert d.at == ("cmd.pitch", "cmd.yaw", "cmd.roll") and d.side == "input" and d.stable
     assert d.alpha == pytest.approx(min(d.channel_alpha), rel=1e-6)

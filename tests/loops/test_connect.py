@@ -158,7 +158,13 @@ def test_connect_matches_control_interconnect():
     w = np.logspace(-2, 3, 60)
     g_ours = ours.frequency_response(w)
     g_theirs = np.moveaxis(theirs.frequency_response(w).complex, -1, 0)
-    assert np.allclose(g_ours, g_theirs, rtol=1e-10, atol=1e-14)
+    # dense reference from python-control's assembled matrices: C (jωI − A)⁻¹ B + D by LU
+    a, b, c, d = (np.asarray(m) for m in (theirs.A, theirs.B, theirs.C, theirs.D))
+    dense = np.array([c @ np.linalg.solve(1j * x * np.eye(a.shape[0]) - a, b) + d for x in w])
+    assert np.allclose(g_ours, dense, rtol=1e-12, atol=1e-15)
+    # python-control's own evaluation (with slycot installed: TB05AD after balancing) is good
+    # to ~2e-10 relative here, so it is compared more loosely
+    assert np.allclose(g_theirs, dense, rtol=1e-8, atol=1e-14)
     assert np.allclose(np.sort_complex(ours.poles()), np.sort_complex(np.linalg.eigvals(theirs.A)))
 
 
