@@ -14,13 +14,13 @@ against :func:`rocketlin.loops.tvc_loop` in the tests.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import numpy as np
 
-from ..blocks import filter_from_spec
+from ..blocks import filter_at, filter_from_spec
 from ..errors import ModelError
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec, Vehicle
 from ._results import ToDict
@@ -69,6 +69,9 @@ def _abcd_cached(kind, params, t):
 
 
 def _abcd(spec: FilterSpec, t: float | None):
+    if any(isinstance(v, Mapping) or callable(v) or hasattr(v, "times")
+           for v in spec.params.values()):  # fmt: skip
+        spec = filter_at(spec, t)  # a scheduled filter: its parameters at t, then cached
     try:
         return _abcd_cached(*_key(spec, t))
     except TypeError:  # unhashable (scheduled) parameter: no cache

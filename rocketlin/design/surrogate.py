@@ -321,7 +321,8 @@ def grid_margins(
     top = max([c[0] for c in gains] + [1.0])
     growth = closed_loop_growth(channels, law, 1.2 * top) if stability else 0.0
     stable = growth == 0.0
-    verdicts = _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv)
+    verdicts = _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv,
+                         criteria.min_crossover_at(channels.t), w_c)  # fmt: skip
     return GridMargins(
         stable=stable,
         growth=growth,
@@ -334,7 +335,7 @@ def grid_margins(
     )
 
 
-def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv):
+def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv, floor=0.0, w_c=np.nan):
     gm_req = criteria.dispersed_gain_margin_db if dispersed else None
     pm_req = criteria.dispersed_phase_margin_deg if dispersed else None
     items = [
@@ -356,6 +357,8 @@ def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv):
                 criteria.flex_phase_margin_deg if bend else criteria.slosh_phase_margin_deg
             )
             items.append((f"{name}.phase_stabilised", margin, req, "deg"))
+    if floor > 0:
+        items.append(("rigid_crossover", w_c, floor, "rad/s"))
     if criteria.delay_margin_s > 0:
         dm = min(
             (np.radians(_wrap(180.0 + ph) % 360.0) / f for f, _, ph in gains if f > 0),

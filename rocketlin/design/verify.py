@@ -4,7 +4,9 @@ Every design returned by :mod:`rocketlin.design` is checked here, never trusted 
 optimiser or a solver: each (slice, axis) and each mid-interval point (:mod:`rocketlin.design.
 midpoints`, the schedule interpolated at that time by :func:`rocketlin.blocks.gains_at`) goes
 through :func:`rocketlin.analysis.vehicle.slice_margins`, the certified Nyquist/eigenvalue
-stability test and the criteria of the vehicle. The binding criterion of a point is the verdict
+stability test and the criteria of the vehicle, including the minimum rigid crossover of the
+flight phase (``Criteria.min_crossover``: a point whose rigid crossover lies below it fails,
+with the binding criterion ``rigid_crossover``). The binding criterion of a point is the verdict
 with the smallest normalised slack (value − required)/scale (6 dB, 30°, as in
 :mod:`rocketlin.design.surrogate`).
 """
@@ -115,18 +117,29 @@ def check_point(
     verdicts = [v for v in r.verdicts if v.name != "closed_loop_stable"]
     worst = min(verdicts, key=_slack, default=None)
     c = r.classified
+    w_c = float(c.rigid_crossover.frequency) if c and c.rigid_crossover else float("nan")
+    floor = vehicle.criteria.min_crossover_at(float(time_slice.t))
+    bind = (
+        (worst.name, float(worst.value), float(worst.required), worst.unit, _slack(worst))
+        if worst is not None
+        else ("", float("nan"), float("nan"), "", float("nan"))
+    )
+    passed = bool(sm.passed)
+    if floor > 0:  # the minimum rigid crossover of the flight phase (Criteria.min_crossover)
+        s_x = (w_c - floor) / slack_scale("rad/s", floor) if np.isfinite(w_c) else -1.0
+        passed = passed and bool(w_c >= floor)
+        if worst is None or s_x < bind[4]:
+            bind = ("rigid_crossover", w_c, floor, "rad/s", float(s_x))
     return PointCheck(
         **base,
-        passed=bool(sm.passed),
+        passed=passed,
         stable=bool(r.stable),
-        binding=worst.name if worst is not None else "",
-        binding_value=float(worst.value) if worst is not None else float("nan"),
-        binding_required=float(worst.required) if worst is not None else float("nan"),
-        binding_unit=worst.unit if worst is not None else "",
-        slack=_slack(worst) if worst is not None and r.stable else -1.0,
-        rigid_crossover=float(c.rigid_crossover.frequency)
-        if c and c.rigid_crossover
-        else float("nan"),
+        binding=bind[0],
+        binding_value=bind[1],
+        binding_required=bind[2],
+        binding_unit=bind[3],
+        slack=bind[4] if r.stable and bind[0] else -1.0,
+        rigid_crossover=w_c,
         rigid_phase_margin_deg=_num(c.rigid_phase_margin_deg if c else None, np.nan),
         aero_gain_margin_db=_num(c.aero_gain_margin_db if c else None, np.inf),
         rigid_gain_margin_db=_num(c.rigid_gain_margin_db if c else None, np.inf),

@@ -95,7 +95,10 @@ def summary_table(results: Sequence, links: dict) -> str:
 def _criteria_table(criteria) -> str:
     from dataclasses import fields
 
-    rows = "".join(f'<tr><th class="l">{esc(f.name)}</th><td>{getattr(criteria, f.name):g}</td></tr>'
+    def cell(v):
+        return f"{v:g}" if isinstance(v, int | float) else esc(str(v))
+
+    rows = "".join(f'<tr><th class="l">{esc(f.name)}</th><td>{cell(getattr(criteria, f.name))}</td></tr>'
                    for f in fields(criteria))  # fmt: skip
     return f"<table>{rows}</table>"
 

@@ -19,10 +19,12 @@ from __future__ import annotations
 import tomllib
 from dataclasses import replace
 from pathlib import Path
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
+from .._frozen import frozen_array, frozen_mapping
 from ..errors import ModeDataError, VehicleDataError
 from ..frames import Frame
 from ..units import unit_system
@@ -34,6 +36,8 @@ from .model import (
     AxisGains,
     ControllerSpec,
     Criteria,
+    CrossoverFloor,
+    TimeDomainLimits,
     Engine,
     FEMBody,
     FilterSpec,
@@ -391,6 +395,8 @@ class _Loader:
                 params[key] = tuple(
                     float(v) for v in tab.array(key, "dimensionless", shape=(None,))
                 )
+            elif isinstance(tab.raw(key, None), Mapping):
+                params[key] = self._scheduled_parameter(tab.table(key), dim)
             else:
                 params[key] = tab.number(key, dim, positive=True)
         spec = FilterSpec(
@@ -403,6 +409,26 @@ class _Loader:
         )
         tab.finish()
         return spec
+
+    def _scheduled_parameter(self, tab: TableReader, dim: str) -> Mapping[str, Any]:
+        """A filter parameter tabulated against flight time (vehicles/README.md, "Filters"):
+        a read-only mapping ``times`` (n,) s, ``values`` (n,) SI, ``interpolation``, ``outside``,
+        which :func:`rocketlin.blocks.filter_at` evaluates."""
+        times = tab.array("times", "time", shape=(None,))
+        if times.size < 1 or np.any(np.diff(times) <= 0):
+            raise tab.error("times", "expected strictly increasing flight times in s")
+        values = tab.array("values", dim, shape=(times.size,))
+        if not np.all(values > 0):
+            raise tab.error("values", f"expected positive values in {tab._unit(dim)}")
+        sched = frozen_mapping({
+            "times": frozen_array(times),
+            "values": frozen_array(values),
+            "interpolation": tab.string("interpolation", choices=("linear", "pchip"),
+                                        default="linear"),
+            "outside": tab.string("outside", choices=("error", "hold"), default="hold"),
+        })  # fmt: skip
+        tab.finish()
+        return sched
 
     def _schedule(self, tab: TableReader | None) -> GainSchedule | None:
         if tab is None:
@@ -430,10 +456,31 @@ class _Loader:
     def _criteria(self, tab: TableReader | None) -> Criteria:
         if tab is None:
             return Criteria()
-        kwargs = {}
+        kwargs: dict[str, Any] = {}
         for field_name, default in Criteria().__dict__.items():
+            if field_name in ("min_crossover", "time_domain"):
+                continue
             dim = "time" if field_name.endswith("_s") else "dimensionless"
             kwargs[field_name] = tab.number(field_name, dim, default=default, nonnegative=True)
+        floors = []
+        for sub in tab.tables("min_crossover", required=False):
+            start = sub.number("start", "time")
+            end = sub.number("end", "time")
+            if not end >= start:
+                raise sub.error("end", f"expected end ≥ start = {start:g} s, got {end:g} s")
+            floors.append(CrossoverFloor(start, end, sub.number("omega", "frequency",
+                                                                positive=True),
+                                         sub.string("label", default="")))  # fmt: skip
+            sub.finish()
+        kwargs["min_crossover"] = tuple(floors)
+        td = tab.table("time_domain", required=False)
+        if td is not None:
+            dims = {"qbar_alpha": "pressure", "drift_rate": "velocity", "drift": "length",
+                    "gimbal_angle": "angle", "gimbal_rate": "frequency"}  # fmt: skip
+            kwargs["time_domain"] = TimeDomainLimits(
+                **{k: td.number(k, d, default=None, positive=True) for k, d in dims.items()}
+            )
+            td.finish()
         tab.finish()
         return Criteria(**kwargs)
 

@@ -38,6 +38,8 @@ __all__ = [
     "Sensor",
     "ActuatorSpec",
     "FilterSpec",
+    "CrossoverFloor",
+    "TimeDomainLimits",
     "AxisGains",
     "GainSchedule",
     "ControllerSpec",
@@ -307,11 +309,63 @@ class ControllerSpec:
 
 
 @dataclass(frozen=True)
+class CrossoverFloor:
+    """Minimum rigid gain-crossover frequency over one flight phase.
+
+    Attributes
+    ----------
+    start, end : float
+        Flight-time window of the phase, s (both ends included).
+    omega : float
+        Lowest acceptable rigid-body gain crossover of the attitude loop, rad/s.
+    label : str
+        Name of the phase (e.g. ``'tower clearance'``).
+    """
+
+    start: float
+    end: float
+    omega: float
+    label: str = ""
+
+
+@dataclass(frozen=True)
+class TimeDomainLimits:
+    """Optional limits judged in the wind/gust simulation (:mod:`rocketlin.simulation`).
+
+    Attributes
+    ----------
+    qbar_alpha : float or None
+        Peak |q̄·α|, Pa·rad (the aerodynamic load indicator).
+    drift_rate : float or None
+        Peak lateral (drift) velocity, m/s.
+    drift : float or None
+        Peak lateral displacement (the drift velocity integrated over the run), m.
+    gimbal_angle : float or None
+        Peak engine deflection |δ|, rad.
+    gimbal_rate : float or None
+        Peak engine deflection rate |δ̇|, rad/s.
+    """
+
+    qbar_alpha: float | None = None
+    drift_rate: float | None = None
+    drift: float | None = None
+    gimbal_angle: float | None = None
+    gimbal_rate: float | None = None
+
+    @property
+    def active(self) -> dict[str, float]:
+        """The limits that are set, name → value (SI)."""
+        return {k: float(v) for k, v in self.__dict__.items() if v is not None}
+
+
+@dataclass(frozen=True)
 class Criteria:
     """Stability-margin requirements (nominal by default; dispersed values separately).
 
     Gain margins in dB, phase margins in degrees, delay margin in s. Flex and slosh
     gain-stabilised modes must peak at or below ``-flex_gain_margin_db``.
+    ``min_crossover`` gives the lowest acceptable rigid crossover (rad/s) per flight phase
+    (:meth:`min_crossover_at`), ``time_domain`` optional limits of the wind/gust simulation.
     """
 
     rigid_gain_margin_db: float = 6.0
@@ -325,6 +379,19 @@ class Criteria:
     disk_margin_db: float = 0.0
     dispersed_gain_margin_db: float = 3.0
     dispersed_phase_margin_deg: float = 20.0
+    min_crossover: tuple[CrossoverFloor, ...] = ()
+    time_domain: TimeDomainLimits = field(default_factory=TimeDomainLimits)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "min_crossover", tuple(self.min_crossover))
+
+    def min_crossover_at(self, t: float) -> float:
+        """Required rigid crossover at flight time ``t`` (s), rad/s: the largest floor of the
+        phases containing ``t`` (0 when none does)."""
+        return max(
+            (f.omega for f in self.min_crossover if f.start - 1e-9 <= t <= f.end + 1e-9),
+            default=0.0,
+        )
 
 
 @dataclass(frozen=True)

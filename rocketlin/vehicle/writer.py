@@ -8,7 +8,7 @@ each slice from the caller so that any mode file format can be referenced.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -107,7 +107,7 @@ def vehicle_document(
         act["hydraulic"] = dict(a.hydraulic)
     doc["actuator"] = act
     doc["controller"] = _controller_table(vehicle, us)
-    doc["criteria"] = dict(vehicle.criteria.__dict__)
+    doc["criteria"] = _criteria_table(vehicle.criteria, us)
     doc["slices"] = [
         _slice_table(s, dict(modes), c, pos, frame)
         for s, modes in zip(vehicle.slices, modes_tables, strict=True)
@@ -155,9 +155,33 @@ def _controller_table(vehicle: Vehicle, us) -> dict[str, Any]:
     return out
 
 
+def _criteria_table(crit, us) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        k: v for k, v in crit.__dict__.items() if k not in ("min_crossover", "time_domain")
+    }
+    if crit.min_crossover:
+        out["min_crossover"] = [
+            {"start": f.start, "end": f.end, "omega": f.omega, **({"label": f.label} if f.label else {})}
+            for f in crit.min_crossover
+        ]
+    limits = crit.time_domain.active
+    if limits:
+        dims = {"qbar_alpha": "pressure", "drift_rate": "velocity", "drift": "length",
+                "gimbal_angle": "angle", "gimbal_rate": "frequency"}  # fmt: skip
+        out["time_domain"] = {
+            k: v / us.factor(DIMENSIONS[dims[k]]) for k, v in limits.items()
+        }
+    return out
+
+
 def _plain(value: Any) -> Any:
-    if isinstance(value, tuple | list):
+    if isinstance(value, tuple | list | np.ndarray):
         return [float(v) for v in value]
+    if isinstance(value, Mapping):  # a scheduled filter parameter (times, values, …)
+        return {k: _plain(v) for k, v in value.items()}
+    if hasattr(value, "times") and hasattr(value, "values"):  # blocks.filters.Scheduled
+        return {"times": _plain(value.times), "values": _plain(value.values),
+                "interpolation": value.interpolation, "outside": value.outside}  # fmt: skip
     return value
 
 
