@@ -66,14 +66,16 @@ class DesignPoint:
         Table rows the gains depend on.
     blend : callable
         ``blend(table) -> free-gain values`` (linear), ``table`` of shape (n_rows, n_free).
-    kind : {"slice", "midpoint"}
+    kind : {"slice", "midpoint", "dispersed"}
+        A ``"dispersed"`` point (a dispersed case of a slice, the slice's gains) is judged
+        against the dispersed criteria (``Criteria.dispersed_*``).
     label : str
     """
 
     channels: LoopChannels
     rows: tuple[int, ...]
     blend: Callable[[np.ndarray], np.ndarray]
-    kind: Literal["slice", "midpoint"] = "slice"
+    kind: Literal["slice", "midpoint", "dispersed"] = "slice"
     label: str = ""
 
     @classmethod
@@ -145,7 +147,8 @@ class _Problem:
         self.evaluations = 0
         law0 = [self.law(p, fparams.x0, np.log(table0)) for p in self.points]
         gm0 = [
-            grid_margins(p.channels, lw, criteria) for p, lw in zip(self.points, law0, strict=True)
+            grid_margins(p.channels, lw, criteria, dispersed=p.kind == "dispersed")
+            for p, lw in zip(self.points, law0, strict=True)
         ]
         # each mode keeps the stabilisation it has at the start (continuous slacks)
         self.intents = [{name: stab for name, stab, _, _ in g.modes} for g in gm0]
@@ -174,7 +177,12 @@ class _Problem:
         self.evaluations += 1
         law = self.law(p, xf, lg)
         gm = grid_margins(
-            p.channels, law, self.criteria, intents=self.intents[k], stability=stability
+            p.channels,
+            law,
+            self.criteria,
+            dispersed=p.kind == "dispersed",
+            intents=self.intents[k],
+            stability=stability,
         )
         wc = gm.rigid_crossover
         logwc = float(np.log(wc)) if np.isfinite(wc) and wc > 0 else np.log(1e-3)

@@ -195,10 +195,17 @@ def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
                 entry[k] = int(v)
             elif isinstance(v, float | np.floating):
                 entry[k] = float(v)
+            elif isinstance(v, Mapping) and {"times", "values"} <= set(v):
+                entry[k] = {  # scheduled against flight time (vehicles/README.md, "Filters")
+                    "times": [float(x) for x in v["times"]],
+                    "values": [float(x) for x in v["values"]],
+                    "interpolation": str(v.get("interpolation", "linear")),
+                    "outside": str(v.get("outside", "hold")),
+                }
             else:
                 raise ModelError(
-                    f"filter {f.name or f.kind!r}: parameter {k!r} is scheduled or not a number;"
-                    " the vehicle file holds fixed filter parameters only"
+                    f"filter {f.name or f.kind!r}: parameter {k!r} is neither a number nor a"
+                    " table against flight time (times, values); the vehicle file cannot hold it"
                 )
         filters.append(entry)
     if filters:

@@ -9,9 +9,15 @@ __all__ = ["design_summary", "filter_text"]
 
 def filter_text(f) -> str:
     """One-line description of a FilterSpec."""
-    params = ", ".join(
-        f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in f.params.items()
-    )
+    def one(k, v):
+        if isinstance(v, float):
+            return f"{k}={v:.4g}"
+        if hasattr(v, "keys") and "values" in v:  # scheduled against flight time
+            vals = np.asarray(v["values"], dtype=float)
+            return f"{k}={vals[0]:.4g}…{vals[-1]:.4g} at {len(vals)} times"
+        return f"{k}={v}"
+
+    params = ", ".join(one(k, v) for k, v in f.params.items())
     return f"{f.kind}({params}) on {f.path}" + (f" [{f.name}]" if f.name else "")
 
 

@@ -357,7 +357,7 @@ def _verdicts(criteria, dispersed, stable, aero, rgm, pm, modes, gains, lv, floo
                 criteria.flex_phase_margin_deg if bend else criteria.slosh_phase_margin_deg
             )
             items.append((f"{name}.phase_stabilised", margin, req, "deg"))
-    if floor > 0:
+    if floor > 0 and not dispersed:  # the phase's minimum crossover is a nominal requirement
         items.append(("rigid_crossover", w_c, floor, "rad/s"))
     if criteria.delay_margin_s > 0:
         dm = min(

@@ -16,6 +16,7 @@ Specification schema: :mod:`rocketlin.dispersions.spec`; sampling:
 
 from ._errors import DispersionRunError, DispersionSpecError, DispersionStoreError
 from .apply import CaseBuilder, Column, case_columns, dispersed_case
+from .design_cases import design_cases
 from .distributions import Discrete, Normal, TruncatedNormal, Uniform
 from .engine import BatchResult, NicholsGrid, SliceTask, evaluate_cases
 from .executors import DaskExecutor, Executor, ProcessExecutor, SerialExecutor, available_cores
@@ -59,6 +60,7 @@ __all__ = [
     "CaseBuilder",
     "case_columns",
     "dispersed_case",
+    "design_cases",
     "CaseDesign",
     "case_design",
     "NicholsGrid",

@@ -101,6 +101,8 @@ def plant_outputs(layout: Layout, vehicle: Vehicle, ts: TimeSlice) -> list[Outpu
             rows.append(_row(layout, f"rate.{a}", cv=np.asarray(cv, dtype=float)))
     for a in axes:
         rows.append(_row(layout, f"{a}.theta", cq=ROTATION_AXIS[a] @ layout.j_th))
+    for a in lateral:  # drift: lateral velocity of the reference point, m/s
+        rows.append(_row(layout, f"{a}.drift_rate", cv=np.asarray(LATERAL[a] @ layout.j_t)))
     speed = float(ts.velocity)
     for a in lateral:
         cv = -(LATERAL[a] @ layout.j_t) / speed if speed > 0 else None

@@ -133,6 +133,8 @@ def loop_model(
                 blocks.append(sensor_dynamics(sensor, axis=axis))
     wind = f"wind.{axis}.alpha"
     outputs = [law_name, f"{axis}.theta", f"{axis}.alpha"]
+    if f"{axis}.drift_rate" in plant.system.outputs:
+        outputs.append(f"{axis}.drift_rate")
     if ctl.attitude_sensor:
         outputs.append(f"{ctl.attitude_sensor}.{axis}.attitude")
     outputs += [f"{s}.{axis}.deflection" for s in stations]

@@ -118,6 +118,8 @@ _UNITS = {
     "cmd": "rad",
     "alpha": "rad",
     "qbar_alpha": "Pa·rad",
+    "drift_rate": "m/s",
+    "drift": "m",
     "wind_speed": "m/s",
     "wind_alpha": "rad",
     "deflection": "m",
@@ -354,6 +356,8 @@ def _run(name, model: ScheduledLoop, act: LimitedActuator, wind, opts, t0, t1, s
         f"{axis}.attitude_error": outs.index(f"{axis}.theta"),
         f"{axis}.alpha": outs.index(f"{axis}.alpha"),
     }
+    if f"{axis}.drift_rate" in outs:
+        monitor[f"{axis}.drift_rate"] = outs.index(f"{axis}.drift_rate")
     for k, nm in enumerate(outs):
         if nm.endswith(f".{axis}.attitude") or nm.endswith(".deflection"):
             monitor[nm] = k
@@ -439,6 +443,12 @@ def _run(name, model: ScheduledLoop, act: LimitedActuator, wind, opts, t0, t1, s
         f"{axis}.qbar": qbar[::every],
         **{k: v for k, v in rec.items() if k.endswith(".deflection")},
     }
+    if f"{axis}.drift_rate" in rec:  # drift: the lateral velocity and its time integral
+        vz = np.asarray(rec[f"{axis}.drift_rate"])[:n_keep]
+        signals[f"{axis}.drift_rate"] = vz
+        signals[f"{axis}.drift"] = np.concatenate(
+            ([0.0], np.cumsum(0.5 * (vz[1:] + vz[:-1]) * np.diff(t_out[: vz.size])))
+        )
     signals = {k: np.asarray(v)[:n_keep] for k, v in signals.items()}
     units = {k: _unit(k) for k in signals}
     steps_done = max(1, (n_keep - 1) * every)

@@ -17,7 +17,6 @@ from .model import (
     ControllerSpec,
     Criteria,
     CrossoverFloor,
-    TimeDomainLimits,
     Engine,
     FEMBody,
     FilterSpec,
@@ -28,6 +27,7 @@ from .model import (
     SloshState,
     SloshTank,
     Station,
+    TimeDomainLimits,
     TimeSlice,
     Vehicle,
 )

@@ -17,9 +17,9 @@ tied by ω_s² = a_x/L_p with a_x = (F − D)/m of the slice (Abramson, NASA SP-
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
-from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -37,7 +37,6 @@ from .model import (
     ControllerSpec,
     Criteria,
     CrossoverFloor,
-    TimeDomainLimits,
     Engine,
     FEMBody,
     FilterSpec,
@@ -48,6 +47,7 @@ from .model import (
     SloshState,
     SloshTank,
     Station,
+    TimeDomainLimits,
     TimeSlice,
     Vehicle,
 )

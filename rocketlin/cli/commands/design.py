@@ -47,6 +47,20 @@ def register(sub) -> None:
                    help="verification points inside each interval (default 1; 0: none)")  # fmt: skip
     p.add_argument("--drift-frequency", type=float, default=0.05,
                    help="rad/s below which crossings belong to the drift loop (default 0.05)")  # fmt: skip
+    p.add_argument("--notch", action="append", default=[], metavar="MODE",
+                   help="add a notch scheduled on the tracked frequency of bending mode MODE"
+                        " (e.g. bend1; repeatable)")  # fmt: skip
+    p.add_argument("--no-filter-schedule", action="store_true",
+                   help="keep the filters shared by all slices (no scheduled filter step)")  # fmt: skip
+    p.add_argument("--robust", action="store_true",
+                   help="robust design over the vehicle's dispersions (the specification beside"
+                        " the vehicle file, or --spec): the hardest dispersed cases of each slice"
+                        " constrain the design against the dispersed criteria")  # fmt: skip
+    p.add_argument("--spec", default=None, help="dispersion specification for --robust")
+    p.add_argument("--robust-pool", type=int, default=60, metavar="N",
+                   help="dispersed cases drawn per slice for --robust (default 60)")  # fmt: skip
+    p.add_argument("--robust-cases", type=int, default=8, metavar="N",
+                   help="hardest cases per slice and axis added per round (default 8)")  # fmt: skip
     p.add_argument("--json", help="also write the design summary as JSON to this file")
     p.set_defaults(func=run)
 
@@ -76,8 +90,23 @@ def run(args: argparse.Namespace) -> int:
         interpolation=args.interpolation,
         per_interval=args.midpoints,
         drift_frequency=args.drift_frequency,
+        schedule_filters=not args.no_filter_schedule,
+        notches=tuple(args.notch),
+        robust_cases=args.robust_cases,
     )
-    design = design_vehicle(vehicle, options=options)
+    dispersed = None
+    if args.robust:
+        from ...dispersions import design_cases, load_vehicle_with_dispersions
+
+        _, spec = load_vehicle_with_dispersions(args.vehicle, spec_path=args.spec)
+        if spec is None:
+            sys.stderr.write(
+                f"rocketlin design: --robust: no dispersion specification for {args.vehicle}"
+                " (give --spec FILE)\n"
+            )
+            return EXIT_BAD_INPUT
+        dispersed = design_cases(vehicle, spec, cases=args.robust_pool)
+    design = design_vehicle(vehicle, options=options, dispersed=dispersed)
     if args.smooth:
         design = smooth_design(design)
     sys.stdout.write(design.summary() + "\n")
