@@ -26,6 +26,7 @@ def fractions(path: str, spec_path: str | None, cases: int, seed: int, axes) -> 
     import numpy as np
 
     from rocketlin.dispersions import (
+        NicholsGrid,
         SerialExecutor,
         load_dispersion_spec,
         load_vehicle_with_dispersions,
@@ -39,7 +40,8 @@ def fractions(path: str, spec_path: str | None, cases: int, seed: int, axes) -> 
     else:
         vehicle, spec = load_vehicle_with_dispersions(path)
     spec = replace(spec, seed=seed, sampling="random")
-    res = run_dispersions(vehicle, spec, cases=cases, axes=axes, executor=SerialExecutor())
+    res = run_dispersions(vehicle, spec, cases=cases, axes=axes, executor=SerialExecutor(),
+                          nichols=NicholsGrid(enabled=False))  # fmt: skip
     rows = []
     for s in vehicle.slices:
         for axis in axes:
@@ -58,7 +60,7 @@ def main() -> None:
     ap.add_argument("--spec", default=None)
     ap.add_argument("--cases", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=20261217)
-    ap.add_argument("--axes", default="pitch,yaw")
+    ap.add_argument("--axes", default="pitch", help="comma-separated (default pitch)")
     args = ap.parse_args()
     axes = tuple(a for a in args.axes.split(",") if a)
     for path in args.vehicles:

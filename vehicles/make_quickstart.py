@@ -9,8 +9,11 @@ stated, not integrated (the heavy launcher's generator integrates a trajectory).
 flat-bottom cylinder model of ``make_heavy_launcher.py`` (Abramson, NASA SP-106).
 
 Written in SI with x forward and station-shape mode files. The preliminary rigid-body PD
-placement is then replaced by the controller ``rocketlin design`` produces (gain schedule plus
-bending/slosh filters), checked against the vehicle's criteria at every slice and mid-point.
+placement is then replaced by the controller ``rocketlin design --method convex --notch bend1
+--robust`` produces (gain schedule, low-pass and a bend1 notch scheduled on the tracked bending
+frequency, constrained at dispersed cases), checked against the vehicle's criteria — with a
+minimum rigid crossover of 1 rad/s from lift-off and 1.5 rad/s in the ascent — at every slice
+and mid-point.
 Run: ``python vehicles/make_quickstart.py``.
 """
 
@@ -170,7 +173,13 @@ def build(out: Path) -> Path:
                 "yaw": {"kp": kp, "kd": kd},
             },
         },
-        "criteria": {},
+        "criteria": {
+            # the attitude loop must be fast enough for wind and tower clearance from lift-off
+            "min_crossover": [
+                {"start": 0.0, "end": 10.0, "omega": 1.0, "label": "lift-off and tower clearance"},
+                {"start": 10.0, "end": 65.0, "omega": 1.5, "label": "atmospheric ascent"},
+            ],
+        },
         "slices": slices,
     }
     out.write_text(
@@ -187,7 +196,12 @@ def build_designed(out: Path) -> Path:
     from rocketlin.vehicle import load_vehicle
 
     build(out)
-    design = design_vehicle(load_vehicle(out))
+    from rocketlin.design import DesignOptions
+    from rocketlin.dispersions import design_cases, load_vehicle_with_dispersions
+
+    vehicle, spec = load_vehicle_with_dispersions(out)
+    options = DesignOptions(method="convex", notches=("bend1",))
+    design = design_vehicle(vehicle, options=options, dispersed=design_cases(vehicle, spec))
     if not design.passed:
         raise RuntimeError(
             f"the quick-start design does not meet its criteria:\n{design.summary()}"

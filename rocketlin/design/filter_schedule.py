@@ -27,6 +27,7 @@ Damping ratios are left as numbers, so the refinement still tunes them with the 
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from typing import Literal
 
@@ -35,7 +36,7 @@ import numpy as np
 from .._frozen import frozen_array, frozen_mapping
 from ..errors import ModelError
 from ..vehicle.model import FilterSpec, Vehicle
-from ..vehicle.tracking import track_mode_sets
+from ..vehicle.tracking import TrackingOptions, track_mode_sets
 
 __all__ = ["bending_tracks", "scheduled_parameter", "schedule_filters", "is_scheduled"]
 
@@ -52,11 +53,18 @@ def is_scheduled(spec: FilterSpec) -> bool:
 def bending_tracks(vehicle: Vehicle) -> tuple[tuple[str, ...], np.ndarray]:
     """Bending-mode tracks of ``vehicle``: labels and frequencies (n_slices, n_tracks), rad/s.
 
-    A track absent at a slice (configuration change, mode outside a delivery) holds the value of
-    its nearest present slice, so a schedule built on it is defined everywhere.
+    Tracks end at configuration changes (staging). A track absent at a slice (after staging,
+    mode outside a delivery) holds the value of its nearest present slice, so a schedule built
+    on it is defined everywhere (a notch on it stays put where its mode does not exist).
     """
+    from .schedule import configuration_breaks
+
     sets = [s.modes for s in vehicle.slices]
-    tracks = track_mode_sets(vehicle.times, sets)
+    times = np.asarray(vehicle.times, dtype=float)
+    breaks = tuple(0.5 * (times[k] + times[k + 1]) for k in configuration_breaks(vehicle))
+    with warnings.catch_warnings():  # ambiguities are recorded in the tracks; the design
+        warnings.simplefilter("ignore")  # uses the assignment as made
+        tracks = track_mode_sets(vehicle.times, sets, options=TrackingOptions(breaks=breaks))
     keep = []
     for j in range(tracks.count):
         k0 = int(np.argmax(tracks.index[:, j] >= 0))
@@ -64,7 +72,6 @@ def bending_tracks(vehicle: Vehicle) -> tuple[tuple[str, ...], np.ndarray]:
         if kinds[tracks.index[k0, j]] == "bending":
             keep.append(j)
     freq = np.array(tracks.frequencies[:, keep], dtype=float)
-    times = np.asarray(vehicle.times, dtype=float)
     for j in range(freq.shape[1]):
         ok = np.isfinite(freq[:, j])
         if ok.any() and not ok.all():
@@ -72,6 +79,20 @@ def bending_tracks(vehicle: Vehicle) -> tuple[tuple[str, ...], np.ndarray]:
             near = idx[np.argmin(np.abs(times[:, None] - times[idx][None, :]), axis=1)]
             freq[:, j] = freq[near, j]
     return tuple(tracks.labels[j] for j in keep), freq
+
+
+def _lowest_bending(vehicle: Vehicle) -> np.ndarray:
+    """Lowest bending frequency of each slice, rad/s, shape (n_slices,)."""
+    out = []
+    for s in vehicle.slices:
+        m = s.modes
+        kinds = m.kinds or ("bending",) * len(m.labels)
+        f = [w for w, k in zip(m.frequencies, kinds, strict=True) if k == "bending"]
+        out.append(min(f) if f else np.nan)
+    out = np.asarray(out, dtype=float)
+    if np.all(np.isnan(out)):
+        return out
+    return np.where(np.isnan(out), np.nanmin(out), out)
 
 
 def scheduled_parameter(
@@ -146,13 +167,13 @@ def schedule_filters(
     out = []
     for f in filters:
         omega = f.params.get("omega")
-        if is_scheduled(f) or not isinstance(omega, int | float) or freq.size == 0:
+        if is_scheduled(f) or not isinstance(omega, int | float) or not vehicle.slices:
             out.append(f)
             continue
         if f.kind in _LOWPASS:
-            low = np.nanmin(freq, axis=1)
+            low = _lowest_bending(vehicle)
             values = float(omega) * low / float(np.min(low))
-        elif f.kind == "notch":
+        elif f.kind == "notch" and freq.size:
             dist = np.abs(np.log(freq / float(omega)))
             k, j = np.unravel_index(int(np.nanargmin(dist)), dist.shape)
             if dist[k, j] > np.log(match_ratio):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rocketlin.errors import VehicleDataError
-from rocketlin.vehicle import CrossoverFloor, Criteria, load_vehicle
+from rocketlin.vehicle import Criteria, CrossoverFloor, load_vehicle
 from rocketlin.vehicle.writer import write_vehicle
 
 VEHICLES = Path(__file__).resolve().parents[2] / "vehicles"
