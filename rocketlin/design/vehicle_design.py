@@ -284,8 +284,12 @@ class VehicleDesign(ToDict):
                 if isinstance(v, str | int | float | tuple)
             },
             "filters": [
-                dict(kind=f.kind, path=f.path, name=f.name,
-                     **{k: _plain_param(v) for k, v in f.params.items()})
+                dict(
+                    kind=f.kind,
+                    path=f.path,
+                    name=f.name,
+                    **{k: _plain_param(v) for k, v in f.params.items()},
+                )
                 for f in self.filters
             ],  # fmt: skip
             "slices": [s.to_dict() for s in self.slices],
@@ -306,7 +310,9 @@ class VehicleDesign(ToDict):
 
 def _plain_param(v):
     if hasattr(v, "keys"):  # scheduled: times, values, interpolation, outside
-        return {k: (np.asarray(x).tolist() if k in ("times", "values") else x) for k, x in v.items()}
+        return {
+            k: (np.asarray(x).tolist() if k in ("times", "values") else x) for k, x in v.items()
+        }
     return v
 
 
@@ -429,8 +435,14 @@ def _context(vehicle: Vehicle, opt: DesignOptions) -> _Context:
     """Stage 1: the loops split into channels, placement candidates, mid-points."""
     need_accel = opt.variant != "attitude"
     flat = tuple(
-        loop_channels(vehicle, s, axis=a, options=opt.loop, accelerometer=need_accel,
-                      drift_frequency=opt.drift_frequency)  # fmt: skip
+        loop_channels(
+            vehicle,
+            s,
+            axis=a,
+            options=opt.loop,
+            accelerometer=need_accel,
+            drift_frequency=opt.drift_frequency,
+        )  # fmt: skip
         for a in opt.axes
         for s in vehicle.slices
     )
@@ -463,8 +475,9 @@ def _starting_filters(ctx: _Context) -> list[tuple[tuple[FilterSpec, ...], tuple
         for ch in ctx.flat
     ]
     return [
-        auto_filters(list(ctx.flat), typical, ctx.crit, structure=ctx.structure,
-                     keep_phase_stabilised=n)  # fmt: skip
+        auto_filters(
+            list(ctx.flat), typical, ctx.crit, structure=ctx.structure, keep_phase_stabilised=n
+        )  # fmt: skip
         for n in (0, 1)
     ]
 
@@ -545,9 +558,14 @@ def _result(ctx: _Context, run: _Run, checks, rounds: int, notes, elapsed: float
     """Last stage: per-slice designs, feasibility and notes into a :class:`VehicleDesign`."""
     opt, structure = ctx.opt, ctx.structure
     slices = tuple(
-        SliceDesign(ch.slice_name, ch.t, ch.axis, ch.rigid,
-                    structure.gains(run.table0[r], ch.rigid),
-                    structure.gains(run.table[r], ch.rigid))  # fmt: skip
+        SliceDesign(
+            ch.slice_name,
+            ch.t,
+            ch.axis,
+            ch.rigid,
+            structure.gains(run.table0[r], ch.rigid),
+            structure.gains(run.table[r], ch.rigid),
+        )  # fmt: skip
         for r, ch in enumerate(ctx.flat)
     )
     result = run.result
@@ -736,7 +754,11 @@ def _convex_stage(ctx: _Context, run: _Run, checks):
     ok_old = all(c.passed for c in checks if c.skipped is None)
     if ok_new or not ok_old:
         return crun, cchecks, f"convex design kept ({res.message}). {text}"
-    return run, checks, f"convex design not kept (engine: fails where the refinement passes). {text}"
+    return (
+        run,
+        checks,
+        f"convex design not kept (engine: fails where the refinement passes). {text}",
+    )
 
 
 def _scheduled_filter_stage(ctx: _Context, run: _Run, checks):

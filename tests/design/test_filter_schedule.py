@@ -49,7 +49,9 @@ def test_scheduled_notch_keeps_its_depth_at_the_rising_mode(vehicle):
     (notch,) = schedule_filters(vehicle, (), notches=("bend1",), notch_depth_db=20.0)
     fixed = FilterSpec(kind="notch", params={"omega": _bend1_frequency(vehicle.slices[0]),
                                              "zeta_num": 0.05, "zeta_den": 0.5})  # fmt: skip
-    times = list(vehicle.times) + [0.5 * (a + b) for a, b in zip(vehicle.times[:-1], vehicle.times[1:])]
+    times = list(vehicle.times) + [
+        0.5 * (a + b) for a, b in zip(vehicle.times[:-1], vehicle.times[1:], strict=True)
+    ]
     for t in times:
         ts = interpolate_slice(vehicle, t) if t not in vehicle.times else vehicle.slice_at(t)
         w = _bend1_frequency(ts)

@@ -48,7 +48,9 @@ def test_drift_rate_obeys_the_angle_of_attack_kinematics(run):
     # drift is the integral of the drift rate (trapezoid on the stored samples)
     z = run.signal("pitch.drift")
     assert z[0] == 0.0
-    np.testing.assert_allclose(z[-1], np.trapezoid(zdot, run.t), rtol=1e-9)
+    np.testing.assert_allclose(
+        z[-1], float(np.sum(0.5 * (zdot[1:] + zdot[:-1]) * np.diff(run.t))), rtol=1e-9
+    )
 
 
 def test_limits_are_judged(vehicle):

@@ -37,7 +37,7 @@ def _vehicle_with(tmp_path, criteria_text: str) -> Path:
     text = (VEHICLES / "quickstart.toml").read_text()
     head, tail = text.split("[criteria]\n", 1)
     # drop the committed criteria sub-tables up to the first slice
-    tail = tail[tail.index("[[slices]]"):]
+    tail = tail[tail.index("[[slices]]") :]
     shutil.copytree(VEHICLES / "quickstart_modes", tmp_path / "quickstart_modes")
     path = tmp_path / "v.toml"
     path.write_text(head + "[criteria]\n" + criteria_text + "\n" + tail)
@@ -72,8 +72,14 @@ def test_defaults_have_no_floor():
 @pytest.mark.parametrize(
     ("table", "where"),
     [
-        ("[[criteria.min_crossover]]\nstart = 10.0\nend = 5.0\nomega = 1.0\n", "min_crossover[0].end"),
-        ("[[criteria.min_crossover]]\nstart = 0.0\nend = 5.0\nomega = -1.0\n", "min_crossover[0].omega"),
+        (
+            "[[criteria.min_crossover]]\nstart = 10.0\nend = 5.0\nomega = 1.0\n",
+            "min_crossover[0].end",
+        ),
+        (
+            "[[criteria.min_crossover]]\nstart = 0.0\nend = 5.0\nomega = -1.0\n",
+            "min_crossover[0].omega",
+        ),
         ("[[criteria.min_crossover]]\nstart = 0.0\nend = 5.0\n", "min_crossover[0].omega"),
         ("[criteria.time_domain]\ngimbal = 0.1\n", "time_domain"),
     ],
