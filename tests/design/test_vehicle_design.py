@@ -30,6 +30,9 @@ def test_quickstart_design_meets_every_criterion_at_slices_and_midpoints(quick_d
     assert kinds == {"slice", "midpoint"}
     assert np.array_equal(d.schedule.times, d.vehicle.times)
     assert all(c.stable for c in d.checks)
+    floor = d.vehicle.criteria.min_crossover_at
+    assert d.vehicle.criteria.min_crossover  # the quick start asks for a minimum crossover
+    assert all(c.rigid_crossover >= floor(c.t) for c in d.checks), d.summary()
     text = d.summary()
     assert "all criteria met" in text and "binding" in text
 
