@@ -25,7 +25,6 @@ def _assert_meets_everything(name: str) -> None:
         (c.label, c.axis, c.binding, c.binding_value) for c in verified if not c.passed
     ]
     floor = v.criteria.min_crossover_at
-    assert v.criteria.min_crossover
     low = [
         (c.label, c.axis, c.rigid_crossover)
         for c in verified
@@ -36,7 +35,9 @@ def _assert_meets_everything(name: str) -> None:
 
 def test_quickstart_controller_meets_its_criteria_at_slices_and_midpoints():
     _assert_meets_everything("quickstart.toml")
-    ctl = load_vehicle(VEHICLES / "quickstart.toml").controller
+    v = load_vehicle(VEHICLES / "quickstart.toml")
+    assert v.criteria.min_crossover_at(1.0) == 1.0 and v.criteria.min_crossover_at(35.0) == 1.5
+    ctl = v.controller
     assert any(f.kind == "notch" for f in ctl.filters)  # the scheduled bend1 notch
 
 
