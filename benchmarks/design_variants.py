@@ -30,6 +30,10 @@ def main() -> None:
     ap.add_argument("--ratio", type=float, default=0.5, help="load relief α/α_w")
     ap.add_argument("--redesign", action="store_true", help="also full variant designs")
     ap.add_argument("--axis", default="pitch")
+    ap.add_argument("--window", type=float, nargs=2, default=None, metavar=("T0", "T1"),
+                    help="flight-time window, s (default: the first configuration)")  # fmt: skip
+    ap.add_argument("--accelerometer-at", default=None, metavar="STATION",
+                    help="add an accelerometer at this station when the vehicle has none")  # fmt: skip
     args = ap.parse_args()
 
     from rocketlin.design import DesignOptions, design_vehicle
@@ -40,11 +44,26 @@ def main() -> None:
 
     t_start = time.perf_counter()
     v = load_vehicle(args.vehicle)
-    interp = slice_interpolator(v)
-    seg = interp.tracks.segments[interp.tracks.segment_of(0)]
-    t0, t1 = float(v.times[seg[0]]), float(v.times[seg[1]])
+    if args.accelerometer_at and not v.controller.accelerometer:
+        from dataclasses import replace
+
+        from rocketlin.vehicle import Sensor
+
+        pos = v.stations[args.accelerometer_at].position
+        acc = Sensor(name="accel", kind="accelerometer", station=args.accelerometer_at,
+                     position=pos)  # fmt: skip
+        v = replace(v, sensors=(*v.sensors, acc),
+                    controller=replace(v.controller, accelerometer="accel"))  # fmt: skip
+    if args.window:
+        t0, t1 = args.window
+    else:
+        interp = slice_interpolator(v)
+        seg = interp.tracks.segments[interp.tracks.segment_of(0)]
+        t0, t1 = float(v.times[seg[0]]), float(v.times[seg[1]])
     events = {e.name: e.t for e in flight_events(v, events=("max_qbar",))}
     tq = float(events.get("max_qbar", 0.5 * (t0 + t1)))
+    if not t0 + 1.0 <= tq <= t1 - 1.0:
+        tq = 0.5 * (t0 + t1)
     wind = WindProfile(
         times=[t0, tq, t1],
         speeds=[0.0, args.wind, 0.3 * args.wind],

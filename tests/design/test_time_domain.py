@@ -92,3 +92,15 @@ def test_load_relief_lowers_the_wind_load(vehicle):
 def test_variants_need_an_accelerometer():
     with pytest.raises(ModelError, match="accelerometer"):
         variant_vehicles(load_vehicle(QUICKSTART))
+
+
+def test_drift_output_is_the_lateral_velocity_of_the_alpha_kinematics(vehicle):
+    """The plant's drift-rate row is −V times the ż/V term of its α row (exactly)."""
+    from rocketlin.plant import build_plant
+
+    s = vehicle.slices[1]
+    plant = build_plant(vehicle, s)
+    out = {n: i for i, n in enumerate(plant.outputs)}
+    np.testing.assert_allclose(plant.Cv[out["pitch.drift_rate"]],
+                               -s.velocity * plant.Cv[out["pitch.alpha"]], rtol=1e-12)  # fmt: skip
+    assert not np.any(plant.Cq[out["pitch.drift_rate"]])

@@ -130,10 +130,13 @@ def test_builder_is_dimensionally_homogeneous(opts):
     b = build_plant(inch, inch.slices[0], options=opts)
     assert a.inputs == b.inputs and a.outputs == b.outputs
     assert_same_poles(a.poles(), b.poles(), rtol=1e-9)
-    # output and input units: accelerations scale by 1/0.0254; torques (N·m → lbf·in)
+    # output and input units: accelerations and the drift velocity scale by 1/0.0254; torques
+    # (N·m → lbf·in)
     length = US.factor(DIMENSIONS["length"])
     moment = US.factor(DIMENSIONS["moment"])
-    out_scale = np.array([1 / length if o.endswith(".accel") else 1.0 for o in a.outputs])
+    out_scale = np.array(
+        [1 / length if o.endswith((".accel", ".drift_rate")) else 1.0 for o in a.outputs]
+    )
     in_scale = np.array([1 / moment if i.endswith(".torque") else 1.0 for i in a.inputs])
     w = np.array([0.3, 2.0, 12.0, 50.0])
     ga, gb = a.system.frequency_response(w), b.system.frequency_response(w)
