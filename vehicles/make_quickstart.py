@@ -9,9 +9,9 @@ stated, not integrated (the heavy launcher's generator integrates a trajectory).
 flat-bottom cylinder model of ``make_heavy_launcher.py`` (Abramson, NASA SP-106).
 
 Written in SI with x forward and station-shape mode files. The preliminary rigid-body PD
-placement is then replaced by the controller ``rocketlin design --method convex --notch bend1
---robust`` produces (gain schedule, low-pass and a bend1 notch scheduled on the tracked bending
-frequency, constrained at dispersed cases), checked against the vehicle's criteria — with a
+placement is then replaced by the controller ``rocketlin design --method convex --notch bend1``
+produces (gain schedule, low-pass and a bend1 notch scheduled on the tracked bending
+frequency), checked against the vehicle's criteria — with a
 minimum rigid crossover of 1 rad/s from lift-off and 1.5 rad/s in the ascent — at every slice
 and mid-point.
 Run: ``python vehicles/make_quickstart.py``.
@@ -197,11 +197,9 @@ def build_designed(out: Path) -> Path:
 
     build(out)
     from rocketlin.design import DesignOptions
-    from rocketlin.dispersions import design_cases, load_vehicle_with_dispersions
 
-    vehicle, spec = load_vehicle_with_dispersions(out)
     options = DesignOptions(method="convex", notches=("bend1",))
-    design = design_vehicle(vehicle, options=options, dispersed=design_cases(vehicle, spec))
+    design = design_vehicle(load_vehicle(out), options=options)
     if not design.passed:
         raise RuntimeError(
             f"the quick-start design does not meet its criteria:\n{design.summary()}"
@@ -210,7 +208,8 @@ def build_designed(out: Path) -> Path:
         out,
         design.vehicle,
         out,
-        note="controller designed by rocketlin design (make_quickstart.py)",
+        note="controller designed by rocketlin design --method convex --notch bend1"
+        " (make_quickstart.py)",
     )
 
 
