@@ -170,6 +170,8 @@ def _command_split(filters: Sequence[FilterSpec]):
             others.append(f)
             continue
         p = f.params
+        if any(hasattr(v, "keys") for v in p.values()):  # scheduled: no fixed numerator
+            return None
         if f.kind == "lowpass2":
             w, z = float(p["omega"]), float(p["zeta"])
             n_, d_ = [w * w], [1.0, 2 * z * w, w * w]

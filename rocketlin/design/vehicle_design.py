@@ -501,7 +501,8 @@ def _search_starts(ctx: _Context, start_filters) -> list[_Run]:
     queue += [(f, "; ".join(n) or "no filters", None, None) for f, n in start_filters[1:]]
     runs, seen = [], set()
     for filters, what, tab, mer in queue:
-        key = tuple((f.kind, tuple(sorted(f.params.items()))) for f in filters)
+        key = tuple((f.kind, repr(sorted((k, _plain_param(v)) for k, v in f.params.items())))
+                    for f in filters)  # fmt: skip
         if key in seen:
             continue
         seen.add(key)
