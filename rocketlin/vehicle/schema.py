@@ -311,6 +311,26 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
             "relative; each bending mode judged at its worst case over ±this of its frequency",
         ),
         Key("slosh_frequency_uncertainty", "1", 0.0, "relative, as for bending"),
+        Key(
+            "min_crossover",
+            "table",
+            NONE,
+            "array of tables [[criteria.min_crossover]]: lowest rigid crossover per phase",
+        ),
+        Key("time_domain", "table", NONE, "limits of the wind/gust simulation"),
+    ),
+    "criteria.min_crossover[]": (
+        Key("start", "s", doc="phase start (flight time, included)"),
+        Key("end", "s", doc="phase end (included; ≥ start)"),
+        Key("omega", "rad/s", doc="lowest acceptable rigid gain crossover; judged by design"),
+        Key("label", "string", "", "name of the phase"),
+    ),
+    "criteria.time_domain": (
+        Key("qbar_alpha", "P", NONE, "peak |q̄·α| (P·rad)"),
+        Key("drift_rate", "L/s", NONE, "peak lateral drift velocity"),
+        Key("drift", "L", NONE, "peak lateral drift displacement"),
+        Key("gimbal_angle", "rad", NONE, "peak gimbal angle"),
+        Key("gimbal_rate", "rad/s", NONE, "peak gimbal rate"),
     ),
     "slices[]": (
         Key("t", "s", doc="flight time"),
@@ -396,6 +416,17 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
     ),
 }
 SCHEMA["slices[].modes.frame"] = SCHEMA["frame"]
+
+_SCHEDULED_PARAMETER = (
+    Key("times", "s", doc="flight times, strictly increasing"),
+    Key("values", "SI", doc="the parameter at those times, in its own unit (rad/s or 1)"),
+    Key("interpolation", "string", "linear", '"linear" | "pchip"'),
+    Key("outside", "string", "hold", 'outside the times: "hold" | "error"'),
+)
+# a filter parameter given as a table is scheduled over flight time (rocketlin design writes
+# these for filters that follow a bending mode): omega = { times = [...], values = [...] }
+for _param in ("omega", "zeta", "zeta_num", "zeta_den", "omega_zero", "omega_pole"):
+    SCHEMA[f"controller.filters[].{_param}"] = _SCHEDULED_PARAMETER
 
 
 def table_keys(path: str) -> dict[str, Key] | None:
