@@ -116,7 +116,6 @@ def test_heavy_launcher_three_axis_loop_equals_python_control_and_brute_force():
     """The heavy launcher's three-axis loop at lift-off, broken at cmd.pitch/yaw/roll (delays as
     8th-order Padé, so python-control can take it): α(ω) equals control.disk_margins on the same
     grid, and at the worst frequency μ equals a brute-force phase search."""
-    pytest.importorskip("slycot")
     from rocketlin.loops import tvc_loop
     from rocketlin.vehicle import load_vehicle
 
@@ -125,9 +124,14 @@ def test_heavy_launcher_three_axis_loop_equals_python_control_and_brute_force():
     assert loop.open_loop.at == ("cmd.pitch", "cmd.yaw", "cmd.roll")
     ss = loop.open_loop.with_pade(8)
     w = np.logspace(-1, 2, 400)
-    dm, _, _ = control.disk_margins(ss.to_control(), w, skew=0.0, returnall=True)
     r = multiloop_disk_margin(ss, omega=w)
-    assert r.alpha == pytest.approx(dm.min(), rel=1e-6)
+    try:
+        import slycot  # noqa: F401  (python-control needs it for MIMO disk margins)
+    except ImportError:
+        pass
+    else:
+        dm, _, _ = control.disk_margins(ss.to_control(), w, skew=0.0, returnall=True)
+        assert r.alpha == pytest.approx(dm.min(), rel=1e-6)
     # exact delays, refined frequency: no larger than the Padé grid value, and close to it
     exact = multiloop_disk_margin(loop.open_loop)
     assert exact.stable and exact.pade_order == 8
