@@ -15,7 +15,8 @@ interpolated, and an interpolated slice that kept an unmatched mode from the nea
 carries that note. Intervals across a configuration change (staging: other engines, other
 tanks) have no plant and come back as :class:`FlightGap`. The worst margin over the flight is
 the criterion verdict with the least relative margin (value − required)/|required| over every
-point and axis (:attr:`FlightMargins.worst`), reported with its time.
+point and axis with a stable closed loop (:attr:`FlightMargins.worst`), reported with its time;
+unstable points are listed on their own (:attr:`FlightMargins.unstable`).
 """
 
 from __future__ import annotations
@@ -169,9 +170,13 @@ class FlightMargins(ToDict):
 
     def worst_by_criterion(self) -> tuple[WorstMargin, ...]:
         """Per criterion name (over all axes and times): the worst point, least relative
-        margin first. Mode criteria are pooled by kind (``bending.gain_stabilised`` …)."""
+        margin first. Mode criteria are pooled by kind (``bending.gain_stabilised`` …).
+
+        Only points with a stable closed loop are ranked (the margins of an unstable loop are
+        descriptive; :attr:`unstable` lists those points), unless no point is stable."""
         best: dict[str, WorstMargin] = {}
-        for p in self.points:
+        stable = [p for p in self.points if p.margins.report is not None and p.margins.report.stable]
+        for p in stable or self.points:
             rep = p.margins.report
             if rep is None:
                 continue

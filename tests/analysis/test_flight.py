@@ -151,9 +151,11 @@ def test_the_worst_margin_is_the_minimum_over_every_point(quick_flight):
     brute = min(
         ((x.value - x.required) / (abs(x.required) or 1.0), p.t, x.name)
         for p in fm.points
+        if p.margins.report.stable
         for x in p.margins.report.verdicts
         if math.isfinite(x.value) and x.name != "closed_loop_stable"
     )
+    assert all(p.margins.report.stable for p in fm.points)  # the quick start is stable throughout
     assert w.relative == pytest.approx(brute[0], rel=1e-12) and w.t == brute[1]
     assert brute[2].endswith(w.name.split(".")[-1])
     assert f"t = {w.t:g} s" in fm.summary()
