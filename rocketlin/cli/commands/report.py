@@ -3,8 +3,8 @@
 Writes ``reports/<vehicle>/`` (or ``--out``): index.html (summary, margins against time, gain
 schedule, Nichols overlays), one page per slice (Bode, Nichols, Nyquist, classified margins,
 closed-loop poles, model summary), report.pdf, margins.json and margins.csv. Unless ``--every
-0``, every loop is also analysed on a grid (default every 5 s) between the slices plus flight
-events: the "Margins over the flight" section charts the margins against flight time with the
+0``, every loop is also analysed on a grid (default every 5 s; off when ``--slices`` picks
+slices) between the slices plus flight events: the "Margins over the flight" section charts the margins against flight time with the
 delivered slices marked and gives the worst margin of each criterion with its time
 (flight_margins.json holds the points). Exit code 0 when every loop at the delivered slices is
 stable and meets every criterion, 1 otherwise (also when a slice failed), 2 on bad input; the
@@ -20,6 +20,8 @@ import sys
 from .._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
 
 AXES = ("pitch", "yaw", "roll")
+DEFAULT_EVERY = 5.0
+"""s: default grid step of the report's flight-wide margins."""
 
 
 def add_selection_arguments(p: argparse.ArgumentParser, *, slices_flag: str = "--slices") -> None:
@@ -123,10 +125,10 @@ def register(sub) -> None:
         action="store_true",
         help="add a time-domain section: `rocketlin simulate`'s default run (pitch)",
     )
-    p.add_argument("--every", default="5", metavar="STEP",
+    p.add_argument("--every", default=None, metavar="STEP",
                    help="also analyse every loop on a grid of STEP s between the slices plus "
                         "flight events (margins over the whole flight); 0 or off: slices only "
-                        "(default 5)")  # fmt: skip
+                        "(default 5 when all slices are reported, off with --slices)")  # fmt: skip
     p.add_argument("--format", default="html,pdf,json,csv",
                    help="comma-separated outputs: html, pdf, json, csv (default all)")  # fmt: skip
     add_selection_arguments(p)
@@ -153,7 +155,10 @@ def run(args: argparse.Namespace) -> int:
     axes = parse_axes(args.axes)
     if isinstance(axes, str):
         return _bad(axes)
-    step = parse_every(getattr(args, "every", None))
+    every = getattr(args, "every", None)
+    if every is None:
+        every = "off" if args.slices else str(DEFAULT_EVERY)
+    step = parse_every(every)
     if isinstance(step, str):
         return _bad(step)
     vehicle = load_vehicle(args.vehicle)
