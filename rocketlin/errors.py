@@ -20,6 +20,7 @@ __all__ = [
     "DispersionSpecError",
     "DispersionStoreError",
     "DispersionRunError",
+    "SelectionError",
 ]
 
 
@@ -72,3 +73,7 @@ class DispersionStoreError(RocketlinError, ValueError):
 
 class DispersionRunError(RocketlinError, RuntimeError):
     """The executor of a run failed (a worker process died, the cluster went away)."""
+
+
+class SelectionError(RocketlinError, ValueError):
+    """A selection (slices, axes, output formats) names something that does not exist."""

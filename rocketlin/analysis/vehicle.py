@@ -14,23 +14,37 @@ dynamics live at a_x/V and below — a few hundredths of a rad/s over most of th
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from ..errors import RocketlinError
-from ..loops import LoopOptions, tvc_loop
+from ..errors import RocketlinError, SelectionError
+from ..loops import LoopOptions, TVCLoop, tvc_loop
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from ._results import ToDict
 from .classify import LoopMode, LoopModes
 from .margins import MarginReport, stability_margins
 
-__all__ = ["SliceMargins", "loop_modes", "slice_margins", "vehicle_margins", "DRIFT_FREQUENCY"]
+__all__ = [
+    "SliceMargins",
+    "loop_modes",
+    "slice_margins",
+    "vehicle_margins",
+    "select_slices",
+    "select_axes",
+    "DRIFT_FREQUENCY",
+    "AXES",
+]
+
+AXES: tuple[str, ...] = ("pitch", "yaw", "roll")
+"""The loops :func:`slice_margins` can break (the :data:`rocketlin.loops.Axis` values)."""
 
 DRIFT_FREQUENCY = 0.1
 """rad/s: default boundary below which crossings belong to the drift loop."""
+
+_PROVENANCE = ("loop", "modes", "options", "time_slice")
 
 _PLANE_DOFS = {"pitch": (2, 4), "yaw": (1, 5), "roll": (3,)}
 
@@ -53,6 +67,17 @@ class SliceMargins(ToDict):
     delay : float
         Pure delay in the loop, s.
     gains : AxisGains or None
+    loop : TVCLoop or None
+        The loop exactly as analysed (None when it could not be built). The report's charts are
+        drawn from it, so a figure never shows a different loop than the margins came from.
+    modes : LoopModes or None
+        The modes the classifier was given (those the loop's plant kept).
+    options : LoopOptions or None
+        The loop options of the analysis (None: the defaults).
+    time_slice : TimeSlice or None
+        The slice analysed.
+
+    The last four are what produced the result; they take no part in ``==`` and ``to_dict``.
     """
 
     vehicle: str
@@ -64,6 +89,17 @@ class SliceMargins(ToDict):
     n_states: int = 0
     delay: float = 0.0
     gains: AxisGains | None = None
+    loop: TVCLoop | None = field(default=None, compare=False, repr=False)
+    modes: LoopModes | None = field(default=None, compare=False, repr=False)
+    options: LoopOptions | None = field(default=None, compare=False, repr=False)
+    time_slice: TimeSlice | None = field(default=None, compare=False, repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The margins as plain Python data (without the loop, modes, options and slice)."""
+        d = super().to_dict()
+        for name in _PROVENANCE:
+            d.pop(name, None)
+        return d
 
     @property
     def passed(self) -> bool:
@@ -72,9 +108,16 @@ class SliceMargins(ToDict):
 
 
 def loop_modes(
-    time_slice: TimeSlice, axis: str, *, drift_frequency: float = DRIFT_FREQUENCY
+    time_slice: TimeSlice,
+    axis: str,
+    *,
+    drift_frequency: float = DRIFT_FREQUENCY,
+    loop: TVCLoop | None = None,
 ) -> LoopModes:
     """Modes with content in the ``axis`` plane plus the slice's slosh tanks.
+
+    With ``loop``, only the modes its plant kept (mode truncation, slosh switched off): the modes
+    as the analysis classifies them.
 
     FEM modes declared hydroelastic (``ModeSet.kinds`` ``'slosh:<tank>'``) are judged as slosh
     modes, the others as bending modes. For roll: modes with torsion content (r_x), and no
@@ -98,7 +141,11 @@ def loop_modes(
     slosh = tuple(
         LoopMode(f"slosh.{s.tank}", "slosh", s.frequency, s.damping) for s in time_slice.slosh
     )
-    return LoopModes(fem + slosh, drift_frequency=drift_frequency)
+    modes = fem + slosh
+    if loop is not None:
+        coords = loop.plant.coordinates
+        modes = tuple(m for m in modes if any(c.startswith(f"{m.name}.") for c in coords))
+    return LoopModes(modes, drift_frequency=drift_frequency)
 
 
 def slice_margins(
@@ -110,17 +157,16 @@ def slice_margins(
     dispersed: bool = False,
     drift_frequency: float = DRIFT_FREQUENCY,
 ) -> SliceMargins:
-    """Margins of ``axis`` at ``time_slice``; a rocketlin error is recorded, not raised."""
+    """Margins of ``axis`` at ``time_slice``; a rocketlin error is recorded, not raised.
+
+    The result carries the loop, the modes, the options and the slice it was computed from
+    (:class:`SliceMargins`).
+    """
+    loop = modes = None
+    provenance = {"options": options, "time_slice": time_slice}
     try:
         loop = tvc_loop(vehicle, time_slice, axis=axis, options=options)
-        modes = loop_modes(time_slice, axis, drift_frequency=drift_frequency)
-        # classify only the modes the plant kept (mode truncation, slosh switched off)
-        kept = [
-            m
-            for m in modes.modes
-            if any(c.startswith(f"{m.name}.") for c in loop.plant.coordinates)
-        ]
-        modes = dataclasses.replace(modes, modes=tuple(kept))
+        modes = loop_modes(time_slice, axis, drift_frequency=drift_frequency, loop=loop)
         report = stability_margins(
             loop.system,
             delay=loop.delay,
@@ -129,7 +175,17 @@ def slice_margins(
             dispersed=dispersed,
         )
     except RocketlinError as exc:
-        return SliceMargins(vehicle.name, time_slice.name, time_slice.t, axis, None, str(exc))
+        return SliceMargins(
+            vehicle.name,
+            time_slice.name,
+            time_slice.t,
+            axis,
+            None,
+            str(exc),
+            loop=loop,
+            modes=modes,
+            **provenance,
+        )
     return SliceMargins(
         vehicle.name,
         time_slice.name,
@@ -140,22 +196,134 @@ def slice_margins(
         n_states=loop.system.nstates,
         delay=loop.delay,
         gains=loop.gains,
+        loop=loop,
+        modes=modes,
+        **provenance,
     )
+
+
+def select_slices(vehicle: Vehicle, items: Iterable[TimeSlice | str | float] | None) -> tuple:
+    """The slices of ``vehicle`` that ``items`` name, in flight order.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    items : iterable of (TimeSlice, str or float), or None
+        Slices, slice names, flight times (s, as numbers or text) or comma-separated lists of
+        names and times. None or empty: every slice.
+
+    Returns
+    -------
+    tuple of TimeSlice
+
+    Raises
+    ------
+    SelectionError
+        An item that names no slice of the vehicle (the message lists the slices).
+    """
+    if items is None:
+        return tuple(vehicle.slices)
+    items = list(items)
+    if not items:
+        return tuple(vehicle.slices)
+    chosen: list = []
+    for item in items:
+        if isinstance(item, TimeSlice):
+            chosen.append(item)
+            continue
+        tokens = (
+            [item] if isinstance(item, int | float) else [t.strip() for t in str(item).split(",")]
+        )
+        for tok in tokens:
+            if tok == "":
+                continue
+            match = [s for s in vehicle.slices if s.name == tok]
+            if not match:
+                try:
+                    t = float(tok)
+                except ValueError:
+                    t = None
+                if t is not None:
+                    match = [s for s in vehicle.slices if abs(s.t - t) <= 1e-9 * max(1.0, abs(t))]
+            if not match:
+                names = ", ".join(f"{s.name} (t = {s.t:g} s)" for s in vehicle.slices)
+                raise SelectionError(f"no slice {tok!r} in {vehicle.name}; slices: {names}")
+            chosen += match
+    ids = {id(s) for s in chosen}
+    known = {id(s) for s in vehicle.slices}
+    extra = [s for s in chosen if id(s) not in known]
+    return tuple(s for s in vehicle.slices if id(s) in ids) + tuple(dict.fromkeys(extra))
+
+
+def select_axes(axes: str | Iterable[str]) -> tuple[str, ...]:
+    """Loop axes from a sequence or a comma-separated text, duplicates removed, order kept.
+
+    Raises
+    ------
+    SelectionError
+        Empty, or an axis that is not one of :data:`AXES`.
+    """
+    items = axes.split(",") if isinstance(axes, str) else list(axes)
+    out = tuple(dict.fromkeys(str(a).strip() for a in items if str(a).strip()))
+    bad = [a for a in out if a not in AXES]
+    if bad or not out:
+        raise SelectionError(
+            f"axes: expected a comma-separated subset of {', '.join(AXES)}; got {axes!r}"
+        )
+    return out
 
 
 def vehicle_margins(
     vehicle: Vehicle,
     *,
     axes: Sequence[str] = ("pitch", "yaw"),
-    slices: Iterable[TimeSlice] | None = None,
+    slices: Iterable[TimeSlice | str | float] | None = None,
     options: LoopOptions | None = None,
     dispersed: bool = False,
     drift_frequency: float = DRIFT_FREQUENCY,
     progress: Callable[[SliceMargins], None] | None = None,
 ) -> tuple[SliceMargins, ...]:
-    """Margins of every (slice, axis), slices in flight order; ``progress`` is called after each."""
+    """Margins of every (slice, axis): the vehicle-level pipeline behind ``rocketlin report``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    axes : sequence of {"pitch", "yaw", "roll"}
+        Loops to analyse at every slice.
+    slices : iterable of (TimeSlice, str or float), optional
+        Slices, slice names or flight times in s (:func:`select_slices`); default every slice.
+    options : LoopOptions, optional
+        Loop options (mode truncation, sensor dynamics, sampling); recorded in each result.
+    dispersed : bool
+        Judge against the dispersed-case criteria.
+    drift_frequency : float
+        rad/s; crossings below it belong to the drift loop.
+    progress : callable, optional
+        Called with each :class:`SliceMargins` as it is finished.
+
+    Returns
+    -------
+    tuple of SliceMargins
+        Slices in flight order, axes in the order given; each result carries its loop.
+
+    Raises
+    ------
+    SelectionError
+        A slice or an axis that the vehicle does not have.
+
+    Examples
+    --------
+    The quick-start vehicle's three slices, pitch and yaw: all six loops meet every criterion.
+
+    >>> from rocketlin import load_vehicle, vehicle_margins
+    >>> vehicle = load_vehicle("vehicles/quickstart.toml")
+    >>> results = vehicle_margins(vehicle, slices=["max-q"])
+    >>> [(r.slice_name, r.axis, r.passed) for r in results]
+    [('max-q', 'pitch', True), ('max-q', 'yaw', True)]
+    """
+    axes = select_axes(axes)
     out = []
-    for s in vehicle.slices if slices is None else slices:
+    for s in select_slices(vehicle, slices):
         for axis in axes:
             result = slice_margins(
                 vehicle,

@@ -1,3 +1,59 @@
-"""Shared pieces of the command line: exit codes."""
+"""Shared pieces of the command line: exit codes, the selection options, margins with a progress bar.
+
+Helpers raise :class:`rocketlin.errors.RocketlinError` (``main`` turns it into a one-line
+message and exit code 2); they never return error strings.
+"""
+
+from __future__ import annotations
+
+import argparse
 
 EXIT_OK, EXIT_CRITERIA, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def add_selection_arguments(p: argparse.ArgumentParser, *, default_axes: str = "pitch,yaw") -> None:
+    """``--slices`` (alias ``--slice``), ``--axes`` (alias ``--axis``) and ``-q/--quiet``.
+
+    Both selections take names or comma-separated lists, repeated or space separated.
+    """
+    p.add_argument("--slices", "--slice", dest="slices", nargs="+", action="extend", metavar="SLICE",
+                   help="slices by name or flight time in s (comma or space separated; default all)")  # fmt: skip
+    p.add_argument("--axes", "--axis", dest="axes", nargs="+", action="extend", metavar="AXIS",
+                   help=f"loops to analyse: pitch, yaw, roll (comma or space separated; default {default_axes})")  # fmt: skip
+    p.set_defaults(default_axes=default_axes)
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+
+def axes_of(args: argparse.Namespace) -> tuple[str, ...]:
+    """The axes of ``--axes`` (the parser's default when absent); raises SelectionError."""
+    from ..analysis.vehicle import select_axes
+    from ..errors import SelectionError
+
+    text = ",".join(args.axes) if args.axes else args.default_axes
+    try:
+        return select_axes(text)
+    except SelectionError as exc:
+        raise SelectionError(f"--axes: {exc}") from None
+
+
+def check_axes(vehicle, axes) -> None:
+    """Raise SelectionError for an axis the vehicle's controller has no gains for (bad input)."""
+    from ..blocks import gains_at
+    from ..errors import ModelError, SelectionError
+
+    t = vehicle.slices[0].t if vehicle.slices else 0.0
+    for axis in axes:
+        try:
+            gains_at(vehicle.controller, axis, t=t, outside="hold")
+        except ModelError as exc:
+            raise SelectionError(f"--axes {axis}: {vehicle.name}: {exc}") from None
+
+
+def margins_with_progress(vehicle, slices, axes, *, quiet: bool, description: str = "margins"):
+    """:func:`rocketlin.analysis.vehicle_margins` with a progress bar on stderr."""
+    from ..analysis.vehicle import select_slices, vehicle_margins
+    from ..report.progress import progress_bar
+
+    chosen = select_slices(vehicle, slices)
+    with progress_bar(len(chosen) * len(axes), description=description, quiet=quiet) as advance:
+        return vehicle_margins(vehicle, axes=axes, slices=chosen, progress=advance)

@@ -26,7 +26,12 @@ __all__ = [
     "margin_rows",
     "format_value",
     "status_of",
+    "status_counts",
+    "STATUSES",
 ]
+
+STATUSES: tuple[str, ...] = ("pass", "fail", "unstable", "error")
+"""The statuses of a loop (:func:`status_of`), best first."""
 
 SUMMARY_COLUMNS: tuple[str, ...] = (
     "aero GM",
@@ -105,6 +110,12 @@ def status_of(result) -> str:
     if not result.report.stable:
         return "unstable"
     return "pass" if result.report.passed else "fail"
+
+
+def status_counts(results) -> dict[str, int]:
+    """Number of results of each status, in :data:`STATUSES` order (zeros included)."""
+    statuses = [status_of(r) for r in results]
+    return {k: statuses.count(k) for k in STATUSES}
 
 
 def _cell(result, name: str) -> Cell:

@@ -1,9 +1,11 @@
 """What a report shows of one (slice, axis): the margin result, the sampled open loop, the model.
 
-:func:`loop_view` rebuilds the TVC loop of a :class:`~rocketlin.analysis.vehicle.SliceMargins`
-(:func:`rocketlin.loops.tvc_loop`, the same options as the analysis) to sample its frequency
-response for the charts. A loop that cannot be rebuilt keeps its margins and records why its
-charts are missing; nothing is raised, so one bad slice never costs the others.
+:func:`loop_view` samples the frequency response of the loop a
+:class:`~rocketlin.analysis.vehicle.SliceMargins` carries — the loop exactly as analysed, with the
+modes the classifier was given — so a chart never shows a different loop than its margins came
+from, and no loop is built twice. A result without a loop (its analysis failed before the loop
+existed) keeps its margins table and records why its charts are missing; nothing is raised, so one
+bad slice never costs the others.
 """
 
 from __future__ import annotations
@@ -12,9 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis.vehicle import loop_modes
 from ..errors import RocketlinError
-from ..loops import LoopOptions, tvc_loop
 from ..plot.response import FrequencyResponse, frequency_response
 from ..vehicle import slice_summary
 from ..vehicle.model import Vehicle
@@ -30,7 +30,7 @@ class LoopView:
     ----------
     result : SliceMargins
     response : FrequencyResponse or None
-        None when the loop could not be rebuilt (see ``error``).
+        None when the result carries no loop (see ``error``).
     loop_facts : tuple of (str, str)
         Loop and model description lines (states, delay model, formulation, gains).
     error : str or None
@@ -48,25 +48,36 @@ class LoopView:
         return (self.result.slice_name, self.result.axis)
 
 
-def loop_view(vehicle: Vehicle, result, *, options: LoopOptions | None = None) -> LoopView:
-    """Rebuild and sample the loop of ``result`` (module docstring)."""
+def loop_view(result) -> LoopView:
+    """Sample the analysed loop that ``result`` carries (module docstring).
+
+    Parameters
+    ----------
+    result : SliceMargins
+        From :func:`rocketlin.analysis.vehicle.slice_margins` or
+        :func:`~rocketlin.analysis.vehicle.vehicle_margins`.
+
+    Returns
+    -------
+    LoopView
+    """
+    loop = getattr(result, "loop", None)
+    if loop is None:
+        return LoopView(result, None, (), result.error or "the result carries no loop")
     try:
-        s = next(x for x in vehicle.slices if x.name == result.slice_name and x.t == result.t)
-    except StopIteration:
-        return LoopView(
-            result, None, (), f"slice {result.slice_name!r} is not in vehicle {vehicle.name!r}"
-        )
-    try:
-        loop = tvc_loop(vehicle, s, axis=result.axis, options=options)
-        modes = loop_modes(s, result.axis)
         extra = [] if result.report is None else [c.frequency for c in result.report.crossings.all]
-        resp = frequency_response(loop, modes=modes, extra=extra)
+        resp = frequency_response(loop, modes=result.modes, extra=extra)
     except RocketlinError as exc:
         return LoopView(result, None, (), str(exc))
+    return LoopView(result, resp, loop_facts(loop), None)
+
+
+def loop_facts(loop) -> tuple[tuple[str, str], ...]:
+    """Description lines of an assembled :class:`~rocketlin.loops.TVCLoop`."""
     plant = loop.plant
     kinds = {k: plant.kinds.count(k) for k in dict.fromkeys(plant.kinds)}
     g = loop.gains
-    facts = (
+    return (
         ("open-loop states", f"{loop.system.nstates} (plant {plant.system.nstates})"),
         ("plant coordinates", ", ".join(f"{n} {k}" for k, n in kinds.items())),
         ("formulation", ", ".join(f"{k} {v}" for k, v in plant.formulation.items()) or "—"),
@@ -74,7 +85,6 @@ def loop_view(vehicle: Vehicle, result, *, options: LoopOptions | None = None) -
         ("gains", f"kp {g.kp:.4g} rad/rad, kd {g.kd:.4g} s, ki {g.ki:.4g} 1/s, ka {g.ka:.4g} rad/(m/s²)"),
         ("open-loop RHP poles", str(int(np.sum(np.real(loop.system.poles()) > 0)))),
     )  # fmt: skip
-    return LoopView(result, resp, facts, None)
 
 
 def slice_facts(vehicle: Vehicle, slice_name: str) -> tuple[tuple[str, str], ...]:

@@ -69,14 +69,15 @@ def test_default_folder_is_reports_vehicle_name(tmp_path, monkeypatch, capsys):
     assert [(r["slice_name"], r["axis"]) for r in doc["results"]] == [("max-q", "yaw")]
 
 
-def test_unsupported_axis_is_a_failed_loop_not_a_crash(tmp_path, capsys):
+def test_axis_without_controller_is_bad_input(tmp_path, capfd):
+    """--axes roll on a vehicle with no roll gains: exit 2, one line, no warning, nothing written."""
     code = main(["report", str(QUICKSTART), "--out", str(tmp_path / "r"), "--slices", "liftoff",
-                 "--axes", "pitch,roll", "--format", "json"])  # fmt: skip
-    out = capsys.readouterr().out
-    doc = json.loads((tmp_path / "r" / "margins.json").read_text())
-    roll = next(r for r in doc["results"] if r["axis"] == "roll")
-    assert code == EXIT_CRITERIA and roll["status"] == "error" and roll["error"]
-    assert "liftoff roll: ERROR" in out
+                 "--axes", "pitch,roll", "--format", "json,html"])  # fmt: skip
+    cap = capfd.readouterr()
+    assert code == EXIT_BAD_INPUT
+    assert "--axes roll" in cap.err and "no gains for axis 'roll'" in cap.err
+    assert "Warning" not in cap.err and len(cap.err.strip().splitlines()) == 1
+    assert not (tmp_path / "r").exists()
 
 
 @pytest.mark.parametrize(

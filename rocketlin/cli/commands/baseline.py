@@ -12,8 +12,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
-from .report import add_selection_arguments, compute, parse_axes, select_slices
+from .._common import (
+    EXIT_CRITERIA,
+    EXIT_OK,
+    add_selection_arguments,
+    axes_of,
+    check_axes,
+    margins_with_progress,
+)
 
 
 def register(sub) -> None:
@@ -29,7 +35,7 @@ def register(sub) -> None:
     verbs = p.add_subparsers(dest="baseline_command", required=True, metavar="save|check")
     s = verbs.add_parser("save", help="compute the margins and store them with tolerances")
     s.add_argument("vehicle", help="vehicle TOML file")
-    s.add_argument("-o", "--output", required=True, help="baseline file (.toml or .json)")
+    s.add_argument("-o", "--out", "--output", dest="output", required=True, help="baseline file (.toml or .json)")
     add_selection_arguments(s)
     s.add_argument(
         "--tol-db", type=float, default=d.gain_db, help=f"gain tolerance, dB (default {d.gain_db})"
@@ -51,28 +57,20 @@ def register(sub) -> None:
     c.set_defaults(func=run_check)
 
 
-def _bad(message: str) -> int:
-    sys.stderr.write(f"rocketlin baseline: error: {message}\n")
-    return EXIT_BAD_INPUT
-
-
 def run_save(args: argparse.Namespace) -> int:
     """Compute and write the baseline file."""
     from ...report.baseline import Tolerances, baseline_from_results, write_baseline
     from ...vehicle import load_vehicle
 
-    axes = parse_axes(args.axes)
-    if isinstance(axes, str):
-        return _bad(axes)
+    axes = axes_of(args)
     tol = Tolerances(gain_db=args.tol_db, phase_deg=args.tol_deg, delay_rel=args.tol_delay,
                      frequency_rel=args.tol_frequency, crossing_floor_db=args.crossing_floor)  # fmt: skip
     vehicle = load_vehicle(args.vehicle)
-    slices = select_slices(vehicle, args.slices)
-    if isinstance(slices, str):
-        return _bad(slices)
-    results = compute(vehicle, slices, axes, quiet=args.quiet)
+    check_axes(vehicle, axes)
+    results = margins_with_progress(vehicle, args.slices, axes, quiet=args.quiet)
+    n_slices = len({(r.slice_name, r.t) for r in results})
     base = baseline_from_results(vehicle.name, results, tolerances=tol,
-                                 all_slices=len(slices) == len(vehicle.slices))  # fmt: skip
+                                 all_slices=n_slices == len(vehicle.slices))  # fmt: skip
     path = write_baseline(base, args.output)
     n = sum(len(lp.margins) for lp in base.loops)
     sys.stdout.write(
@@ -97,7 +95,9 @@ def run_check(args: argparse.Namespace) -> int:
         vehicle.slices if base.all_slices else tuple(s for s in vehicle.slices if s.name in names)
     )
     axes = base.axes or ("pitch", "yaw")
-    results = compute(vehicle, slices, axes, quiet=args.quiet, description="baseline")
+    results = margins_with_progress(
+        vehicle, slices, axes, quiet=args.quiet, description="baseline"
+    )
     diff = compare_baseline(base, results)
     sys.stdout.write(diff_table_text(diff, all_rows=args.all))
     return EXIT_OK if diff.passed else EXIT_CRITERIA

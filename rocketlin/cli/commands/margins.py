@@ -11,8 +11,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
-from .report import add_selection_arguments, compute, parse_axes, select_slices
+from .._common import (
+    EXIT_CRITERIA,
+    EXIT_OK,
+    add_selection_arguments,
+    axes_of,
+    check_axes,
+    margins_with_progress,
+)
 
 
 def register(sub) -> None:
@@ -23,9 +29,7 @@ def register(sub) -> None:
         description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
     )
     p.add_argument("vehicle", help="vehicle TOML file")
-    p.add_argument("--slice", dest="slices", nargs="+", metavar="T",
-                   help="slices by flight time in s or by name (default all)")  # fmt: skip
-    add_selection_arguments(p, slices_flag="--slice")
+    add_selection_arguments(p)
     p.add_argument("--no-summary", action="store_true", help="omit the summary table")
     p.set_defaults(func=run)
 
@@ -35,16 +39,10 @@ def run(args: argparse.Namespace) -> int:
     from ...report.text import margin_table_text, summary_table_text
     from ...vehicle import load_vehicle
 
-    axes = parse_axes(args.axes)
-    if isinstance(axes, str):
-        sys.stderr.write(f"rocketlin margins: error: {axes}\n")
-        return EXIT_BAD_INPUT
+    axes = axes_of(args)
     vehicle = load_vehicle(args.vehicle)
-    slices = select_slices(vehicle, args.slices)
-    if isinstance(slices, str):
-        sys.stderr.write(f"rocketlin margins: error: {slices}\n")
-        return EXIT_BAD_INPUT
-    results = compute(vehicle, slices, axes, quiet=args.quiet)
+    check_axes(vehicle, axes)
+    results = margins_with_progress(vehicle, args.slices, axes, quiet=args.quiet)
     out = sys.stdout
     for r in results:
         out.write(margin_table_text(r) + "\n")

@@ -12,60 +12,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
-
-AXES = ("pitch", "yaw", "roll")
-
-
-def add_selection_arguments(p: argparse.ArgumentParser, *, slices_flag: str = "--slices") -> None:
-    """The ``--slices`` and ``--axes`` options shared by the margin commands."""
-    if slices_flag == "--slices":
-        p.add_argument("--slices", nargs="+", metavar="SLICE",
-                       help="slices by name or flight time in s (comma or space separated; default all)")  # fmt: skip
-    p.add_argument("--axes", default="pitch,yaw",
-                   help="comma-separated loops to analyse: pitch, yaw, roll (default pitch,yaw)")  # fmt: skip
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-
-
-def parse_axes(text: str) -> tuple[str, ...] | str:
-    """The axes of ``--axes``, or an error message."""
-    axes = tuple(dict.fromkeys(a.strip() for a in text.split(",") if a.strip()))
-    bad = [a for a in axes if a not in AXES]
-    if bad or not axes:
-        return f"--axes: expected a comma-separated subset of {', '.join(AXES)}; got {text!r}"
-    return axes
-
-
-def select_slices(vehicle, items) -> tuple | str:
-    """The slices named (or timed) by ``items``, in flight order, or an error message."""
-    if not items:
-        return vehicle.slices
-    tokens = [t.strip() for item in items for t in str(item).split(",") if t.strip()]
-    chosen = []
-    for tok in tokens:
-        match = [s for s in vehicle.slices if s.name == tok]
-        if not match:
-            try:
-                t = float(tok)
-            except ValueError:
-                t = None
-            if t is not None:
-                match = [s for s in vehicle.slices if abs(s.t - t) <= 1e-9 * max(1.0, abs(t))]
-        if not match:
-            names = ", ".join(f"{s.name} (t = {s.t:g} s)" for s in vehicle.slices)
-            return f"no slice {tok!r} in {vehicle.name}; slices: {names}"
-        chosen += match
-    ids = {id(s) for s in chosen}
-    return tuple(s for s in vehicle.slices if id(s) in ids)
-
-
-def compute(vehicle, slices, axes, *, quiet: bool, description: str = "margins"):
-    """vehicle_margins with a progress bar on stderr (silent when quiet or not a terminal)."""
-    from ...analysis.vehicle import vehicle_margins
-    from ...report.progress import progress_bar
-
-    with progress_bar(len(slices) * len(axes), description=description, quiet=quiet) as advance:
-        return vehicle_margins(vehicle, axes=axes, slices=slices, progress=advance)
+from .._common import (
+    EXIT_CRITERIA,
+    EXIT_OK,
+    add_selection_arguments,
+    axes_of,
+    check_axes,
+    margins_with_progress,
+)
 
 
 def register(sub) -> None:
@@ -93,31 +47,24 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _bad(message: str) -> int:
-    sys.stderr.write(f"rocketlin report: error: {message}\n")
-    return EXIT_BAD_INPUT
-
-
 def run(args: argparse.Namespace) -> int:
     """Compute, write, print a summary; exit code from the criteria."""
+    from ...errors import SelectionError
     from ...report import FORMATS, default_report_folder, write_report
     from ...report.progress import progress_bar
-    from ...report.tables import status_of
+    from ...report.tables import status_counts
     from ...vehicle import load_vehicle
 
     formats = tuple(dict.fromkeys(f.strip() for f in args.format.split(",") if f.strip()))
     if not formats or any(f not in FORMATS for f in formats):
-        return _bad(
+        raise SelectionError(
             f"--format: expected a comma-separated subset of {', '.join(FORMATS)}; got {args.format!r}"
         )
-    axes = parse_axes(args.axes)
-    if isinstance(axes, str):
-        return _bad(axes)
+    axes = axes_of(args)
     vehicle = load_vehicle(args.vehicle)
-    slices = select_slices(vehicle, args.slices)
-    if isinstance(slices, str):
-        return _bad(slices)
-    results = compute(vehicle, slices, axes, quiet=args.quiet)
+    check_axes(vehicle, axes)
+    results = margins_with_progress(vehicle, args.slices, axes, quiet=args.quiet)
+    slices = list(dict.fromkeys(r.slice_name for r in results))
     out = args.out or default_report_folder(vehicle)
     with progress_bar(len(slices), description="report", quiet=args.quiet) as advance:
         files = write_report(
@@ -128,14 +75,12 @@ def run(args: argparse.Namespace) -> int:
             progress=advance,
             extra_sections=_extra_sections(vehicle, args),
         )
-    counts = {
-        k: sum(status_of(r) == k for r in results) for k in ("pass", "fail", "unstable", "error")
-    }
+    counts = status_counts(results)
     sys.stdout.write(
         f"{vehicle.name}: {len(results)} loops ({len(slices)} slices × {', '.join(axes)}): "
         + ", ".join(f"{n} {k}" for k, n in counts.items() if n)
-        + f"\nreport written to {files.folder}/ ({', '.join(f for f in files.files if '/' not in f and not f.startswith('slice_'))}"
-        + f" and {sum(f.startswith('slice_') for f in files.files)} slice pages)\n"
+        + f"\nreport written to {files.folder}/ ({', '.join(files.documents)}"
+        + f" and {len(files.slice_pages)} slice pages)\n"
     )
     for r in results:
         if r.report is None:
