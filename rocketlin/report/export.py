@@ -1,9 +1,16 @@
 """Machine-readable margin results: ``margins.json`` (complete) and ``margins.csv`` (one row per
 slice and axis).
 
-JSON has no infinity or NaN, so non-finite floats are written as the strings ``"inf"``,
-``"-inf"`` and ``"nan"`` (:func:`json_safe`; :func:`from_json_safe` reads them back); complex
-arrays are ``{"real": [...], "imag": [...]}`` as the result objects' ``to_dict`` gives them.
+``margins.json`` follows the JSON Schema :data:`MARGINS_SCHEMA` (``margins.schema.json`` beside
+this module, shipped with the package). A missing or undefined value (NaN: a delay margin of a loop
+with no gain crossover, a margin the loop does not have) is ``null``; an infinite margin is the
+string ``"inf"`` or ``"-inf"`` (JSON has no infinity); counts (unstable poles, encirclements,
+states) are integers; complex arrays are ``{"real": [...], "imag": [...]}``.
+
+``margins.csv`` has one rule for missing values: an empty cell (never ``nan``); infinite values
+are ``inf``/``-inf``; counts are integers.
+
+:func:`json_safe` and :func:`from_json_safe` (NaN as ``"nan"``) serve the baseline files.
 """
 
 from __future__ import annotations
@@ -14,6 +21,7 @@ import json
 import math
 from collections.abc import Sequence
 from dataclasses import asdict
+from pathlib import Path
 from typing import Any
 
 from .. import __version__
@@ -27,7 +35,17 @@ __all__ = [
     "margins_json",
     "margins_csv",
     "CSV_COLUMNS",
+    "MARGINS_SCHEMA",
+    "margins_schema",
 ]
+
+MARGINS_SCHEMA = Path(__file__).with_name("margins.schema.json")
+"""Path of the JSON Schema (draft 2020-12) of ``margins.json``."""
+
+
+def margins_schema() -> dict[str, Any]:
+    """The JSON Schema of ``margins.json`` as a dict (:data:`MARGINS_SCHEMA`)."""
+    return json.loads(MARGINS_SCHEMA.read_text(encoding="utf-8"))
 
 _NONFINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
 
@@ -58,9 +76,34 @@ def from_json_safe(value: Any) -> Any:
     return value
 
 
+def _document_value(value: Any) -> Any:
+    """margins.json values: NaN → None, ±inf → "inf"/"-inf", integral counts stay ints."""
+    if isinstance(value, float):
+        if math.isnan(value):
+            return None
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return value
+    if isinstance(value, dict):
+        out = {k: _document_value(v) for k, v in value.items()}
+        if out.get("unit") == "-":  # a verdict on a count (unstable poles): integers
+            for key in ("value", "required"):
+                v = out.get(key)
+                if isinstance(v, float) and v.is_integer():
+                    out[key] = int(v)
+        return out
+    if isinstance(value, list | tuple):
+        return [_document_value(v) for v in value]
+    return value
+
+
 def margins_document(vehicle, results: Sequence) -> dict[str, Any]:
-    """Everything computed, as plain data: vehicle, criteria and every SliceMargins.to_dict()."""
-    return {
+    """Everything computed, as plain data: vehicle, criteria and every SliceMargins.to_dict().
+
+    Values are as ``margins.json`` writes them (module docstring): ``None`` for NaN, strings for
+    ±inf, integers for counts.
+    """
+    return _document_value({
         "format": "rocketlin-margins",
         "format_version": 1,
         "rocketlin_version": __version__,
@@ -69,14 +112,19 @@ def margins_document(vehicle, results: Sequence) -> dict[str, Any]:
         "criteria": asdict(vehicle.criteria),
         "passed": all(r.passed for r in results),
         "results": [dict(r.to_dict(), status=status_of(r)) for r in results],
-    }
+    })
 
 
 def margins_json(vehicle, results: Sequence) -> str:
-    """``margins.json`` text (strict JSON)."""
-    return (
-        json.dumps(json_safe(margins_document(vehicle, results)), indent=1, allow_nan=False) + "\n"
-    )
+    """``margins.json`` text (strict JSON, valid against :data:`MARGINS_SCHEMA`)."""
+    return json.dumps(margins_document(vehicle, results), indent=1, allow_nan=False) + "\n"
+
+
+def _count(q, value):
+    """Counts (unit "-") as integers."""
+    if q.unit == "-" and value is not None and math.isfinite(value) and float(value).is_integer():
+        return int(value)
+    return value
 
 
 _UNIT_SUFFIX = {"dB": "db", "deg": "deg", "s": "s", "-": "count"}
@@ -90,13 +138,23 @@ CSV_COLUMNS: tuple[str, ...] = (
 
 
 def _num(v) -> str:
+    """A CSV number: empty for missing (None or NaN), ``inf``/``-inf``, integers as integers."""
     if v is None:
         return ""
-    return repr(float(v))
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, int):
+        return str(v)
+    f = float(v)
+    if math.isnan(f):
+        return ""
+    if math.isinf(f):
+        return "inf" if f > 0 else "-inf"
+    return repr(f)
 
 
 def margins_csv(results: Sequence) -> str:
-    """``margins.csv`` text: one row per (slice, axis), :data:`CSV_COLUMNS`; empty cells for none."""
+    """``margins.csv`` text: one row per (slice, axis), :data:`CSV_COLUMNS` (module docstring)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
@@ -106,7 +164,7 @@ def margins_csv(results: Sequence) -> str:
         worst = worst_mode_verdict(r)
         row = [r.vehicle, r.slice_name, repr(float(r.t)), r.axis, status_of(r),
                "" if rep is None else str(rep.stable).lower(), r.n_states, repr(float(r.delay))]  # fmt: skip
-        row += [_num(q.value(r)) for q in MARGIN_QUANTITIES]
+        row += [_num(_count(q, q.value(r))) for q in MARGIN_QUANTITIES]
         row += [
             _num(
                 None
