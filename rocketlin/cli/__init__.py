@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import io
+import os
+import re
 import pkgutil
 import sys
 from collections.abc import Sequence
@@ -28,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Linear stability analysis and TVC design of flexible launch vehicles.",
         epilog="Exit codes: 0 success / criteria met, 1 criteria violated, 2 bad input.",
     )
+    parser.register("action", "parsers", _PlainParsers)
     parser.add_argument("--version", action="version", version=f"rocketlin {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
@@ -36,12 +40,50 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def plain_help(text: str | None) -> str | None:
+    """Help text without reStructuredText markup: ````x```` and ```x``` become ``x``."""
+    if text is None:
+        return None
+    text = re.sub(r"``([^`]+)``", r"\1", text)
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"\1", text)
+    return re.sub(r"`([^`]+)`", r"\1", text)
+
+
+class _PlainParsers(argparse._SubParsersAction):
+    """Sub-parsers whose help and description are shown without RST markup."""
+
+    def add_parser(self, name, **kwargs):
+        for key in ("help", "description", "epilog"):
+            if key in kwargs:
+                kwargs[key] = plain_help(kwargs[key])
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        parser = super().add_parser(name, **kwargs)
+        parser.register("action", "parsers", _PlainParsers)
+        return parser
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
+    """Run the command line; returns the exit code.
+
+    A rocketlin error (bad input) or an output that cannot be written prints one line and gives
+    exit code 2; a closed output pipe (``rocketlin margins … | head``) ends quietly.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.func(args)
     except RocketlinError as exc:
         sys.stderr.write(f"rocketlin: error: {exc}\n")
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        # the reader went away: stop quietly (and keep Python from complaining at exit)
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, io.UnsupportedOperation):
+            pass
+        return EXIT_OK
+    except OSError as exc:
+        where = f" {exc.filename!s}" if exc.filename else ""
+        sys.stderr.write(f"rocketlin: error: cannot write{where}: {exc.strerror or exc}\n")
         return EXIT_BAD_INPUT

@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import stat
 import tempfile
 import uuid
 from collections.abc import Callable, Sequence
@@ -86,6 +87,21 @@ def _check_target(out: Path) -> None:
         )
 
 
+def _why(exc: OSError) -> str:
+    where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+    return f"{exc.strerror or exc}{where}"
+
+
+def _folder_mode(out: Path) -> int:
+    """The permissions of the report folder: the existing folder's, else 0o777 less the umask."""
+    try:
+        return stat.S_IMODE(out.stat().st_mode)
+    except OSError:
+        mask = os.umask(0)
+        os.umask(mask)
+        return 0o777 & ~mask
+
+
 def _move_into_place(tmp: Path, out: Path) -> None:
     if out.exists():
         old = out.parent / f".{out.name}.old-{uuid.uuid4().hex[:8]}"
@@ -149,16 +165,22 @@ def write_report(
     results = tuple(results)
     out = Path(out)
     _check_target(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    except OSError as exc:
+        raise ReportError(f"cannot write the report folder {str(out)!r}: {_why(exc)}") from None
     try:
         files, pages = _write_all(vehicle, results, tmp, fmts, sections, progress, dpi)
         (tmp / MARKER).write_text(f"rocketlin {__version__} margin report of {vehicle.name}\n")
-        os.chmod(tmp, 0o755)
+        os.chmod(tmp, _folder_mode(out))
+        _move_into_place(tmp, out)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise ReportError(f"cannot write the report folder {str(out)!r}: {_why(exc)}") from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    _move_into_place(tmp, out)
     passed = all(r.passed for r in results) and bool(results)
     return ReportFiles(out, files, passed, len(results), pages)
 

@@ -51,7 +51,7 @@ def register(sub) -> None:
     s.set_defaults(func=run_save)
     c = verbs.add_parser("check", help="recompute and compare against a baseline file")
     c.add_argument("vehicle", help="vehicle TOML file")
-    c.add_argument("baseline", help="baseline file written by `rocketlin baseline save`")
+    c.add_argument("baseline", help="baseline file written by rocketlin baseline save")
     c.add_argument("--all", action="store_true", help="print every compared item, not only changes")
     c.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     c.set_defaults(func=run_check)

@@ -42,10 +42,10 @@ def register(sub) -> None:
     p.add_argument(
         "--cases", type=int, default=None, help="cases per slice and axis (default: the spec's)"
     )
-    p.add_argument("--slice", action="append", dest="slices", metavar="LABEL",
-                   help="slice label (repeatable; default: every slice)")  # fmt: skip
-    p.add_argument("--axis", action="append", dest="axes", choices=("pitch", "yaw"),
-                   help="loop axis (repeatable; default: pitch)")  # fmt: skip
+    p.add_argument("--slices", "--slice", dest="slices", nargs="+", action="extend", metavar="SLICE",
+                   help="slice labels (comma or space separated; default: every slice)")  # fmt: skip
+    p.add_argument("--axes", "--axis", dest="axes", nargs="+", action="extend", metavar="AXIS",
+                   help="loop axes: pitch, yaw (comma or space separated; default: pitch)")  # fmt: skip
     p.add_argument("--spec", default=None, help="dispersion specification file")
     p.add_argument("--seed", type=int, default=None, help="random seed (default: the spec's)")
     p.add_argument("--sampling", choices=("random", "lhs", "corners"), default=None,
@@ -61,7 +61,7 @@ def register(sub) -> None:
                    help="output folder (default: dispersions-<vehicle>)")  # fmt: skip
     p.add_argument("--fresh", action="store_true", help="discard finished cases in --out")
     p.add_argument("--no-nichols", action="store_true", help="do not store open-loop responses")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
 
@@ -125,6 +125,12 @@ def run(args: argparse.Namespace) -> int:
             f"vehicle file, put {Path(args.vehicle).stem}.dispersions.toml beside it, or pass --spec FILE"
         )
     spec = spec.with_options(sampling=args.sampling, seed=args.seed)
+    axes = tuple(dict.fromkeys(a.strip() for x in (args.axes or ["pitch"]) for a in x.split(",") if a.strip()))
+    if not axes or any(a not in ("pitch", "yaw") for a in axes):
+        from ...errors import SelectionError
+
+        raise SelectionError(f"--axes: pitch and/or yaw expected; got {' '.join(args.axes)!r}")
+    slices = [t.strip() for x in (args.slices or []) for t in x.split(",") if t.strip()] or None
     if args.cases is not None and args.cases < 1:
         raise RocketlinError(f"--cases must be ≥ 1; got {args.cases}")
     out_dir = args.out or f"dispersions-{vehicle.name}"
@@ -145,8 +151,8 @@ def run(args: argparse.Namespace) -> int:
             vehicle,
             spec,
             cases=args.cases,
-            slices=args.slices,
-            axes=tuple(args.axes or ("pitch",)),
+            slices=slices,
+            axes=axes,
             executor=_executor(args),
             batch_size=args.batch_size,
             out=out_dir,

@@ -34,12 +34,12 @@ def register(sub) -> None:
     p.add_argument(
         "--dispersions",
         metavar="DIR",
-        help="add a dispersions section from a `rocketlin dispersions` output folder",
+        help="add a dispersions section from a rocketlin dispersions output folder",
     )
     p.add_argument(
         "--simulate",
         action="store_true",
-        help="add a time-domain section: `rocketlin simulate`'s default run (pitch)",
+        help="add a time-domain section: the default run of rocketlin simulate (pitch)",
     )
     p.add_argument("--format", default="html,pdf,json,csv",
                    help="comma-separated outputs: html, pdf, json, csv (default all)")  # fmt: skip

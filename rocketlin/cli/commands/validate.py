@@ -25,8 +25,9 @@ def run(args: argparse.Namespace) -> int:
     vehicle = load_vehicle(args.vehicle)
     out = sys.stdout
     out.write(
-        f"{vehicle.name}: {len(vehicle.slices)} slices, {len(vehicle.engines)} engines, "
-        f"{len(vehicle.tanks)} slosh tanks, {len(vehicle.sensors)} sensors "
+        f"{vehicle.name}: {_count(len(vehicle.slices), 'slice')}, "
+        f"{_count(len(vehicle.engines), 'engine')}, {_count(len(vehicle.tanks), 'slosh tank')}, "
+        f"{_count(len(vehicle.sensors), 'sensor')} "
         f"(file in {vehicle.units}, x {vehicle.frame.x}; FEM body: {vehicle.fem_body.kind})\n"
     )
     header = (
@@ -41,8 +42,18 @@ def run(args: argparse.Namespace) -> int:
             modes += f", … ({len(sm.mode_frequencies_hz)} modes)"
         slosh = ", ".join(f"{name} {f:.2f}" for name, f in sm.slosh_frequencies_hz) or "none"
         out.write(
-            f"{sm.label:>15} {sm.t:7.1f} {sm.mass / 1000:9.2f} {sm.x_cg:9.3f} {sm.mu_alpha:11.4f} "
-            f"{sm.mu_c:11.4f}  {modes}\n{'':>68}slosh: {slosh}\n"
+            f"{sm.label:>15} {sm.t:7.1f} {sm.mass / 1000:9.2f} {sm.x_cg:9.3f} {_plain(sm.mu_alpha):11.4f} "
+            f"{_plain(sm.mu_c):11.4f}  {modes}\n{'':>68}slosh: {slosh}\n"
         )
     out.write("valid\n")
     return EXIT_OK
+
+
+def _count(n: int, noun: str) -> str:
+    """``1 engine``, ``2 engines``."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
+def _plain(x: float) -> float:
+    """``x`` with a negative zero (and values that print as one) made +0."""
+    return 0.0 if abs(x) < 5e-5 else x
