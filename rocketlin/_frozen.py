@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterator, Mapping
 from typing import Any
 
@@ -39,6 +40,13 @@ class FrozenMapping(Mapping):
     def __repr__(self) -> str:
         return f"FrozenMapping({self._data!r})"
 
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Mapping):
+            return NotImplemented
+        return values_equal(self, other)
+
+    __hash__ = None  # a mapping: unhashable, like dict
+
     def __reduce__(self):
         return (FrozenMapping, (self._data,))
 
@@ -46,3 +54,92 @@ class FrozenMapping(Mapping):
 def frozen_mapping(value: Mapping | None) -> Mapping:
     """Return a read-only copy of ``value`` (an empty mapping for None)."""
     return FrozenMapping(value)
+
+
+def values_equal(a: Any, b: Any) -> bool:
+    """Equality that understands arrays: same shape and elements (NaN equal to NaN).
+
+    Recurses into dataclasses (their ``compare`` fields), mappings, tuples and lists; anything
+    else compares with ``==``.
+    """
+    if a is b:
+        return True
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a), np.asarray(b)
+        if a.shape != b.shape:
+            return False
+        if a.dtype.kind in "fc" or b.dtype.kind in "fc":
+            return bool(np.array_equal(a, b, equal_nan=True))
+        return bool(np.array_equal(a, b))
+    if dataclasses.is_dataclass(a) and not isinstance(a, type):
+        return type(a) is type(b) and all(
+            values_equal(getattr(a, f.name), getattr(b, f.name))
+            for f in dataclasses.fields(a)
+            if f.compare
+        )
+    if isinstance(a, Mapping):
+        return (
+            isinstance(b, Mapping)
+            and a.keys() == b.keys()
+            and all(values_equal(a[k], b[k]) for k in a)
+        )
+    if isinstance(a, tuple | list):
+        return (
+            type(a) is type(b)
+            and len(a) == len(b)
+            and all(values_equal(x, y) for x, y in zip(a, b, strict=True))
+        )
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
+        return True
+    return bool(a == b)
+
+
+def short_repr(value: Any, *, limit: int = 6) -> str:
+    """A one-line repr: arrays larger than ``limit`` elements as ``<float64 array (12, 12)>``."""
+    if isinstance(value, np.ndarray):
+        if value.size <= limit and value.ndim <= 1:
+            return np.array2string(value, precision=4, separator=", ", max_line_width=10_000)
+        return f"<{value.dtype} array {value.shape}>"
+    if isinstance(value, Mapping):
+        if len(value) > limit:
+            return f"<mapping of {len(value)}: {', '.join(map(str, list(value)[:limit]))}, …>"
+        return "{" + ", ".join(f"{k!r}: {short_repr(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, tuple | list) and len(value) > limit:
+        return f"<{len(value)} {type(value[0]).__name__}>"
+    if isinstance(value, tuple | list):
+        inner = ", ".join(short_repr(v) for v in value)
+        return (
+            f"({inner}{',' if len(value) == 1 else ''})"
+            if isinstance(value, tuple)
+            else f"[{inner}]"
+        )
+    text = repr(value)
+    return text if len(text) <= 120 else text[:100] + "…"
+
+
+def value_object(cls):
+    """Class decorator (over ``@dataclass``): array-aware ``==`` and a compact ``repr``.
+
+    ``==`` is :func:`values_equal` over the fields (two equal copies compare True, an array
+    differing in one element False, never "truth value of an array is ambiguous"); ``repr``
+    shows the fields with :func:`short_repr`. Instances stay unhashable when a field is an array.
+    """
+
+    def __eq__(self, other):
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return values_equal(self, other)
+
+    def __repr__(self):
+        shown = (
+            f"{f.name}={short_repr(getattr(self, f.name))}"
+            for f in dataclasses.fields(self)
+            if f.repr
+        )
+        return f"{type(self).__name__}({', '.join(shown)})"
+
+    cls.__eq__ = __eq__
+    own = cls.__dict__.get("__repr__")
+    if own is None or hasattr(own, "__wrapped__"):  # none, or the one @dataclass generated
+        cls.__repr__ = __repr__
+    return cls

@@ -18,12 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._frozen import frozen_array
+from ._frozen import frozen_array, value_object
 from .errors import ModelError
 
 __all__ = ["LinearSystem"]
 
 
+@value_object
 @dataclass(frozen=True)
 class LinearSystem:
     """A state-space system with named signals.
@@ -49,6 +50,13 @@ class LinearSystem:
     outputs: tuple[str, ...]
     dt: float | None = None
     name: str = ""
+
+    def __repr__(self) -> str:
+        kind = "continuous" if self.dt is None else f"discrete, dt = {self.dt:g} s"
+        return (
+            f"LinearSystem({self.name!r}: {self.nstates} states, {len(self.inputs)} inputs"
+            f" {_names(self.inputs)}, {len(self.outputs)} outputs {_names(self.outputs)}, {kind})"
+        )
 
     def __post_init__(self) -> None:
         n, m, p = len(self.states), len(self.inputs), len(self.outputs)
@@ -275,3 +283,8 @@ def _index(names: tuple[str, ...], name: str, what: str, sysname: str) -> int:
         raise ModelError(
             f"system {sysname!r} has no {what} {name!r}; its {what}s are {list(names)}"
         ) from None
+
+
+def _names(names, limit: int = 4) -> str:
+    shown = ", ".join(names[:limit])
+    return f"[{shown}{', …' if len(names) > limit else ''}]"

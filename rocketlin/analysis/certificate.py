@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import AnalysisError
 from ._pade import SECTION_ORDER, choose_sections, pade_state_space, series
 from ._results import ToDict
@@ -42,6 +42,7 @@ _CL_TOL = 1e-8
 _PADE_TOL_DEG = 0.5
 
 
+@value_object
 @dataclass(frozen=True)
 class StabilityCertificate(ToDict):
     """Closed-loop stability proven two ways.

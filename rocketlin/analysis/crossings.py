@@ -35,6 +35,7 @@ from typing import Literal
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import AnalysisError
 from ._certified import certified_scan
 from ._pencil import candidate_brackets, pencil_candidates
@@ -78,6 +79,7 @@ class Crossing(ToDict):
     direction: int
 
 
+@value_object
 @dataclass(frozen=True)
 class Crossings(ToDict):
     """All crossings of one open loop, sorted by frequency.

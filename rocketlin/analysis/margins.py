@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import AnalysisError
 from ..vehicle.model import Criteria
 from ._results import ToDict
@@ -33,6 +34,7 @@ from .response import prepare_loop
 __all__ = ["MarginReport", "stability_margins", "delay_margin"]
 
 
+@value_object
 @dataclass(frozen=True)
 class MarginReport(ToDict):
     """Everything about the stability margins of one loop.

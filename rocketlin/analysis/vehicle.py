@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import RocketlinError, SelectionError
 from ..loops import LoopOptions, TVCLoop, tvc_loop
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
@@ -49,6 +50,7 @@ _PROVENANCE = ("loop", "modes", "options", "time_slice")
 _PLANE_DOFS = {"pitch": (2, 4), "yaw": (1, 5), "roll": (3,)}
 
 
+@value_object
 @dataclass(frozen=True)
 class SliceMargins(ToDict):
     """Margins of one axis at one slice.

@@ -11,8 +11,8 @@ import argparse
 import importlib
 import io
 import os
-import re
 import pkgutil
+import re
 import sys
 from collections.abc import Sequence
 

@@ -35,6 +35,7 @@ from types import MappingProxyType
 import numpy as np
 import scipy.sparse
 
+from .._frozen import value_object
 from ..blocks.delays import FrequencyElement
 from ..errors import AssemblyError
 from ..linsys import LinearSystem
@@ -43,6 +44,7 @@ from ._assemble import Assembly, Connections, Item, assemble, reachable
 __all__ = ["OpenLoop", "break_loop", "loop_at_a_time", "default_break_points"]
 
 
+@value_object
 @dataclass(frozen=True)
 class OpenLoop:
     """The open loop L at one or more break points (1 + L = 0 convention).

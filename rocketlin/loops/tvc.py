@@ -32,6 +32,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._frozen import value_object
 from ..blocks import ExactDelay, actuator, control_law, gains_at, sensor_dynamics, sensor_signal
 from ..errors import ModelError
 from ..linsys import LinearSystem
@@ -69,6 +70,7 @@ class LoopOptions:
     gains: AxisGains | None = None
 
 
+@value_object
 @dataclass(frozen=True)
 class TVCLoop:
     """An assembled and broken TVC loop.

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
-from .._frozen import frozen_array, frozen_mapping
+from .._frozen import frozen_array, frozen_mapping, value_object
 from ..errors import MassMatrixError, ModelError
 from ..linsys import LinearSystem
 
@@ -37,6 +37,7 @@ class MassMatrixWarning(UserWarning):
     """The generalised mass matrix is not positive definite (issued instead of the error)."""
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class PlantModel:
     """A linear launch-vehicle plant at one time slice.

@@ -13,7 +13,7 @@ when a chart is drawn. Typical use::
 
 from .bode import bode_plot
 from .history import GAIN_UNITS, gain_schedule_plot, margin_history_plot
-from .nichols import exclusion_zone, nichols_plot
+from .nichols import exclusion_zone, nichols_offset, nichols_plot
 from .nyquist import compress_radius, nyquist_plot, pole_map_plot
 from .phase import WrappedPhase, anchor_frequency, anchor_phase, choose_phase_offset, wrap_phase
 from .quantities import MARGIN_QUANTITIES, MarginQuantity, quantity, worst_mode_verdict
@@ -24,6 +24,7 @@ __all__ = [
     "frequency_response",
     "bode_plot",
     "nichols_plot",
+    "nichols_offset",
     "exclusion_zone",
     "nyquist_plot",
     "pole_map_plot",

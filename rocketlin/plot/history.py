@@ -23,7 +23,9 @@ from .quantities import MarginQuantity, quantity
 
 __all__ = ["margin_history_plot", "gain_schedule_plot", "GAIN_UNITS"]
 
-_STYLES = (("-", "o", 5), ("--", "s", 4), (":", "^", 4))
+# (line style, marker, size, filled): later axes hollow and larger, so equal values of pitch and
+# yaw (a symmetric vehicle) show both markers instead of one hiding the other
+_STYLES = (("-", "o", 4, True), ("--", "s", 8, False), (":", "^", 10, False))
 
 GAIN_UNITS = {"kp": "rad/rad", "kd": "s", "ki": "1/s", "ka": "rad/(m/s²)"}
 
@@ -67,8 +69,9 @@ def margin_history_plot(
         t = np.array([r.t for r in rs], dtype=float)
         vals = np.array([np.nan if q.value(r) is None else float(q.value(r)) for r in rs]) * scale
         shown = np.where(np.isfinite(vals), vals, np.nan)
-        ls, marker, ms = _STYLES[i % len(_STYLES)]
-        (line,) = ax.plot(t, shown, ls=ls, marker=marker, color=colour, ms=ms, lw=1.0, label=axis)
+        ls, marker, ms, filled = _STYLES[i % len(_STYLES)]
+        (line,) = ax.plot(t, shown, ls=ls, marker=marker, color=colour, ms=ms, lw=1.0, label=axis,
+                          mfc=colour if filled else "none", mew=1.1, zorder=3 + (1 if filled else 0))  # fmt: skip
         out["lines"].append(line)
         unstable = np.array([r.report is not None and not r.report.stable for r in rs], dtype=bool)
         if unstable.any():
@@ -91,16 +94,25 @@ def margin_history_plot(
     req = next((q.requirement(r) for r in results if q.requirement(r) is not None), None)
     if req is None:
         req = q.requirement(None, criteria)
+    count = q.unit == "-"
     if req is not None and np.isfinite(req):
+        label = f"required {'≤' if count else '≥'} {req * scale:g}" + ("" if count else f" {unit}")
         out["requirement"] = ax.axhline(req * scale, color=FAIL_COLOUR, lw=1.0, ls="--",
-                                        label=f"required {req * scale:g} {unit}")  # fmt: skip
+                                        label=label)  # fmt: skip
+    if count:  # a count of poles: integer ticks from 0
+        from matplotlib.ticker import MaxNLocator
+
+        top = max([1.0, *(float(np.nanmax(ln.get_ydata())) for ln in out["lines"]
+                          if np.isfinite(ln.get_ydata()).any())])  # fmt: skip
+        ax.set_ylim(-0.3, top + 0.7)
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     times = [r.t for r in results]
     if times:
         pad = 0.03 * (max(times) - min(times)) or 1.0
         ax.set_xlim(min(times) - pad, max(times) + pad)
     ax.set_title(q.label, fontsize=9)
     ax.set_xlabel("flight time [s]", fontsize=8)
-    ax.set_ylabel(f"[{unit}]", fontsize=8)
+    ax.set_ylabel("[count]" if count else f"[{unit}]", fontsize=8)
     ax.tick_params(labelsize=7)
     ax.grid(True, lw=0.3, alpha=0.6)
     if legend:

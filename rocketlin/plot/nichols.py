@@ -15,10 +15,34 @@ import numpy as np
 
 from ..vehicle.model import Criteria
 from ._mpl import BENDING_COLOUR, SLOSH_COLOUR, ZONE_COLOUR, axes_or_new, colour_cycle
+from .marks import frequency_ticks, mode_marks, place_labels
 from .phase import anchor_frequency, anchor_phase, choose_phase_offset, wrap_phase
 from .response import FrequencyResponse
 
-__all__ = ["nichols_plot", "exclusion_zone"]
+__all__ = ["nichols_plot", "exclusion_zone", "nichols_offset", "short_mode_name"]
+
+
+def short_mode_name(name: str) -> str:
+    """``bend1.pitch`` → ``bend1`` (the axis is the chart's); other names unchanged."""
+    head, _, tail = name.rpartition(".")
+    return head if head and tail in ("pitch", "yaw", "roll") else name
+
+
+def nichols_offset(responses, reports=None, *, window: float = 720.0) -> float:
+    """The phase window start (deg) that :func:`nichols_plot` chooses for these responses.
+
+    One rule for every chart: pass the result as ``offset=`` to draw a slice's chart in the same
+    window as the overlay of all slices.
+    """
+    responses = list(responses)
+    reports = list(reports) if reports is not None else [None] * len(responses)
+    phases = [
+        anchor_phase(r.omega, r.phase_deg, anchor_frequency(rep))
+        for r, rep in zip(responses, reports, strict=True)
+    ]
+    return choose_phase_offset(
+        [(p, np.abs(r.values)) for p, r in zip(phases, responses, strict=True)], window=window
+    )
 
 
 def exclusion_zone(criteria: Criteria, *, centre_deg: float = -180.0) -> np.ndarray:
@@ -49,6 +73,8 @@ def nichols_plot(
     mark_crossings: bool = True,
     colours: Sequence[str] | None = None,
     legend: bool = True,
+    linewidths: Sequence[float] | None = None,
+    frequency_labels: bool | None = None,
 ) -> dict:
     """Draw one or several open loops on a Nichols chart.
 
@@ -72,6 +98,12 @@ def nichols_plot(
         Mark the responses' mode frequencies / the reports' crossings.
     colours : sequence of str, optional
     legend : bool
+        Curve labels and a key to the markers (crossings, modes, critical points).
+    linewidths : sequence of float, optional
+        Line width of each curve, points (e.g. thicker for failing slices).
+    frequency_labels : bool, optional
+        Frequency ticks (dots labelled in rad/s at 1 and 3 × 10^n) and arrows in the direction of
+        increasing ω along the curves; default: when there is a single response.
 
     Returns
     -------
@@ -109,30 +141,43 @@ def nichols_plot(
         "offset": offset,
     }
     lo_db, hi_db = np.inf, -np.inf
+    labels: list = []
+    if frequency_labels is None:
+        frequency_labels = len(responses) == 1
     for i, (resp, rep, ph) in enumerate(zip(responses, reports, phases, strict=True)):
         colour = colours[i] if colours is not None else colour_cycle(i)
         mdb = resp.magnitude_db
         wp = wrap_phase(resp.omega, ph, mdb, offset=offset, window=window)
+        lw = linewidths[i] if linewidths is not None else 1.3
         (line,) = ax.plot(
-            wp.phase_deg, wp.magnitude_db, color=colour, lw=1.3, label=resp.label or None
+            wp.phase_deg, wp.magnitude_db, color=colour, lw=lw, label=resp.label or None
         )
         out["curves"].append(line)
         finite = mdb[np.isfinite(mdb)]
         if finite.size:
             lo_db, hi_db = min(lo_db, finite.min()), max(hi_db, finite.max())
         if mark_modes:
-            for m in resp.modes:
-                if not resp.omega[0] <= m.frequency <= resp.omega[-1]:
-                    continue
-                j = int(np.argmin(np.abs(np.log(resp.omega / m.frequency))))
+            for mm in mode_marks(resp, rep):
+                j = mm.index
                 if not (min_db <= mdb[j] <= max_db):
                     continue
-                mc = BENDING_COLOUR if m.kind == "bending" else SLOSH_COLOUR
+                mc = BENDING_COLOUR if mm.kind == "bending" else SLOSH_COLOUR
                 (mk,) = ax.plot(wp.point_phase_deg[j], mdb[j], marker="D", ms=5, color=mc, ls="none",
                                 zorder=4)  # fmt: skip
-                tx = ax.annotate(m.name, (wp.point_phase_deg[j], mdb[j]), xytext=(4, 4),
-                                 textcoords="offset points", fontsize=7, color=mc)  # fmt: skip
-                out["modes"] += [mk, tx]
+                out["modes"].append(mk)
+                labels.append((wp.point_phase_deg[j], mdb[j],
+                               f"{short_mode_name(mm.name)} {mm.frequency:.3g} rad/s", mc))  # fmt: skip
+        if frequency_labels:
+            pts = wp.point_phase_deg
+            for j, nominal in frequency_ticks(resp.omega):
+                if not (min_db <= mdb[j] <= max_db) or j + 1 >= len(pts):
+                    continue
+                ax.plot(pts[j], mdb[j], "o", ms=2.5, color="0.15", zorder=4)
+                labels.append((pts[j], mdb[j], f"{nominal:g}", "0.25"))
+                if abs(pts[j + 1] - pts[j]) < 30.0:
+                    ax.annotate("", xy=(pts[j + 1], mdb[j + 1]), xytext=(pts[j], mdb[j]), zorder=4,
+                                arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 0.8,
+                                            "mutation_scale": 9, "shrinkA": 0, "shrinkB": 0})  # fmt: skip
         if mark_crossings and rep is not None:
             for c in rep.crossings.all:
                 if not resp.omega[0] <= c.frequency <= resp.omega[-1] or c.magnitude_db < min_db:
@@ -161,6 +206,27 @@ def nichols_plot(
     ax.grid(True, lw=0.4, alpha=0.6)
     ax.set_xlabel("open-loop phase [deg]")
     ax.set_ylabel("open-loop gain [dB]")
-    if legend and any(r.label for r in responses):
-        out["legend"] = ax.legend(loc="upper right", fontsize=8)
+    out["labels"] = place_labels(ax, labels, fontsize=7.0)
+    if legend:
+        from matplotlib.lines import Line2D
+
+        handles = [c for c in out["curves"] if c.get_label() and not c.get_label().startswith("_")]
+        key = []
+        if out["crossings"]:
+            key += [Line2D([], [], ls="none", marker="o", ms=5, mfc="white", mec="0.2",
+                           label="gain crossing (0 dB)"),
+                    Line2D([], [], ls="none", marker="s", ms=5, mfc="white", mec="0.2",
+                           label="phase crossing (−180° + k·360°)")]  # fmt: skip
+        if out["modes"]:
+            key += [Line2D([], [], ls="none", marker="D", ms=5, color=BENDING_COLOUR,
+                           label="bending mode at its loaded resonance"),
+                    Line2D([], [], ls="none", marker="D", ms=5, color=SLOSH_COLOUR,
+                           label="slosh mode at its loaded resonance")]  # fmt: skip
+        if frequency_labels:
+            key.append(Line2D([], [], ls="none", marker="o", ms=2.5, color="0.15",
+                              label="ω [rad/s] (arrow: increasing ω)"))  # fmt: skip
+        key.append(Line2D([], [], ls="none", marker="+", ms=9, mew=2, color=ZONE_COLOUR,
+                          label="critical point" + (" and exclusion zone" if criteria else "")))  # fmt: skip
+        out["legend"] = ax.legend(handles=handles + key, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                                  borderaxespad=0.0, fontsize=7, framealpha=0.9)  # fmt: skip
     return out

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..analysis import LoopMode, LoopModes, frequency_grid, prepare_loop
 from ..errors import AnalysisError
 
@@ -28,6 +28,7 @@ PLOT_CLUSTER_OFFSETS: tuple[float, ...] = tuple(
 )
 
 
+@value_object
 @dataclass(frozen=True)
 class FrequencyResponse:
     """L(jω) of one loop on a frequency grid.

@@ -47,6 +47,7 @@ def margins_schema() -> dict[str, Any]:
     """The JSON Schema of ``margins.json`` as a dict (:data:`MARGINS_SCHEMA`)."""
     return json.loads(MARGINS_SCHEMA.read_text(encoding="utf-8"))
 
+
 _NONFINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
 
 
@@ -103,16 +104,18 @@ def margins_document(vehicle, results: Sequence) -> dict[str, Any]:
     Values are as ``margins.json`` writes them (module docstring): ``None`` for NaN, strings for
     ±inf, integers for counts.
     """
-    return _document_value({
-        "format": "rocketlin-margins",
-        "format_version": 1,
-        "rocketlin_version": __version__,
-        "vehicle": vehicle.name,
-        "source": vehicle.source,
-        "criteria": asdict(vehicle.criteria),
-        "passed": all(r.passed for r in results),
-        "results": [dict(r.to_dict(), status=status_of(r)) for r in results],
-    })
+    return _document_value(
+        {
+            "format": "rocketlin-margins",
+            "format_version": 1,
+            "rocketlin_version": __version__,
+            "vehicle": vehicle.name,
+            "source": vehicle.source,
+            "criteria": asdict(vehicle.criteria),
+            "passed": all(r.passed for r in results),
+            "results": [dict(r.to_dict(), status=status_of(r)) for r in results],
+        }
+    )
 
 
 def margins_json(vehicle, results: Sequence) -> str:

@@ -29,6 +29,7 @@ __all__ = [
     "history_figure",
     "schedule_figure",
     "overlay_figure",
+    "overlay_offset",
     "summary_figure",
     "text_figure",
 ]
@@ -61,12 +62,16 @@ def bode_figure(view):
     return fig
 
 
-def nichols_figure(view, criteria: Criteria):
-    """Nichols chart of one loop view with the criteria's exclusion zones."""
-    fig = new_figure(figsize=(9.0, 6.5), layout=None)
-    fig.subplots_adjust(left=0.09, right=0.98, top=0.93, bottom=0.09)
+def nichols_figure(view, criteria: Criteria, offset: float | None = None):
+    """Nichols chart of one loop view with the criteria's exclusion zones.
+
+    ``offset`` (deg) is the phase window start; the report passes the one of its overlay of the
+    axis (:func:`rocketlin.plot.nichols_offset`), so slice pages and overlay share the window.
+    """
+    fig = new_figure(figsize=(11.0, 6.8), layout=None)
+    fig.subplots_adjust(left=0.07, right=0.76, top=0.93, bottom=0.09)
     ax = fig.add_subplot()
-    nichols_plot([view.response], [view.result.report], ax=ax, criteria=criteria,
+    nichols_plot([view.response], [view.result.report], ax=ax, criteria=criteria, offset=offset,
                  colours=[AXIS_COLOURS.get(view.result.axis, "C0")])  # fmt: skip
     fig.suptitle(f"Nichols — {_title(view)}", fontsize=10)
     return fig
@@ -94,15 +99,15 @@ def nyquist_figure(view):
 
 def history_figure(results: Sequence, criteria: Criteria):
     """Every margin against flight time, one panel per quantity, requirement lines dashed."""
-    fig = new_figure(figsize=(11.0, 12.0), layout=None)
-    fig.subplots_adjust(left=0.07, right=0.98, top=0.95, bottom=0.05, hspace=0.42, wspace=0.2)
-    axs = fig.subplots(4, 2).ravel()
+    fig = new_figure(figsize=(16.0, 8.6), layout=None)
+    fig.subplots_adjust(left=0.045, right=0.99, top=0.91, bottom=0.07, hspace=0.32, wspace=0.22)
+    axs = fig.subplots(2, 4).ravel()
     for i, (ax, name) in enumerate(zip(axs, HISTORY_PANELS, strict=True)):
         margin_history_plot(
             results, name, ax=ax, criteria=criteria, legend=(i == 0 or name == "unstable_poles")
         )
-    fig.suptitle("Margins against flight time (hollow: closed loop unstable; red ×: criterion violated;"
-                 " ▼: analysis failed)", fontsize=9)  # fmt: skip
+    fig.suptitle("Margins against flight time (large hollow marker: closed loop unstable; red ×: criterion"
+                 " violated; ▼: analysis failed; no marker: the loop has no such margin)", fontsize=10)  # fmt: skip
     return fig
 
 
@@ -150,20 +155,42 @@ def schedule_figure(vehicle: Vehicle, axes: Sequence[str]):
     return fig
 
 
-def overlay_figure(views: Sequence, criteria: Criteria, axis: str):
-    """All slices of one axis on one Nichols chart."""
+_OVERLAY_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b",
+                    "#e377c2", "#7f7f7f", "#bcbd22")  # tab10, reordered: neighbours contrast  # fmt: skip
+
+
+def overlay_offset(views: Sequence, axis: str) -> float | None:
+    """The phase window start (deg) shared by the overlay and the slice charts of ``axis``."""
+    from ..plot import nichols_offset
+
     vs = [v for v in views if v.result.axis == axis and v.response is not None]
-    fig = new_figure(figsize=(9.0, 6.5), layout=None)
-    fig.subplots_adjust(left=0.09, right=0.98, top=0.93, bottom=0.09)
+    if not vs:
+        return None
+    return nichols_offset([v.response for v in vs], [v.result.report for v in vs])
+
+
+def overlay_figure(views: Sequence, criteria: Criteria, axis: str, offset: float | None = None):
+    """All slices of one axis on one Nichols chart: distinct colours, failing slices bold."""
+    from dataclasses import replace
+
+    vs = [v for v in views if v.result.axis == axis and v.response is not None]
+    fig = new_figure(figsize=(11.0, 6.8), layout=None)
+    fig.subplots_adjust(left=0.07, right=0.76, top=0.93, bottom=0.09)
     ax = fig.add_subplot()
     if vs:
-        from matplotlib import colormaps
-
-        cmap = colormaps["viridis"]
-        colours = [cmap(i / max(len(vs) - 1, 1)) for i in range(len(vs))]
-        nichols_plot([v.response for v in vs], [v.result.report for v in vs], ax=ax, criteria=criteria,
-                     colours=colours, mark_modes=False, mark_crossings=False, min_db=-30.0)  # fmt: skip
-    fig.suptitle(f"Nichols overlay — all slices, {axis}", fontsize=10)
+        colours = [_OVERLAY_COLOURS[i % len(_OVERLAY_COLOURS)] for i in range(len(vs))]
+        failing = [not v.result.passed for v in vs]
+        responses = [
+            replace(v.response, label=f"{v.result.slice_name} (t = {v.result.t:g} s)"
+                    + (" — FAILS" if bad else ""))
+            for v, bad in zip(vs, failing, strict=True)
+        ]  # fmt: skip
+        nichols_plot(responses, [v.result.report for v in vs], ax=ax, criteria=criteria,
+                     colours=colours, mark_modes=False, mark_crossings=True, offset=offset,
+                     linewidths=[2.6 if bad else 1.1 for bad in failing])  # fmt: skip
+    n_bad = sum(not v.result.passed for v in vs)
+    fig.suptitle(f"Nichols overlay — all slices, {axis}"
+                 + (f" ({n_bad} failing, drawn bold)" if n_bad else ""), fontsize=10)  # fmt: skip
     return fig
 
 

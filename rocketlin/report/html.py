@@ -16,7 +16,7 @@ import numpy as np
 
 from .tables import SUMMARY_COLUMNS, format_value, margin_rows, status_of, summary_cells
 
-__all__ = ["figure_img", "page", "index_body", "slice_body", "facts_table", "STYLE"]
+__all__ = ["figure_img", "png_img", "page", "index_body", "slice_body", "facts_table", "STYLE"]
 
 STYLE = """
 body { font-family: -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; margin: 1.5em 2em;
@@ -47,6 +47,12 @@ def figure_img(fig, *, alt: str, dpi: int = 90) -> str:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     data = base64.b64encode(buf.getvalue()).decode("ascii")
+    return f'<img alt="{esc(alt)}" src="data:image/png;base64,{data}">'
+
+
+def png_img(png: bytes, *, alt: str) -> str:
+    """An ``<img>`` element embedding PNG bytes as a base64 ``data:`` URI."""
+    data = base64.b64encode(png).decode("ascii")
     return f'<img alt="{esc(alt)}" src="data:image/png;base64,{data}">'
 
 

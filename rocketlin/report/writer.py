@@ -26,10 +26,11 @@ from ..vehicle.model import Vehicle
 from . import figures as F
 from .errors import ReportError
 from .export import margins_csv, margins_json
-from .html import figure_img, index_body, page, slice_body
+from .html import index_body, page, png_img, slice_body
+from .pdf import write_pdf
+from .render import FigureJob, render_figures
 from .section import ReportSection
 from .tables import status_counts
-from .text import margin_table_text, summary_table_text
 from .views import loop_view, slice_facts
 
 __all__ = ["FORMATS", "MARKER", "ReportFiles", "write_report", "default_report_folder"]
@@ -120,7 +121,8 @@ def write_report(
     formats: Sequence[str] = FORMATS,
     extra_sections: Sequence[ReportSection] = (),
     progress: Callable[[str], None] | None = None,
-    dpi: int = 90,
+    dpi: int = 100,
+    workers: int | None = None,
 ) -> ReportFiles:
     """Write the margin report of ``vehicle`` into the folder ``out``.
 
@@ -138,7 +140,9 @@ def write_report(
     progress : callable, optional
         Called with a label after each slice's pages are drawn.
     dpi : int
-        Resolution of the embedded PNG charts.
+        Resolution of the charts (PNG, embedded in the HTML pages and placed on the PDF pages).
+    workers : int, optional
+        Processes drawing the charts (default: the usable cores; 1: this process only).
 
     Returns
     -------
@@ -171,7 +175,7 @@ def write_report(
     except OSError as exc:
         raise ReportError(f"cannot write the report folder {str(out)!r}: {_why(exc)}") from None
     try:
-        files, pages = _write_all(vehicle, results, tmp, fmts, sections, progress, dpi)
+        files, pages = _write_all(vehicle, results, tmp, fmts, sections, progress, dpi, workers)
         (tmp / MARKER).write_text(f"rocketlin {__version__} margin report of {vehicle.name}\n")
         os.chmod(tmp, _folder_mode(out))
         _move_into_place(tmp, out)
@@ -186,8 +190,8 @@ def write_report(
 
 
 def _write_all(
-    vehicle, results, tmp: Path, fmts, sections, progress, dpi
-) -> tuple[str, ...]:
+    vehicle, results, tmp: Path, fmts, sections, progress, dpi, workers
+) -> tuple[tuple[str, ...], tuple[str, ...]]:
     files: list[str] = []
     if "json" in fmts:
         (tmp / "margins.json").write_text(margins_json(vehicle, results), encoding="utf-8")
@@ -197,100 +201,93 @@ def _write_all(
         files.append("margins.csv")
     if "html" not in fmts and "pdf" not in fmts:
         return tuple(files), ()
-    html_on, pdf = "html" in fmts, None
-    if "pdf" in fmts:
-        from matplotlib.backends.backend_pdf import PdfPages
+    html_on, pdf_on = "html" in fmts, "pdf" in fmts
+    views = [loop_view(r) for r in results]
+    axes = list(dict.fromkeys(r.axis for r in results))
+    slice_names = list(dict.fromkeys(r.slice_name for r in results))
+    order = {s.name: i for i, s in enumerate(vehicle.slices)}
+    slice_names.sort(key=lambda n: order.get(n, len(order)))
+    links = {n: f"slice_{order.get(n, k):02d}_{_safe(n)}.html" for k, n in enumerate(slice_names)}
 
-        pdf = PdfPages(tmp / "report.pdf", metadata={"Title": f"{vehicle.name} stability margins",
-                                                      "Creator": f"rocketlin {__version__}"})  # fmt: skip
-    try:
-        index_figs = []
+    # every figure of the report, drawn once (in parallel) for both the HTML and the PDF
+    index_jobs: list[tuple[str, FigureJob]] = []
+    if results:
+        index_jobs.append(("Margins against flight time",
+                           FigureJob("history", F.history_figure, (results, vehicle.criteria))))  # fmt: skip
+    index_jobs.append(("Gain schedule", FigureJob("schedule", F.schedule_figure, (vehicle, axes))))
+    offsets = {axis: F.overlay_offset(views, axis) for axis in axes}  # one phase window per axis
+    for axis in axes:
+        if offsets[axis] is not None:
+            index_jobs.append((f"Nichols overlay — {axis}", FigureJob(f"overlay.{axis}", F.overlay_figure,
+                               (views, vehicle.criteria, axis, offsets[axis]))))  # fmt: skip
+    loop_jobs: dict[int, list[tuple[str, FigureJob]]] = {}
+    for i, v in enumerate(views):
+        if v.response is None:
+            loop_jobs[i] = []
+            continue
+        k = f"{v.result.slice_name}.{v.result.axis}"
+        loop_jobs[i] = [
+            ("Bode", FigureJob(f"{k}.bode", F.bode_figure, (v,))),
+            (
+                "Nichols",
+                FigureJob(
+                    f"{k}.nichols", F.nichols_figure, (v, vehicle.criteria, offsets[v.result.axis])
+                ),
+            ),  # fmt: skip
+            ("Nyquist and s-plane", FigureJob(f"{k}.nyquist", F.nyquist_figure, (v,))),
+        ]
+    jobs = [j for _, j in index_jobs] + [j for js in loop_jobs.values() for _, j in js]
+    png = render_figures(jobs, dpi=dpi, workers=workers)
+    section_pngs = [(s.title, [_figure_png(fig, dpi) for fig in s.figures]) for s in sections]
 
-        def emit(fig, heading: str, sink: list | None) -> None:
-            if html_on and sink is not None:
-                sink.append((heading, figure_img(fig, alt=heading, dpi=dpi)))
-                fig.set_layout_engine("none")  # keep the layout just computed for the PDF page
-            if pdf is not None:
-                pdf.savefig(fig)
-            fig.clear()
-
-        if pdf is not None:
-            emit(F.summary_figure(vehicle, results), "summary", None)
-            emit(
-                F.text_figure(f"{vehicle.name}: margin summary", summary_table_text(results)),
-                "",
-                None,
-            )
-        views = [loop_view(r) for r in results]
-        axes = list(dict.fromkeys(r.axis for r in results))
-        if results:
-            emit(
-                F.history_figure(results, vehicle.criteria),
-                "Margins against flight time",
-                index_figs,
-            )
-        emit(F.schedule_figure(vehicle, axes), "Gain schedule", index_figs)
-        for axis in axes:
-            if any(v.result.axis == axis and v.response is not None for v in views):
-                emit(
-                    F.overlay_figure(views, vehicle.criteria, axis),
-                    f"Nichols overlay — {axis}",
-                    index_figs,
-                )
-        slice_names = list(dict.fromkeys(r.slice_name for r in results))
-        order = {s.name: i for i, s in enumerate(vehicle.slices)}
-        slice_names.sort(key=lambda n: order.get(n, len(order)))
-        links = {
-            n: f"slice_{order.get(n, k):02d}_{_safe(n)}.html" for k, n in enumerate(slice_names)
-        }
-        for name in slice_names:
-            sv = [v for v in views if v.result.slice_name == name]
-            facts = slice_facts(vehicle, name)
-            if pdf is not None:
-                text = "\n".join(f"{k:>20}: {v}" for k, v in facts) + "\n\n"
-                text += "\n".join(margin_table_text(v.result) for v in sv)
-                emit(F.text_figure(f"{vehicle.name} — {name}", text), "", None)
-            per_axis = []
-            for v in sv:
-                figs: list = []
-                if v.response is not None:
-                    emit(F.bode_figure(v), "Bode", figs)
-                    emit(F.nichols_figure(v, vehicle.criteria), "Nichols", figs)
-                    emit(F.nyquist_figure(v), "Nyquist and closed-loop poles", figs)
-                per_axis.append((v, figs))
-            if html_on:
-                body = slice_body(vehicle, name, facts, per_axis)
-                (tmp / links[name]).write_text(
-                    page(f"{vehicle.name} — {name}", body), encoding="utf-8"
-                )
-            if progress is not None:
-                progress(name)
-        for s in sections:
-            if pdf is not None:
-                emit(F.text_figure(s.title, ""), "", None)
-                for fig in s.figures:
-                    pdf.savefig(fig)
+    slice_parts = []
+    for name in slice_names:
+        idx = [i for i, v in enumerate(views) if v.result.slice_name == name]
+        per_axis = [(views[i], [(h, png[j.key]) for h, j in loop_jobs[i]]) for i in idx]
+        slice_parts.append((name, slice_facts(vehicle, name), per_axis))
         if html_on:
-            meta = (
-                ("vehicle file", vehicle.source or "—"),
-                ("loops", f"{len(results)} ({len(slice_names)} slices × axes {', '.join(axes)})"),
-                (
-                    "status",
-                    ", ".join(f"{k} {n}" for k, n in status_counts(results).items()),
-                ),  # fmt: skip
-                ("generated by", f"rocketlin {__version__}"),
+            body = slice_body(
+                vehicle,
+                name,
+                slice_parts[-1][1],
+                [(v, [(h, png_img(b, alt=h)) for h, b in figs]) for v, figs in per_axis],
             )
-            others = [f for f in ("report.pdf", "margins.json", "margins.csv")
-                      if f.split(".")[-1] in fmts]  # fmt: skip
-            body = index_body(vehicle, results, links=links, figures=index_figs, sections=sections,
-                              files=others, meta=meta)  # fmt: skip
-            (tmp / "index.html").write_text(
-                page(f"{vehicle.name} margin report", body), encoding="utf-8"
-            )
-            files += ["index.html", *links.values()]
-    finally:
-        if pdf is not None:
-            pdf.close()
-    if pdf is not None:
+            (tmp / links[name]).write_text(page(f"{vehicle.name} — {name}", body), encoding="utf-8")
+        if progress is not None:
+            progress(name)
+    if pdf_on:
+        write_pdf(
+            tmp / "report.pdf",
+            vehicle,
+            results,
+            index_figures=[(h, png[j.key]) for h, j in index_jobs],
+            slices=slice_parts,
+            sections=section_pngs,
+        )
+    if html_on:
+        meta = (
+            ("vehicle file", vehicle.source or "—"),
+            ("loops", f"{len(results)} ({len(slice_names)} slices × axes {', '.join(axes)})"),
+            ("status", ", ".join(f"{k} {n}" for k, n in status_counts(results).items())),
+            ("generated by", f"rocketlin {__version__}"),
+        )
+        others = [f for f in ("report.pdf", "margins.json", "margins.csv")
+                  if f.split(".")[-1] in fmts]  # fmt: skip
+        index_figs = [(h, png_img(png[j.key], alt=h)) for h, j in index_jobs]
+        body = index_body(vehicle, results, links=links, figures=index_figs, sections=sections,
+                          files=others, meta=meta)  # fmt: skip
+        (tmp / "index.html").write_text(
+            page(f"{vehicle.name} margin report", body), encoding="utf-8"
+        )
+        files += ["index.html", *links.values()]
+    if pdf_on:
         files.append("report.pdf")
     return tuple(files), tuple(links.values()) if html_on else ()
+
+
+def _figure_png(fig, dpi: float) -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()

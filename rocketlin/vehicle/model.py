@@ -25,7 +25,7 @@ from typing import Literal
 
 import numpy as np
 
-from .._frozen import frozen_array, frozen_mapping
+from .._frozen import frozen_array, frozen_mapping, value_object
 from ..errors import VehicleDataError
 from ..frames import Frame
 
@@ -84,6 +84,7 @@ class FEMBody:
         return "mixed"
 
 
+@value_object
 @dataclass(frozen=True)
 class Station:
     """A named point of the vehicle. ``position``: (3,) m, body frame."""
@@ -100,6 +101,7 @@ class Station:
         return float(self.position[0])
 
 
+@value_object
 @dataclass(frozen=True)
 class Engine:
     """A rocket engine; thrust is per slice (:attr:`TimeSlice.thrust`).
@@ -141,6 +143,7 @@ class Engine:
         return self.mass * self.cg_offset
 
 
+@value_object
 @dataclass(frozen=True)
 class SloshTank:
     """A propellant tank with a sloshing mode; per-slice values are in :class:`SloshState`.
@@ -159,6 +162,7 @@ class SloshTank:
         object.__setattr__(self, "position", frozen_array(self.position))
 
 
+@value_object
 @dataclass(frozen=True)
 class Sensor:
     """A motion sensor at a station (noise-free; dynamics are blocks, see ``rocketlin.blocks``).
@@ -241,6 +245,7 @@ class AxisGains:
     ka: float = 0.0
 
 
+@value_object
 @dataclass(frozen=True)
 class GainSchedule:
     """Gains against flight time. ``times`` (n,) s; ``gains[axis][name]`` (n,) values."""
@@ -263,6 +268,7 @@ class GainSchedule:
         )
 
 
+@value_object
 @dataclass(frozen=True)
 class ControllerSpec:
     """The flight control law as declared in the vehicle file.
@@ -327,6 +333,7 @@ class Criteria:
     dispersed_phase_margin_deg: float = 20.0
 
 
+@value_object
 @dataclass(frozen=True)
 class MassProperties:
     """Whole-vehicle mass properties. mass kg; cg (3,) m body frame; inertia (3,3) kg·m² about cg."""
@@ -363,6 +370,7 @@ class Aero:
     ref_area: float | None = None
 
 
+@value_object
 @dataclass(frozen=True)
 class SloshState:
     """The sloshing propellant of one tank at one slice.
@@ -398,6 +406,7 @@ class SloshState:
         return frozen_array(self.position + np.array([self.pendulum_length, 0.0, 0.0]))
 
 
+@value_object
 @dataclass(frozen=True)
 class ModeSet:
     """Free-free structural modes sampled at the vehicle's named stations.
@@ -503,6 +512,7 @@ class ModeSet:
         return frozen_mapping({k: tuple(v) for k, v in out.items()})
 
 
+@value_object
 @dataclass(frozen=True)
 class TimeSlice:
     """The vehicle frozen at one flight time.
@@ -561,6 +571,7 @@ class TimeSlice:
         return self.label or f"t={self.t:g}s"
 
 
+@value_object
 @dataclass(frozen=True)
 class Vehicle:
     """A launch vehicle: configuration plus its time slices (SI, body frame).

@@ -29,7 +29,10 @@ def test_output_under_a_file_is_a_clean_error(tmp_path, capsys):
                  "--axes", "pitch", "--format", "json", "-q"])  # fmt: skip
     err = capsys.readouterr().err
     assert code == EXIT_BAD_INPUT
-    assert err.startswith("rocketlin: error: cannot write the report folder") and "Traceback" not in err
+    assert (
+        err.startswith("rocketlin: error: cannot write the report folder")
+        and "Traceback" not in err
+    )
     assert _leftovers(tmp_path) == []
 
 
@@ -77,7 +80,9 @@ def test_closed_pipe_is_quiet():
     assert proc.stderr == "", proc.stderr
 
 
-@pytest.mark.parametrize("command", ["report", "margins", "baseline save", "dispersions", "validate"])
+@pytest.mark.parametrize(
+    "command", ["report", "margins", "baseline save", "dispersions", "validate"]
+)
 def test_help_is_plain_text(command, capsys):
     with pytest.raises(SystemExit):
         main([*command.split(), "--help"])
@@ -85,11 +90,16 @@ def test_help_is_plain_text(command, capsys):
     assert "``" not in text and "`" not in text and ":func:" not in text
 
 
-@pytest.mark.parametrize("command", [["report"], ["margins"], ["baseline", "save"], ["dispersions"]])
+@pytest.mark.parametrize(
+    "command", [["report"], ["margins"], ["baseline", "save"], ["dispersions"]]
+)
 def test_one_spelling_with_aliases(command):
     parser = build_parser()
     extra = ["-o", "x.toml"] if command[-1] == "save" else []
-    for spelling in (["--slices", "liftoff", "--axes", "pitch"], ["--slice", "liftoff", "--axis", "pitch"]):
+    for spelling in (
+        ["--slices", "liftoff", "--axes", "pitch"],
+        ["--slice", "liftoff", "--axis", "pitch"],
+    ):
         args = parser.parse_args([*command, str(QUICKSTART), *extra, *spelling])
         assert args.slices == ["liftoff"] and args.axes == ["pitch"]
 

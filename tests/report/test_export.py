@@ -56,7 +56,9 @@ def test_margins_json_validates_against_schema(which, quickstart, quick_results,
     assert "nan" not in set(_strings(doc))  # missing values are null, never "nan"
     for r in doc["results"]:
         cert = r["report"]["certificate"]
-        assert all(type(cert[k]) is int for k in ("encirclements", "eigen_unstable", "open_loop_unstable"))
+        assert all(
+            type(cert[k]) is int for k in ("encirclements", "eigen_unstable", "open_loop_unstable")
+        )
         for v in r["report"]["verdicts"]:
             if v["unit"] == "-":
                 assert type(v["value"]) is int and type(v["required"]) is int
@@ -98,4 +100,6 @@ def test_csv_one_missing_value_rule_and_integer_counts(heavy):
         assert row["unstable_poles_count"] == str(r.report.certificate.eigen_unstable)
         assert row["n_states"] == str(r.n_states)
         dm = r.report.delay_margin
-        assert row["delay_margin_s"] == ("" if math.isnan(dm) else "inf" if math.isinf(dm) else repr(dm))
+        assert row["delay_margin_s"] == (
+            "" if math.isnan(dm) else "inf" if math.isinf(dm) else repr(dm)
+        )

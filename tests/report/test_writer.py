@@ -8,6 +8,8 @@ import html
 import io
 import json
 import re
+import shutil
+import subprocess
 from html.parser import HTMLParser
 
 import pytest
@@ -109,14 +111,33 @@ def test_extra_section_is_in_the_index(liftoff_report):
     assert "<h2>Extra analysis</h2>" in text and 'id="extra-marker"' in text
 
 
-def test_pdf_has_a_page_per_chart(liftoff_report):
-    out, _, _ = liftoff_report
+def test_pdf_has_one_page_size_a_title_page_tables_and_numbered_pages(liftoff_report):
+    out, _, results = liftoff_report
     data = (out / "report.pdf").read_bytes()
     assert data.startswith(b"%PDF")
     pages = len(re.findall(rb"/Type\s*/Page[^s]", data))
-    # summary table + summary text + margins vs time + schedule + 2 overlays
-    # + slice text page + 3 charts × 2 axes + the extra section's title page
-    assert pages == 6 + 1 + 6 + 1
+    boxes = set(re.findall(rb"/MediaBox\s*\[([^\]]*)\]", data))
+    assert len(boxes) == 1  # one page size: A4 landscape, 842 × 595 pt
+    w, h = (float(x) for x in boxes.pop().split()[2:])
+    assert (round(w), round(h)) == (842, 595)
+    # title + summary + 4 index charts (history, schedule, pitch and yaw overlays) + ≥ 1 table
+    # page + 3 charts × 2 axes (roll failed) + the extra section's title page
+    assert pages >= 2 + 4 + 1 + 6 + 1
+    pdftotext = shutil.which("pdftotext")
+    if pdftotext is None:
+        pytest.skip("pdftotext (poppler-utils) not installed")
+    text = subprocess.run([pdftotext, "-layout", str(out / "report.pdf"), "-"], capture_output=True,
+                          text=True, check=True).stdout  # fmt: skip
+    per_page = text.split("\f")
+    for k, page_text in enumerate(per_page[:pages], start=1):
+        assert f"page {k} of {pages}" in page_text
+    first = per_page[0]
+    assert "TVC stability margin report" in first and "SHA-256" in first and "rocketlin" in first
+    assert "Criteria" in first and "of 3 loops meet every criterion" in first
+    tables = "\n".join(per_page)
+    for heading in ("Summary", "Model summary", "pitch: classified margins", "pitch: every crossing",
+                    "closed-loop poles", "roll: analysis failed"):  # fmt: skip
+        assert heading in tables, heading
 
 
 def test_json_is_strict_and_complete(liftoff_report):

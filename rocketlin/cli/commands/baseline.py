@@ -35,7 +35,14 @@ def register(sub) -> None:
     verbs = p.add_subparsers(dest="baseline_command", required=True, metavar="save|check")
     s = verbs.add_parser("save", help="compute the margins and store them with tolerances")
     s.add_argument("vehicle", help="vehicle TOML file")
-    s.add_argument("-o", "--out", "--output", dest="output", required=True, help="baseline file (.toml or .json)")
+    s.add_argument(
+        "-o",
+        "--out",
+        "--output",
+        dest="output",
+        required=True,
+        help="baseline file (.toml or .json)",
+    )
     add_selection_arguments(s)
     s.add_argument(
         "--tol-db", type=float, default=d.gain_db, help=f"gain tolerance, dB (default {d.gain_db})"
@@ -95,9 +102,7 @@ def run_check(args: argparse.Namespace) -> int:
         vehicle.slices if base.all_slices else tuple(s for s in vehicle.slices if s.name in names)
     )
     axes = base.axes or ("pitch", "yaw")
-    results = margins_with_progress(
-        vehicle, slices, axes, quiet=args.quiet, description="baseline"
-    )
+    results = margins_with_progress(vehicle, slices, axes, quiet=args.quiet, description="baseline")
     diff = compare_baseline(base, results)
     sys.stdout.write(diff_table_text(diff, all_rows=args.all))
     return EXIT_OK if diff.passed else EXIT_CRITERIA

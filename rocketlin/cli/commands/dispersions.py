@@ -125,7 +125,11 @@ def run(args: argparse.Namespace) -> int:
             f"vehicle file, put {Path(args.vehicle).stem}.dispersions.toml beside it, or pass --spec FILE"
         )
     spec = spec.with_options(sampling=args.sampling, seed=args.seed)
-    axes = tuple(dict.fromkeys(a.strip() for x in (args.axes or ["pitch"]) for a in x.split(",") if a.strip()))
+    axes = tuple(
+        dict.fromkeys(
+            a.strip() for x in (args.axes or ["pitch"]) for a in x.split(",") if a.strip()
+        )
+    )
     if not axes or any(a not in ("pitch", "yaw") for a in axes):
         from ...errors import SelectionError
 

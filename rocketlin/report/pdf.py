@@ -1,0 +1,326 @@
+"""``report.pdf``: one page size (A4 landscape), a title page, tables, the figures, page numbers.
+
+Pages, in order: the title page (vehicle, vehicle file and its SHA-256, rocketlin version, date,
+verdict, criteria), the summary table, the index figures (margins against time, gain schedule,
+Nichols overlays), then per slice its tables page(s) — model summary, and per axis the loop
+facts, classified margins, crossings and least-damped closed-loop poles — followed by its figures,
+and last the extra sections. Every page carries a header (vehicle, what the page shows) and a
+footer (page k of n, rocketlin version).
+
+The figures are the PNG images the HTML pages embed (:mod:`rocketlin.report.render`), placed
+whole on their page: each chart is drawn once for both outputs. Tables are drawn as text, one text
+object per column and colour (fast to write, selectable in a PDF viewer), pass in green and
+violations in red.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import io
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..plot._mpl import FAIL_COLOUR, PASS_COLOUR, new_figure
+from .tables import SUMMARY_COLUMNS, format_value, margin_rows, status_counts, summary_cells
+
+__all__ = ["PAGE_SIZE", "write_pdf", "file_digest"]
+
+PAGE_SIZE: tuple[float, float] = (11.69, 8.27)
+"""A4 landscape, inches: every page of report.pdf."""
+
+_FONT = 7.0  # pt, table text
+_PITCH = 1.32 * _FONT / 72.0  # in, row pitch of a table
+_TOP, _BOTTOM = 0.90, 0.07  # page fractions framing the content
+_ROWS_PER_PAGE = int((_TOP - _BOTTOM) * PAGE_SIZE[1] / _PITCH) - 2
+
+_Page = Callable[[object], None]  # draws on a Figure
+
+
+@dataclass(frozen=True)
+class _Table:
+    title: str
+    columns: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    verdicts: tuple[tuple[bool | None, ...], ...] = ()  # per cell: True green, False red
+    left: tuple[int, ...] = (0,)  # left-aligned columns
+
+    def height(self) -> int:
+        """Lines used: title, header, rows, gap."""
+        return len(self.rows) + 3
+
+
+def file_digest(path: str | Path | None) -> str:
+    """SHA-256 of a file as hex, or '—' when there is none to read."""
+    if not path:
+        return "—"
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return "—"
+
+
+def _char_width(fontsize: float) -> float:
+    return 0.56 * fontsize / 72.0  # in, a mean character of DejaVu Sans
+
+
+def _draw_table(fig, table: _Table, x: float, y: float) -> float:
+    """Draw ``table`` with its top-left corner at page fractions (x, y); returns the new y."""
+    w_in, h_in = fig.get_size_inches()
+    pitch = _PITCH / h_in
+    fig.text(x, y, table.title, fontsize=_FONT + 1.5, weight="bold", va="top")
+    y -= 1.2 * pitch
+    n_cols = len(table.columns)
+    widths = [
+        max([len(table.columns[j])] + [len(r[j]) for r in table.rows]) + 2 for j in range(n_cols)
+    ]
+    cw = _char_width(_FONT) / w_in
+    xs = np.concatenate([[x], x + np.cumsum(widths) * cw])
+    total = float(xs[-1] - x)
+    fig.add_artist(_rule(fig, x, y - 1.05 * pitch, total))
+    for j, head in enumerate(table.columns):
+        left = j in table.left
+        fx = xs[j] if left else xs[j + 1] - 2 * cw
+        fig.text(
+            fx, y, head, fontsize=_FONT, weight="bold", va="top", ha="left" if left else "right"
+        )
+        for colour, want in (("#212121", None), (PASS_COLOUR, True), (FAIL_COLOUR, False)):
+            lines = []
+            for i, row in enumerate(table.rows):
+                v = table.verdicts[i][j] if table.verdicts else None
+                lines.append(row[j] if v is want else "")
+            if any(lines):
+                fig.text(fx, y - pitch, "\n".join(lines), fontsize=_FONT, va="top",
+                         ha="left" if left else "right", color=colour, linespacing=1.32,
+                         weight="bold" if want is False else "normal")  # fmt: skip
+    return y - (len(table.rows) + 2.0) * pitch
+
+
+def _rule(fig, x: float, y: float, width: float):
+    from matplotlib.lines import Line2D
+
+    return Line2D([x, x + width], [y, y], transform=fig.transFigure, color="0.55", lw=0.5)
+
+
+def _frame(fig, header: str, page: int, n_pages: int, vehicle_name: str) -> None:
+    fig.text(0.03, 0.965, vehicle_name, fontsize=9, weight="bold", va="top")
+    fig.text(0.97, 0.965, header, fontsize=9, va="top", ha="right")
+    fig.add_artist(_rule(fig, 0.03, 0.94, 0.94))
+    fig.add_artist(_rule(fig, 0.03, 0.045, 0.94))
+    fig.text(0.03, 0.03, f"rocketlin {__version__} stability margin report", fontsize=7, va="top",
+             color="0.4")  # fmt: skip
+    fig.text(0.97, 0.03, f"page {page} of {n_pages}", fontsize=7, va="top", ha="right", color="0.4")
+
+
+def _image_page(png: bytes) -> _Page:
+    def draw(fig) -> None:
+        from matplotlib.image import imread
+
+        img = imread(io.BytesIO(png), format="png")
+        h, w = img.shape[:2]
+        fw, fh = fig.get_size_inches()
+        box_w, box_h = 0.94 * fw, (_TOP - _BOTTOM + 0.02) * fh
+        scale = min(box_w / w, box_h / h)
+        ww, hh = w * scale / fw, h * scale / fh
+        ax = fig.add_axes((0.5 - ww / 2, _BOTTOM + (_TOP + 0.02 - _BOTTOM - hh) / 2, ww, hh))
+        ax.imshow(img, interpolation="none")
+        ax.set_axis_off()
+
+    return draw
+
+
+def _tables_pages(tables: Sequence[_Table], intro: Sequence[str] = ()) -> list[_Page]:
+    """Tables flowed over as many pages as they need (a long table is split)."""
+    pages: list[list] = [[]]
+    used = len(intro) + (1 if intro else 0)
+    for t in tables:
+        rows = list(t.rows)
+        verdicts = list(t.verdicts)
+        while True:
+            room = _ROWS_PER_PAGE - used - 3
+            if room < min(4, len(rows)) and pages[-1]:
+                pages.append([])
+                used = 0
+                continue
+            take = max(room, 1)
+            part = _Table(t.title if len(rows) == len(t.rows) else f"{t.title} (continued)",
+                          t.columns, tuple(rows[:take]), tuple(verdicts[:take]), t.left)  # fmt: skip
+            pages[-1].append(part)
+            used += part.height()
+            rows, verdicts = rows[take:], verdicts[take:]
+            if not rows:
+                break
+            pages.append([])
+            used = 0
+    out = []
+    for k, group in enumerate(pages):
+
+        def draw(fig, group=group, first=(k == 0)) -> None:
+            y = _TOP
+            if first and intro:
+                for line in intro:
+                    fig.text(0.03, y, line, fontsize=_FONT + 1, va="top")
+                    y -= 1.4 * _PITCH / fig.get_size_inches()[1]
+                y -= _PITCH / fig.get_size_inches()[1]
+            for t in group:
+                y = _draw_table(fig, t, 0.03, y)
+
+        out.append(draw)
+    return out
+
+
+# ------------------------------------------------------------------ table contents
+def _summary_table(results) -> _Table:
+    rows, verdicts = [], []
+    for r in results:
+        cells = summary_cells(r)
+        rows.append((r.slice_name, f"{r.t:g}", r.axis, *(c.text for c in cells)))
+        verdicts.append((None, None, None, *(c.passed for c in cells)))
+    return _Table("Summary: one line per loop (green: criterion met, red: violated)",
+                  ("slice", "t [s]", "axis", *SUMMARY_COLUMNS), tuple(rows), tuple(verdicts),
+                  left=(0, 2))  # fmt: skip
+
+
+def _margins_table(result) -> _Table:
+    rows, verdicts = [], []
+    for m in margin_rows(result):
+        if m.unit == "RHP poles":
+            val, req = f"{int(m.value)} RHP", "0 RHP"
+        else:
+            val = format_value(m.value, m.unit)
+            req = "" if m.required is None else f"≥ {format_value(m.required, m.unit)}"
+        verdict = {True: "pass", False: "FAIL", None: ""}[m.passed]
+        freq = "" if m.frequency is None else f"{m.frequency:.4g}"
+        rows.append((m.item, m.kind, val, freq, req, verdict, m.note[:90]))
+        verdicts.append((None, None, m.passed, None, None, m.passed, None))
+    return _Table(f"{result.axis}: classified margins",
+                  ("item", "kind", "margin", "at [rad/s]", "required", "verdict", "note"),
+                  tuple(rows), tuple(verdicts), left=(0, 1, 6))  # fmt: skip
+
+
+def _crossings_table(result) -> _Table:
+    rep = result.report
+    crossings = rep.crossings.all
+    cats = getattr(rep.classified, "categories", None) or ("",) * len(crossings)
+    rows = []
+    for c, k in zip(crossings, cats, strict=False):
+        margin = f"PM {c.margin:.1f}°" if c.kind == "gain" else f"GM {c.margin:.2f} dB"
+        rows.append((c.kind, f"{c.frequency:.5g}", f"{c.frequency / (2 * np.pi):.4g}",
+                     f"{c.magnitude_db:.2f}", f"{c.phase_deg:.1f}", margin, str(k)))  # fmt: skip
+    title = f"{result.axis}: every crossing" + (
+        "" if rep.crossings.certified else " (search not certified complete)"
+    )
+    return _Table(title, ("kind", "ω [rad/s]", "f [Hz]", "|L| [dB]", "∠L [deg]", "margin", "class"),
+                  tuple(rows), left=(0, 6))  # fmt: skip
+
+
+def _poles_table(result, limit: int = 10) -> _Table:
+    p = np.asarray(result.report.certificate.closed_loop_poles, dtype=complex)
+    p = p[p.imag >= 0]
+    wn = np.abs(p)
+    zeta = np.where(wn > 0, -p.real / np.where(wn > 0, wn, 1.0), -np.sign(p.real))
+    order = np.argsort(zeta)[:limit]
+    rows = tuple(
+        (f"{p[i].real:.4g} + {p[i].imag:.4g}j", f"{wn[i]:.4g}", f"{wn[i] / (2 * np.pi):.4g}",
+         f"{zeta[i]:.4g}") for i in order
+    )  # fmt: skip
+    verdicts = tuple((False if p[i].real > 0 else None, None, None, None) for i in order)
+    return _Table(f"{result.axis}: the {len(order)} least damped of {p.size} closed-loop poles"
+                  " (upper half plane, Padé states of the delay included)",
+                  ("pole [rad/s]", "ω_n [rad/s]", "f_n [Hz]", "ζ"), rows, verdicts, left=(0,))  # fmt: skip
+
+
+def _facts_table(title: str, facts) -> _Table:
+    return _Table(title, ("", ""), tuple((k, v) for k, v in facts), left=(0, 1))
+
+
+def _title_page(vehicle, results, created: str) -> _Page:
+    counts = status_counts(results)
+    ok = bool(results) and counts["pass"] == len(results)
+
+    def draw(fig) -> None:
+        fig.text(0.06, 0.80, f"{vehicle.name}", fontsize=26, weight="bold", va="top")
+        fig.text(0.06, 0.72, "TVC stability margin report", fontsize=16, va="top")
+        if getattr(vehicle, "description", ""):
+            fig.text(0.06, 0.665, vehicle.description[:160], fontsize=9, va="top", color="0.3")
+        verdict = (f"{counts['pass']} of {len(results)} loops meet every criterion"
+                   + ("" if ok else " — criteria violated"))  # fmt: skip
+        fig.text(0.06, 0.60, verdict, fontsize=13, weight="bold", va="top",
+                 color=PASS_COLOUR if ok else FAIL_COLOUR)  # fmt: skip
+        facts = (
+            ("vehicle file", str(vehicle.source or "—")),
+            ("SHA-256", file_digest(vehicle.source)),
+            ("rocketlin", __version__),
+            ("created", created),
+            ("loops", ", ".join(f"{k} {n}" for k, n in counts.items())),
+        )
+        y = _draw_table(fig, _facts_table("Provenance", facts), 0.06, 0.53)
+        crit = tuple((k.replace("_", " "), f"{v:g}") for k, v in asdict(vehicle.criteria).items())
+        _draw_table(fig, _facts_table("Criteria (dB, deg, s)", crit), 0.06, y - 0.02)
+
+    return draw
+
+
+def write_pdf(
+    path: str | Path,
+    vehicle,
+    results: Sequence,
+    *,
+    index_figures: Sequence[tuple[str, bytes]],
+    slices: Sequence[
+        tuple[str, Sequence[tuple[str, str]], Sequence[tuple[object, Sequence[tuple[str, bytes]]]]]
+    ],
+    sections: Sequence[tuple[str, Sequence[bytes]]] = (),
+    created: str | None = None,
+) -> int:
+    """Write report.pdf; returns the number of pages.
+
+    Parameters
+    ----------
+    path : path
+    vehicle : Vehicle
+    results : sequence of SliceMargins
+    index_figures : sequence of (heading, PNG bytes)
+    slices : sequence of (slice name, model facts, per axis (LoopView, [(heading, PNG bytes)]))
+    sections : sequence of (title, [PNG bytes])
+    created : str, optional
+        Creation time shown on the title page (default: now, UTC, to the second).
+    """
+    from matplotlib.backends.backend_pdf import PdfPages
+
+    created = created or _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
+    plan: list[tuple[str, _Page]] = [("title", _title_page(vehicle, results, created))]
+    plan += [("summary", p) for p in _tables_pages([_summary_table(results)])]
+    plan += [(h, _image_page(png)) for h, png in index_figures]
+    for name, facts, axes in slices:
+        tables = [_facts_table("Model summary", facts)]
+        for view, _figs in axes:
+            r = view.result
+            if view.loop_facts:
+                tables.append(_facts_table(f"{r.axis}: loop", view.loop_facts))
+            if r.report is None:
+                tables.append(
+                    _facts_table(f"{r.axis}: analysis failed", (("error", r.error or ""),))
+                )
+                continue
+            tables += [_margins_table(r), _crossings_table(r), _poles_table(r)]
+        plan += [(f"{name}: tables", p) for p in _tables_pages(tables)]
+        for view, figs in axes:
+            plan += [(f"{name} · {view.result.axis}: {h}", _image_page(png)) for h, png in figs]
+    for title, pngs in sections:
+        plan.append((title, _tables_pages([], intro=(title,))[0]))
+        plan += [(title, _image_page(png)) for png in pngs]
+    n = len(plan)
+    meta = {"Title": f"{vehicle.name} stability margins", "Creator": f"rocketlin {__version__}"}
+    with PdfPages(path, metadata=meta) as pdf:
+        for k, (header, draw) in enumerate(plan, start=1):
+            fig = new_figure(figsize=PAGE_SIZE, layout=None)
+            _frame(fig, header, k, n, vehicle.name)
+            draw(fig)
+            pdf.savefig(fig)
+            fig.clear()
+    return n

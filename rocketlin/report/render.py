@@ -1,0 +1,125 @@
+"""Render a report's figures once each, in parallel across the cores, as PNG images.
+
+A :class:`FigureJob` names a builder of :mod:`rocketlin.report.figures` and its arguments;
+:func:`render_figures` draws every job once (Agg) and returns the PNG bytes that both the HTML
+pages (embedded) and the PDF pages (placed on A4 pages) use: no figure is drawn twice.
+
+With more than one job and more than one core, the jobs are split over worker processes forked
+from this one (they inherit the jobs' data: nothing is pickled but the PNG bytes coming back).
+Where ``fork`` is unavailable (Windows, macOS' default), or ``workers=1``, they are drawn here.
+Identical jobs (same builder, same arguments) are drawn once: the cache is keyed by the job key.
+"""
+
+from __future__ import annotations
+
+import io
+import multiprocessing
+import os
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+__all__ = ["FigureJob", "render_figures", "default_workers"]
+
+
+@dataclass(frozen=True)
+class FigureJob:
+    """One figure to draw.
+
+    Attributes
+    ----------
+    key : str
+        Unique name of the figure in the report (also its cache key).
+    builder : callable
+        Returns a matplotlib Figure from ``args``.
+    args : tuple
+        Positional arguments of ``builder``.
+    """
+
+    key: str
+    builder: Callable
+    args: tuple = field(default=())
+
+
+def default_workers(n_jobs: int) -> int:
+    """Worker processes for ``n_jobs`` figures: the usable cores, at most 8, at most the jobs."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, 8, n_jobs))
+
+
+def _png(job: FigureJob, dpi: float) -> bytes:
+    fig = job.builder(*job.args)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    fig.clear()
+    return buf.getvalue()
+
+
+_JOBS: Sequence[FigureJob] = ()  # set in each forked worker by its initializer only
+
+
+def _init_worker(jobs: Sequence[FigureJob]) -> None:
+    global _JOBS
+    _JOBS = jobs
+
+
+def _render_index(args: tuple[int, float]) -> bytes:
+    i, dpi = args
+    return _png(_JOBS[i], dpi)
+
+
+def render_figures(
+    jobs: Sequence[FigureJob],
+    *,
+    dpi: float = 100.0,
+    workers: int | None = None,
+    on_done: Callable[[str], None] | None = None,
+) -> dict[str, bytes]:
+    """PNG bytes of every job, by key (module docstring).
+
+    Parameters
+    ----------
+    jobs : sequence of FigureJob
+    dpi : float
+        Resolution, dots per inch.
+    workers : int, optional
+        Worker processes (default :func:`default_workers`); 1 draws in this process.
+    on_done : callable, optional
+        Called with each key as its figure is finished.
+
+    Returns
+    -------
+    dict of str to bytes
+    """
+    unique: dict[str, FigureJob] = {}
+    for job in jobs:
+        unique.setdefault(job.key, job)
+    todo = list(unique.values())
+    n = default_workers(len(todo)) if workers is None else max(1, min(int(workers), len(todo) or 1))
+    can_fork = (
+        sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+    )
+    out: dict[str, bytes] = {}
+    if n <= 1 or not can_fork:
+        for job in todo:
+            out[job.key] = _png(job, dpi)
+            if on_done is not None:
+                on_done(job.key)
+        return out
+    ctx = multiprocessing.get_context("fork")
+    with ctx.Pool(n, initializer=_init_worker, initargs=(todo,)) as pool:
+        # heaviest first keeps the cores busy to the end (the history and overlay figures)
+        order = sorted(range(len(todo)), key=lambda i: -_weight(todo[i]))
+        for i, png in zip(order, pool.imap(_render_index, [(i, dpi) for i in order]), strict=True):
+            out[todo[i].key] = png
+            if on_done is not None:
+                on_done(todo[i].key)
+    return out
+
+
+def _weight(job: FigureJob) -> int:
+    name = getattr(job.builder, "__name__", "")
+    return {"history_figure": 3, "overlay_figure": 2, "schedule_figure": 2}.get(name, 1)

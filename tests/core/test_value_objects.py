@@ -1,0 +1,106 @@
+"""Value objects: ``==`` between equal copies is True, unequal False (never an ambiguous-truth
+error from an array field); compact reprs (issue 21)."""
+
+from __future__ import annotations
+
+import collections.abc as cabc
+import copy
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rocketlin._frozen import values_equal
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def graph():
+    """One instance of every dataclass type reachable from a vehicle, its results and a response."""
+    from rocketlin import load_vehicle, vehicle_margins
+    from rocketlin.report.views import loop_view
+
+    v = load_vehicle(ROOT / "vehicles" / "quickstart.toml")
+    rs = vehicle_margins(v, slices=["max-q"])
+    seen, stack, ids = {}, [v, *rs, loop_view(rs[0]).response], set()
+    while stack:
+        o = stack.pop()
+        if id(o) in ids:
+            continue
+        ids.add(id(o))
+        if dataclasses.is_dataclass(o) and not isinstance(o, type):
+            seen.setdefault(type(o), o)
+            stack.extend(getattr(o, f.name) for f in dataclasses.fields(o))
+        elif isinstance(o, list | tuple):
+            stack.extend(o)
+        elif isinstance(o, cabc.Mapping):
+            stack.extend(o.values())
+    return seen
+
+
+def test_the_graph_holds_the_objects_users_meet(graph):
+    names = {t.__name__ for t in graph}
+    for expected in ("Vehicle", "TimeSlice", "ModeSet", "LinearSystem", "PlantModel", "TVCLoop",
+                     "MarginReport", "SliceMargins", "FrequencyResponse", "StabilityCertificate"):  # fmt: skip
+        assert expected in names
+
+
+def test_equal_copies_compare_equal(graph):
+    for t, obj in graph.items():
+        assert copy.deepcopy(obj) == obj, t.__name__
+
+
+def _perturbed(obj):
+    """A copy with one array element (or one float) changed, or None when there is none."""
+    for f in dataclasses.fields(obj):
+        if not f.compare:
+            continue
+        val = getattr(obj, f.name)
+        if isinstance(val, np.ndarray) and val.size and val.dtype.kind in "fc":
+            new = np.array(val, copy=True)
+            new.flat[0] = new.flat[0] + 1.0 if np.isfinite(new.flat[0]) else 0.0
+            return dataclasses.replace(obj, **{f.name: new}) if f.init else None
+        if isinstance(val, float) and f.init:
+            return dataclasses.replace(obj, **{f.name: val + 1.0})
+    return None
+
+
+def test_unequal_copies_compare_unequal(graph):
+    checked = 0
+    for t, obj in graph.items():
+        try:
+            other = _perturbed(obj)
+        except Exception:  # a validating constructor refuses the change: nothing to compare
+            continue
+        if other is None:
+            continue
+        assert (other == obj) is False, t.__name__
+        checked += 1
+    assert checked >= 8
+
+
+def test_linear_system_equality_and_repr():
+    from rocketlin import LinearSystem
+
+    a = LinearSystem(np.diag([-1.0, -2.0]), np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)),
+                     ("x1", "x2"), ("u",), ("y",), name="G")  # fmt: skip
+    b = copy.deepcopy(a)
+    assert a == b and not (a != b)
+    c = LinearSystem(np.diag([-1.0, -3.0]), a.B, a.C, a.D, a.states, a.inputs, a.outputs, name="G")
+    assert a != c
+    assert (a == "G") is False
+
+
+def test_reprs_are_compact(graph):
+    for t, obj in graph.items():
+        text = repr(obj)
+        assert "\n" not in text or t.__name__ in ("Criteria",), t.__name__
+        assert len(text) < 4000, (t.__name__, len(text))
+
+
+def test_values_equal_treats_nan_as_equal_and_shapes_strictly():
+    assert values_equal(np.array([1.0, np.nan]), np.array([1.0, np.nan]))
+    assert not values_equal(np.zeros(2), np.zeros((2, 1)))
+    assert not values_equal((1.0, np.zeros(2)), (1.0, np.ones(2)))
