@@ -130,13 +130,27 @@ def stability_margins(
     method : str
         Crossing search method (see :func:`find_crossings`).
     phase_floor : float
-        |L| below which phase crossovers are not listed.
+        |L| (absolute, dimensionless) below which phase crossovers are not listed.
     disk_skew : float
-        Skew σ of the disk margin (0: balanced).
+        Skew σ of the disk margin (dimensionless; 0: balanced).
 
     Returns
     -------
     MarginReport
+
+    Examples
+    --------
+    L(s) = 4/(s + 1)³, an analytic case: the phase reaches −180° where 3·atan ω = 180°, at
+    ω = √3 rad/s, where |L| = 4/8, so GM = 20·log10 2 = 6.02 dB; |L| = 1 at ω = √(4^(2/3) − 1)
+    = 1.2328 rad/s, where PM = 180° − 3·atan(1.2328) = 27.14°.
+
+    >>> import control
+    >>> from rocketlin import stability_margins
+    >>> report = stability_margins(control.tf([4.0], [1.0, 3.0, 3.0, 1.0]))
+    >>> [(c.kind, round(c.frequency, 4), round(c.margin, 2)) for c in report.crossings.all]
+    [('gain', 1.2328, 27.14), ('phase', 1.7321, 6.02)]
+    >>> report.stable
+    True
     """
     if modes is not None and not isinstance(modes, LoopModes):
         raise AnalysisError(f"modes must be a LoopModes; got {type(modes).__name__}")

@@ -118,8 +118,15 @@ def loop_modes(
 ) -> LoopModes:
     """Modes with content in the ``axis`` plane plus the slice's slosh tanks.
 
-    With ``loop``, only the modes its plant kept (mode truncation, slosh switched off): the modes
-    as the analysis classifies them.
+    Parameters
+    ----------
+    time_slice : TimeSlice
+    axis : {"pitch", "yaw", "roll"}
+    drift_frequency : float
+        rad/s; crossings below it belong to the drift loop.
+    loop : TVCLoop, optional
+        Keep only the modes its plant kept (mode truncation, slosh switched off): the modes as
+        the analysis classifies them.
 
     FEM modes declared hydroelastic (``ModeSet.kinds`` ``'slosh:<tank>'``) are judged as slosh
     modes, the others as bending modes. For roll: modes with torsion content (r_x), and no
@@ -161,8 +168,22 @@ def slice_margins(
 ) -> SliceMargins:
     """Margins of ``axis`` at ``time_slice``; a rocketlin error is recorded, not raised.
 
-    The result carries the loop, the modes, the options and the slice it was computed from
-    (:class:`SliceMargins`).
+    Parameters
+    ----------
+    vehicle : Vehicle
+    time_slice : TimeSlice
+    axis : {"pitch", "yaw", "roll"}
+    options : LoopOptions, optional
+        Loop options (mode truncation, sensor dynamics, sampling, gains).
+    dispersed : bool
+        Judge against the dispersed-case criteria.
+    drift_frequency : float
+        rad/s; crossings below it belong to the drift loop.
+
+    Returns
+    -------
+    SliceMargins
+        Carries the loop, the modes, the options and the slice it was computed from.
     """
     loop = modes = None
     provenance = {"options": options, "time_slice": time_slice}

@@ -127,10 +127,28 @@ def tvc_loop(
         yaw loops closed (loop-at-a-time; their delays as 6th-order Padé, the roll delay exact).
     options : LoopOptions, optional
 
+    Returns
+    -------
+    TVCLoop
+
     Raises
     ------
     ModelError
         Unknown axis or inconsistent data; AssemblyError for wiring problems.
+
+    Examples
+    --------
+    The quick-start vehicle's liftoff pitch loop: its delay is the controller's 10 ms transport
+    delay, and the loop is stable with the rigid crossover near 0.48 rad/s.
+
+    >>> from rocketlin import load_vehicle, stability_margins, tvc_loop
+    >>> vehicle = load_vehicle("vehicles/quickstart.toml")
+    >>> loop = tvc_loop(vehicle, vehicle.slices[0], axis="pitch")
+    >>> loop.axis, loop.slice_name, round(loop.delay, 6)
+    ('pitch', 'liftoff', 0.01)
+    >>> report = stability_margins(loop.system, delay=loop.delay)
+    >>> report.stable, round(report.crossings.gain[-1].frequency, 2)
+    (True, 0.48)
     """
     if axis not in _AXES:
         raise ModelError(f"tvc_loop: axis must be one of {_AXES}, got {axis!r}")

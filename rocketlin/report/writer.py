@@ -151,8 +151,21 @@ def write_report(
     Raises
     ------
     ReportError
-        Unknown format, a section that is not a ReportSection, or an ``out`` that is not a
-        report folder.
+        Unknown format, a section that is not a ReportSection, an ``out`` that is not a
+        report folder, or one that cannot be written (nothing is left behind).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from rocketlin import load_vehicle, vehicle_margins
+    >>> from rocketlin.report import write_report
+    >>> vehicle = load_vehicle("vehicles/quickstart.toml")
+    >>> results = vehicle_margins(vehicle, slices=["max-q"])
+    >>> out = Path(tempfile.mkdtemp()) / "quickstart"
+    >>> files = write_report(vehicle, results, out, formats=["json", "csv"])
+    >>> files.files, files.passed, files.loops
+    (('margins.json', 'margins.csv'), True, 2)
     """
     fmts = tuple(dict.fromkeys(formats))
     bad = [f for f in fmts if f not in FORMATS]

@@ -88,6 +88,15 @@ def load_vehicle(path: str | Path) -> Vehicle:
     ------
     VehicleDataError
         For any missing, malformed or inconsistent data, naming file, key path, unit and shape.
+
+    Examples
+    --------
+    The quick-start vehicle (``vehicles/quickstart.toml``): three flight-time slices.
+
+    >>> from rocketlin import load_vehicle
+    >>> vehicle = load_vehicle("vehicles/quickstart.toml")
+    >>> [(s.name, s.t) for s in vehicle.slices]
+    [('liftoff', 1.0), ('max-q', 35.0), ('burnout', 65.0)]
     """
     path = Path(path)
     try:
