@@ -18,10 +18,47 @@ from ._mpl import (
     new_figure,
     plain_log_ticks,
 )
+from .marks import mode_marks
 from .phase import anchor_frequency, anchor_phase, choose_phase_offset, wrap_phase
 from .response import FrequencyResponse
 
 __all__ = ["bode_plot"]
+
+
+def _margin_lines(ax_m, ax_p, w, wp, report, colour) -> list:
+    """MATLAB ``margin``-style lines: the rigid and aero gain margins as vertical bars from
+    the curve to 0 dB at the phase crossover, the rigid phase margin as a bar from the curve to
+    the critical phase at the gain crossover, each labelled with its value and frequency."""
+    cls = getattr(report, "classified", None)
+    if cls is None:
+        return []
+    out = []
+    style = {"color": "0.15", "lw": 1.4, "zorder": 6}
+    text = {"fontsize": 7, "color": "0.15", "textcoords": "offset points", "zorder": 7,
+            "bbox": {"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.6", "lw": 0.5}}  # fmt: skip
+    for name, value, freq in (("GM", getattr(cls, "rigid_gain_margin_db", None),
+                               getattr(cls, "rigid_gm_frequency", None)),
+                              ("aero GM", getattr(cls, "aero_gain_margin_db", None),
+                               getattr(cls, "aero_frequency", None))):  # fmt: skip
+        if value is None or freq is None or not (np.isfinite(value) and np.isfinite(freq)):
+            continue
+        if not w[0] <= freq <= w[-1]:
+            continue
+        level = -value if name == "GM" else value  # |L| at the crossing, dB
+        out.append(ax_m.plot([freq, freq], [level, 0.0], **style)[0])
+        out.append(ax_m.annotate(f"{name} {value:.1f} dB at {freq:.3g} rad/s", (freq, level / 2),
+                                 xytext=(5, 0), va="center", **text))  # fmt: skip
+    rx = getattr(cls, "rigid_crossover", None)
+    pm = getattr(cls, "rigid_phase_margin_deg", None)
+    if rx is not None and pm is not None and np.isfinite(pm) and w[0] <= rx.frequency <= w[-1]:
+        j = int(np.argmin(np.abs(np.log(w / rx.frequency))))
+        ph = wp.point_phase_deg[j]
+        critical = ph - pm
+        out.append(ax_p.plot([rx.frequency, rx.frequency], [critical, ph], **style)[0])
+        out.append(ax_p.annotate(f"PM {pm:.1f}° at {rx.frequency:.3g} rad/s",
+                                 (rx.frequency, (ph + critical) / 2), xytext=(5, 0), va="center",
+                                 **text))  # fmt: skip
+    return out
 
 
 def bode_plot(
@@ -93,16 +130,14 @@ def bode_plot(
                                   zorder=5)  # fmt: skip
             out["crossings"].append(mk)
     if mark_modes:
-        for m in response.modes:
-            if not w[0] <= m.frequency <= w[-1]:
-                continue
-            mc = BENDING_COLOUR if m.kind == "bending" else SLOSH_COLOUR
+        for mm in mode_marks(response, report):
+            mc = BENDING_COLOUR if mm.kind == "bending" else SLOSH_COLOUR
             for a in (ax_m, ax_p):
-                out["modes"].append(a.axvline(m.frequency, color=mc, lw=0.7, ls=":", alpha=0.9))
+                out["modes"].append(a.axvline(mm.frequency, color=mc, lw=0.7, ls=":", alpha=0.9))
             out["modes"].append(
                 ax_m.annotate(
-                    m.name,
-                    (m.frequency, 1.0),
+                    mm.name,
+                    (mm.frequency, 1.0),
                     xycoords=("data", "axes fraction"),
                     xytext=(2, -2),
                     textcoords="offset points",
@@ -112,6 +147,7 @@ def bode_plot(
                     color=mc,
                 )  # fmt: skip
             )
+    out["margins"] = _margin_lines(ax_m, ax_p, w, wp, report, colour) if report is not None else []
     finite = mdb[np.isfinite(mdb)]
     if finite.size:
         ax_m.set_ylim(

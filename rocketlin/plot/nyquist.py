@@ -151,3 +151,66 @@ def pole_map_plot(poles, *, ax=None, dt: float | None = None, colour: str | None
     if bad.any():
         ax.legend(loc="upper left", fontsize=8)
     return {"stable": st, "unstable": un, "zero_line": zl}
+
+
+def transmission_zeros(system) -> np.ndarray:
+    """Finite zeros of a SISO state-space system (rad/s): the finite generalised eigenvalues
+    of the Rosenbrock pencil ([A B; C D], [I 0; 0 0])."""
+    import scipy.linalg
+
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+    n = a.shape[0]
+    if n == 0:
+        return np.zeros(0, complex)
+    m = np.block([[a, b], [c, d]])
+    e = np.zeros_like(m)
+    e[:n, :n] = np.eye(n)
+    alpha, beta = scipy.linalg.eigvals(m, e, homogeneous_eigvals=True)
+    finite = np.abs(beta) > 1e-9 * np.maximum(np.abs(alpha), 1.0)
+    return alpha[finite] / beta[finite]
+
+
+def s_plane_plot(
+    open_loop_poles, open_loop_zeros, closed_loop_poles, *, ax=None, linthresh: float = 0.1
+) -> dict:
+    """s-plane map: open-loop poles (×), zeros (○) and closed-loop poles (■), in rad/s.
+
+    Both axes are symmetric-logarithmic (linear within ±``linthresh`` rad/s), so the drift poles
+    near the origin and the bending poles at hundreds of rad/s are both readable; the right half
+    plane is shaded.
+
+    Parameters
+    ----------
+    open_loop_poles, open_loop_zeros, closed_loop_poles : array_like of complex
+        rad/s.
+    ax : Axes, optional
+    linthresh : float
+        Half-width of the linear part of both axes, rad/s.
+
+    Returns
+    -------
+    dict
+        ``open_poles``, ``zeros``, ``closed_poles`` (Line2D).
+    """
+    ax = axes_or_new(ax, figsize=(6.0, 5.0))
+    out = {}
+    for key, pts, style in (
+        ("closed_poles", closed_loop_poles, {"marker": "s", "ms": 4, "color": "#c62828", "mfc": "#c62828"}),
+        ("open_poles", open_loop_poles, {"marker": "x", "ms": 6, "mew": 1.3, "color": "#1565c0"}),
+        ("zeros", open_loop_zeros, {"marker": "o", "ms": 6, "mfc": "none", "mew": 1.1, "color": "#2e7d32"}),
+    ):  # fmt: skip
+        p = np.asarray(pts, dtype=complex).ravel()
+        (out[key],) = ax.plot(p.real, p.imag, ls="none", zorder=4, **style)
+    out["closed_poles"].set_label("closed-loop poles")
+    out["open_poles"].set_label("open-loop poles")
+    out["zeros"].set_label("open-loop zeros")
+    ax.set_xscale("symlog", linthresh=linthresh)
+    ax.set_yscale("symlog", linthresh=linthresh)
+    ax.axvspan(0.0, max(ax.get_xlim()[1], 1.0), color="#ffcdd2", alpha=0.35, zorder=0)
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.axvline(0.0, color="0.5", lw=0.6)
+    ax.set_xlabel("Re s [rad/s] (symlog)")
+    ax.set_ylabel("Im s [rad/s] (symlog)")
+    ax.grid(True, lw=0.3, alpha=0.6)
+    ax.legend(fontsize=7, loc="upper left")
+    return out

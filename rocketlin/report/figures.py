@@ -86,14 +86,22 @@ def nyquist_figure(view):
     nyquist_plot(view.response, view.result.report, ax=ax_n, colour=colour)
     ax_n.set_title("Nyquist", fontsize=9)
     rep = view.result.report
-    if rep is not None:
-        pole_map_plot(rep, ax=ax_p)
+    loop = getattr(view.result, "loop", None)
+    if rep is not None and loop is not None:
+        from ..plot.nyquist import s_plane_plot, transmission_zeros
+
+        system = loop.system
+        s_plane_plot(system.poles(), transmission_zeros(system), rep.certificate.closed_loop_poles,
+                     ax=ax_p)  # fmt: skip
         pade = rep.certificate.pade_order
-        ax_p.set_title("closed-loop poles" + (f" (incl. {pade} Padé states of the delay)" if pade else ""),
+        ax_p.set_title("s-plane" + (f" (closed loop incl. {pade} Padé states of the delay)" if pade else ""),
                        fontsize=9)  # fmt: skip
+    elif rep is not None:
+        pole_map_plot(rep, ax=ax_p)
+        ax_p.set_title("closed-loop poles", fontsize=9)
     else:
         ax_p.set_axis_off()
-    fig.suptitle(f"Nyquist and closed-loop poles — {_title(view)}", fontsize=10)
+    fig.suptitle(f"Nyquist and s-plane — {_title(view)}", fontsize=10)
     return fig
 
 

@@ -199,3 +199,30 @@ def test_no_pyplot_figures_are_created(response):
     assert art["axes"][0].figure.canvas.__class__.__name__ == "FigureCanvasAgg"
     if before is not None:
         assert sys.modules["matplotlib.pyplot"].get_fignums() == before
+
+
+def test_s_plane_zeros_match_python_control(liftoff_pitch):
+    """The s-plane map's open-loop zeros against python-control's (an independent computation)."""
+    import control
+
+    from rocketlin.plot.nyquist import s_plane_plot, transmission_zeros
+
+    loop = liftoff_pitch[2]
+    s = loop.system
+    ours = np.sort_complex(transmission_zeros(s))
+    ref = np.sort_complex(control.zeros(control.ss(s.A, s.B, s.C, s.D)))
+    assert ours.size == ref.size and np.allclose(ours, ref, rtol=1e-6, atol=1e-8)
+    out = s_plane_plot(s.poles(), ours, liftoff_pitch[3].report.certificate.closed_loop_poles)
+    assert len(out["zeros"].get_xdata()) == ours.size
+
+
+def test_bode_shows_margin_values(liftoff_pitch):
+    from rocketlin.plot import bode_plot
+    from rocketlin.plot.response import frequency_response
+
+    _, _, loop, sm, modes = liftoff_pitch
+    out = bode_plot(frequency_response(loop, modes=modes), sm.report)
+    texts = [t.get_text() for t in out["margins"] if hasattr(t, "get_text")]
+    cls = sm.report.classified
+    assert any(t.startswith(f"GM {cls.rigid_gain_margin_db:.1f} dB") for t in texts)
+    assert any(t.startswith(f"PM {cls.rigid_phase_margin_deg:.1f}°") for t in texts)
