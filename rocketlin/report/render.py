@@ -6,7 +6,9 @@ pages (embedded) and the PDF pages (placed on A4 pages) use: no figure is drawn 
 
 With more than one job and more than one core, the jobs are split over worker processes forked
 from this one (they inherit the jobs' data: nothing is pickled but the PNG bytes coming back).
-Where ``fork`` is unavailable (Windows, macOS' default), or ``workers=1``, they are drawn here.
+Where ``fork`` is unavailable (Windows, macOS' default), or ``workers=1``, they are drawn here;
+a worker that dies (killed, out of memory) costs nothing but time: what it had not returned is
+drawn here.
 Identical jobs (same builder, same arguments) are drawn once: the cache is keyed by the job key.
 """
 
@@ -109,14 +111,27 @@ def render_figures(
             if on_done is not None:
                 on_done(job.key)
         return out
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
     ctx = multiprocessing.get_context("fork")
-    with ctx.Pool(n, initializer=_init_worker, initargs=(todo,)) as pool:
-        # heaviest first keeps the cores busy to the end (the history and overlay figures)
-        order = sorted(range(len(todo)), key=lambda i: -_weight(todo[i]))
-        for i, png in zip(order, pool.imap(_render_index, [(i, dpi) for i in order]), strict=True):
-            out[todo[i].key] = png
+    # heaviest first keeps the cores busy to the end (the history and overlay figures)
+    order = sorted(range(len(todo)), key=lambda i: -_weight(todo[i]))
+    try:
+        with ProcessPoolExecutor(n, mp_context=ctx, initializer=_init_worker,
+                                 initargs=(todo,)) as pool:  # fmt: skip
+            futures = {i: pool.submit(_render_index, (i, dpi)) for i in order}
+            for i in order:
+                out[todo[i].key] = futures[i].result()
+                if on_done is not None:
+                    on_done(todo[i].key)
+    except BrokenProcessPool:
+        pass  # a worker died (killed, out of memory): draw what is missing here
+    for job in todo:
+        if job.key not in out:
+            out[job.key] = _png(job, dpi)
             if on_done is not None:
-                on_done(todo[i].key)
+                on_done(job.key)
     return out
 
 

@@ -83,3 +83,25 @@ def test_nichols_marks_only_analysed_modes(quickstart):
     fig = F.nichols_figure(loop_view(result), quickstart.criteria)
     texts = [t.get_text() for ax in fig.axes for t in ax.texts]
     assert not any("bend2" in t for t in texts)
+
+
+def test_render_survives_a_dying_worker(quickstart):
+    """A worker process that dies mid-report: its figures are drawn in the parent, no hang."""
+    import os
+
+    from rocketlin.report.render import FigureJob, render_figures
+
+    def die_in_worker(parent):
+        if os.getpid() != parent:
+            os._exit(1)
+        from rocketlin.plot._mpl import new_figure
+
+        fig = new_figure(figsize=(2, 2), layout=None)
+        fig.add_subplot().plot([0, 1], [0, 1])
+        return fig
+
+    jobs = [FigureJob(f"f{i}", die_in_worker, (os.getpid(),)) for i in range(3)]
+    pngs = render_figures(jobs, dpi=40, workers=2)
+    assert sorted(pngs) == ["f0", "f1", "f2"] and all(
+        p.startswith(b"\x89PNG") for p in pngs.values()
+    )
