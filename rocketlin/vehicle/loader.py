@@ -330,7 +330,7 @@ class _Loader:
             kp=tab.number("kp", "dimensionless", default=0.0),
             kd=tab.number("kd", "time", default=0.0),
             ki=tab.number("ki", "frequency", default=0.0),
-            ka=tab.number("ka", "dimensionless", default=0.0) / self.units.length_m,
+            ka=tab.number("ka", "gain_per_acceleration", default=0.0),
         )
         tab.finish()
         return gains
@@ -371,7 +371,7 @@ class _Loader:
             accelerometer=accel,
             filters=filters,
             delay=tab.number("delay", "time", default=0.0, nonnegative=True),
-            sample_rate=tab.number("sample_rate", "frequency", default=None, positive=True),
+            sample_rate=tab.number("sample_rate", "frequency_hz", default=None, positive=True),
             schedule=schedule,
             mixing=mixing,
         )
@@ -420,7 +420,12 @@ class _Loader:
         if times.size < 2 or np.any(np.diff(times) <= 0):
             raise tab.error("times", "expected at least two strictly increasing times in s")
         interpolation = tab.string("interpolation", choices=("linear", "pchip"), default="linear")
-        dims = {"kp": "dimensionless", "kd": "time", "ki": "frequency", "ka": "dimensionless"}
+        dims = {
+            "kp": "dimensionless",
+            "kd": "time",
+            "ki": "frequency",
+            "ka": "gain_per_acceleration",
+        }
         gains = {}
         for axis in AXES:
             sub = tab.table(axis, required=False)
@@ -431,7 +436,7 @@ class _Loader:
                 if key not in dims:
                     raise sub.error(key, f"unknown gain; known: {sorted(dims)}")
                 values = sub.array(key, dims[key], shape=(times.size,))
-                gains[axis][key] = values / self.units.length_m if key == "ka" else values
+                gains[axis][key] = values
             sub.finish()
         tab.finish()
         return GainSchedule(times=times, gains=gains, interpolation=interpolation)

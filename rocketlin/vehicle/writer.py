@@ -119,7 +119,12 @@ def _controller_table(vehicle: Vehicle, us) -> dict[str, Any]:
     ctl = vehicle.controller
     out: dict[str, Any] = {}
     for axis, g in ctl.axes.items():
-        out[axis] = {"kp": g.kp, "kd": g.kd, "ki": g.ki, "ka": g.ka * us.length_m}
+        out[axis] = {
+            "kp": g.kp,
+            "kd": g.kd,
+            "ki": g.ki,
+            "ka": g.ka / us.factor(DIMENSIONS["gain_per_acceleration"]),
+        }
     if ctl.rate_blend:
         out["rate_blend"] = dict(ctl.rate_blend)
     if ctl.attitude_sensor:
@@ -148,7 +153,12 @@ def _controller_table(vehicle: Vehicle, us) -> dict[str, Any]:
         }
         for axis, gains in ctl.schedule.gains.items():
             sched[axis] = {
-                k: (np.asarray(v) * (us.length_m if k == "ka" else 1.0)).tolist()
+                k: (
+                    np.asarray(v)
+                    / us.factor(
+                        DIMENSIONS["gain_per_acceleration" if k == "ka" else "dimensionless"]
+                    )
+                ).tolist()
                 for k, v in gains.items()
             }
         out["schedule"] = sched
