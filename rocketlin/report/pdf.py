@@ -118,9 +118,10 @@ def _frame(fig, header: str, page: int, n_pages: int, vehicle_name: str) -> None
 
 def _image_page(png: bytes) -> _Page:
     def draw(fig) -> None:
-        from matplotlib.image import imread
+        from PIL import Image
 
-        img = imread(io.BytesIO(png), format="png")
+        # opaque 8-bit RGB: the PDF stores one image stream (no alpha mask to encode)
+        img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
         h, w = img.shape[:2]
         fw, fh = fig.get_size_inches()
         box_w, box_h = 0.94 * fw, (_TOP - _BOTTOM + 0.02) * fh

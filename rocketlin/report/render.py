@@ -55,7 +55,8 @@ def default_workers(n_jobs: int) -> int:
 def _png(job: FigureJob, dpi: float) -> bytes:
     fig = job.builder(*job.args)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    # fast zlib level: the encoder is a third of the report's time at the default level 6
+    fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": 1})
     fig.clear()
     return buf.getvalue()
 
