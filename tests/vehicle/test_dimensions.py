@@ -16,7 +16,9 @@ QUICKSTART = ROOT / "vehicles" / "quickstart.toml"
 
 def _variant(tmp_path, extra: str) -> Path:
     text = QUICKSTART.read_text().replace("[controller]\n", f"[controller]\n{extra}\n", 1)
-    text = text.replace('file = "quickstart_modes/', f'file = "{QUICKSTART.parent}/quickstart_modes/')
+    text = text.replace(
+        'file = "quickstart_modes/', f'file = "{QUICKSTART.parent}/quickstart_modes/'
+    )
     p = tmp_path / "v.toml"
     p.write_text(text)
     return p
