@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import AnalysisError
 from ._pade import SECTION_ORDER, choose_sections, pade_coefficients, pade_state_space, series
 from ._secular import secular_roots
@@ -53,6 +53,7 @@ dense eigenvalue solve below; measured crossover, benchmarks/README.md)."""
 _PADE_TOL_DEG = 0.5
 
 
+@value_object
 @dataclass(frozen=True)
 class StabilityCertificate(ToDict):
     """Closed-loop stability proven two ways.

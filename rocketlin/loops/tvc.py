@@ -56,6 +56,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._frozen import value_object
 from ..blocks import (
     ExactDelay,
     actuator,
@@ -117,6 +118,7 @@ class LoopOptions:
     coupled: bool = False
 
 
+@value_object
 @dataclass(frozen=True)
 class TVCLoop:
     """An assembled and broken TVC loop.
@@ -191,10 +193,28 @@ def tvc_loop(
         the control laws' sensor inputs, for margins at the sensor outputs). The delays then sit
         inside L, evaluated exactly by ``open_loop.response``; ``open_loop.delay`` may be None.
 
+    Returns
+    -------
+    TVCLoop
+
     Raises
     ------
     ModelError
         Unknown axis or inconsistent data; AssemblyError for wiring problems.
+
+    Examples
+    --------
+    The quick-start vehicle's liftoff pitch loop: its delay is the controller's 10 ms transport
+    delay, and the loop is stable with the rigid crossover near 0.48 rad/s.
+
+    >>> from rocketlin import load_vehicle, stability_margins, tvc_loop
+    >>> vehicle = load_vehicle("vehicles/quickstart.toml")
+    >>> loop = tvc_loop(vehicle, vehicle.slices[0], axis="pitch")
+    >>> loop.axis, loop.slice_name, round(loop.delay, 6)
+    ('pitch', 'liftoff', 0.01)
+    >>> report = stability_margins(loop.system, delay=loop.delay)
+    >>> report.stable, round(report.crossings.gain[-1].frequency, 2)
+    (True, 0.48)
     """
     if axis not in (*_AXES, "all"):
         raise ModelError(f"tvc_loop: axis must be one of {(*_AXES, 'all')}, got {axis!r}")

@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import stat
 import tempfile
 import uuid
 from collections.abc import Callable, Sequence
@@ -21,15 +22,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import __version__
-from ..loops import LoopOptions
 from ..vehicle.model import Vehicle
 from . import figures as F
 from .errors import ReportError
 from .export import margins_csv, margins_json
-from .html import figure_img, index_body, page, slice_body
+from .html import index_body, page, png_img, slice_body
+from .pdf import write_pdf
+from .render import FigureJob, render_figures
 from .section import ReportSection
-from .tables import status_of
-from .text import margin_table_text, summary_table_text
+from .tables import status_counts
 from .views import loop_view, slice_facts
 
 __all__ = ["FORMATS", "MARKER", "ReportFiles", "write_report", "default_report_folder"]
@@ -51,12 +52,21 @@ class ReportFiles:
         Every (slice, axis) analysed, stable and meeting every criterion.
     loops : int
         Number of (slice, axis) results.
+    slice_pages : tuple of str
+        The per-slice HTML pages among ``files``, in flight order.
     """
 
     folder: Path
     files: tuple[str, ...]
     passed: bool
     loops: int
+    slice_pages: tuple[str, ...] = ()
+
+    @property
+    def documents(self) -> tuple[str, ...]:
+        """The files other than the slice pages (index.html, report.pdf, margins.json, …)."""
+        pages = set(self.slice_pages)
+        return tuple(f for f in self.files if f not in pages and "/" not in f)
 
 
 def default_report_folder(vehicle: Vehicle, root: str | os.PathLike = "reports") -> Path:
@@ -78,6 +88,21 @@ def _check_target(out: Path) -> None:
         )
 
 
+def _why(exc: OSError) -> str:
+    where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+    return f"{exc.strerror or exc}{where}"
+
+
+def _folder_mode(out: Path) -> int:
+    """The permissions of the report folder: the existing folder's, else 0o777 less the umask."""
+    try:
+        return stat.S_IMODE(out.stat().st_mode)
+    except OSError:
+        mask = os.umask(0)
+        os.umask(mask)
+        return 0o777 & ~mask
+
+
 def _move_into_place(tmp: Path, out: Path) -> None:
     if out.exists():
         old = out.parent / f".{out.name}.old-{uuid.uuid4().hex[:8]}"
@@ -94,10 +119,10 @@ def write_report(
     out: str | os.PathLike,
     *,
     formats: Sequence[str] = FORMATS,
-    options: LoopOptions | None = None,
     extra_sections: Sequence[ReportSection] = (),
     progress: Callable[[str], None] | None = None,
-    dpi: int = 90,
+    dpi: int = 100,
+    workers: int | None = None,
 ) -> ReportFiles:
     """Write the margin report of ``vehicle`` into the folder ``out``.
 
@@ -105,18 +130,19 @@ def write_report(
     ----------
     vehicle : Vehicle
     results : sequence of SliceMargins
-        From :func:`rocketlin.analysis.vehicle.vehicle_margins` (any slices and axes).
+        From :func:`rocketlin.analysis.vehicle.vehicle_margins` (any slices and axes). The
+        charts are drawn from the loops the results carry (no loop is rebuilt).
     out : path
         Report folder (created, or replaced as the module docstring says).
     formats : sequence of {'html', 'pdf', 'json', 'csv'}
-    options : LoopOptions, optional
-        The loop options the results were computed with (the charts rebuild the loops).
     extra_sections : sequence of ReportSection
         Appended to index.html (and their figures to report.pdf) after the built-in content.
     progress : callable, optional
         Called with a label after each slice's pages are drawn.
     dpi : int
-        Resolution of the embedded PNG charts.
+        Resolution of the charts (PNG, embedded in the HTML pages and placed on the PDF pages).
+    workers : int, optional
+        Processes drawing the charts (default: the usable cores; 1: this process only).
 
     Returns
     -------
@@ -125,8 +151,21 @@ def write_report(
     Raises
     ------
     ReportError
-        Unknown format, a section that is not a ReportSection, or an ``out`` that is not a
-        report folder.
+        Unknown format, a section that is not a ReportSection, an ``out`` that is not a
+        report folder, or one that cannot be written (nothing is left behind).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from rocketlin import load_vehicle, vehicle_margins
+    >>> from rocketlin.report import write_report
+    >>> vehicle = load_vehicle("vehicles/quickstart.toml")
+    >>> results = vehicle_margins(vehicle, slices=["max-q"])
+    >>> out = Path(tempfile.mkdtemp()) / "quickstart"
+    >>> files = write_report(vehicle, results, out, formats=["json", "csv"])
+    >>> files.files, files.passed, files.loops
+    (('margins.json', 'margins.csv'), True, 2)
     """
     fmts = tuple(dict.fromkeys(formats))
     bad = [f for f in fmts if f not in FORMATS]
@@ -143,22 +182,29 @@ def write_report(
     results = tuple(results)
     out = Path(out)
     _check_target(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
     try:
-        files = _write_all(vehicle, results, tmp, fmts, options, sections, progress, dpi)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    except OSError as exc:
+        raise ReportError(f"cannot write the report folder {str(out)!r}: {_why(exc)}") from None
+    try:
+        files, pages = _write_all(vehicle, results, tmp, fmts, sections, progress, dpi, workers)
         (tmp / MARKER).write_text(f"rocketlin {__version__} margin report of {vehicle.name}\n")
-        os.chmod(tmp, 0o755)
+        os.chmod(tmp, _folder_mode(out))
+        _move_into_place(tmp, out)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise ReportError(f"cannot write the report folder {str(out)!r}: {_why(exc)}") from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    _move_into_place(tmp, out)
-    return ReportFiles(out, files, all(r.passed for r in results) and bool(results), len(results))
+    passed = all(r.passed for r in results) and bool(results)
+    return ReportFiles(out, files, passed, len(results), pages)
 
 
 def _write_all(
-    vehicle, results, tmp: Path, fmts, options, sections, progress, dpi
-) -> tuple[str, ...]:
+    vehicle, results, tmp: Path, fmts, sections, progress, dpi, workers
+) -> tuple[tuple[str, ...], tuple[str, ...]]:
     files: list[str] = []
     if "json" in fmts:
         (tmp / "margins.json").write_text(margins_json(vehicle, results), encoding="utf-8")
@@ -167,104 +213,94 @@ def _write_all(
         (tmp / "margins.csv").write_text(margins_csv(results), encoding="utf-8")
         files.append("margins.csv")
     if "html" not in fmts and "pdf" not in fmts:
-        return tuple(files)
-    html_on, pdf = "html" in fmts, None
-    if "pdf" in fmts:
-        from matplotlib.backends.backend_pdf import PdfPages
+        return tuple(files), ()
+    html_on, pdf_on = "html" in fmts, "pdf" in fmts
+    views = [loop_view(r) for r in results]
+    axes = list(dict.fromkeys(r.axis for r in results))
+    slice_names = list(dict.fromkeys(r.slice_name for r in results))
+    order = {s.name: i for i, s in enumerate(vehicle.slices)}
+    slice_names.sort(key=lambda n: order.get(n, len(order)))
+    links = {n: f"slice_{order.get(n, k):02d}_{_safe(n)}.html" for k, n in enumerate(slice_names)}
 
-        pdf = PdfPages(tmp / "report.pdf", metadata={"Title": f"{vehicle.name} stability margins",
-                                                      "Creator": f"rocketlin {__version__}"})  # fmt: skip
-    try:
-        index_figs = []
+    # every figure of the report, drawn once (in parallel) for both the HTML and the PDF
+    index_jobs: list[tuple[str, FigureJob]] = []
+    if results:
+        index_jobs.append(("Margins against flight time",
+                           FigureJob("history", F.history_figure, (results, vehicle.criteria))))  # fmt: skip
+    index_jobs.append(("Gain schedule", FigureJob("schedule", F.schedule_figure, (vehicle, axes))))
+    offsets = {axis: F.overlay_offset(views, axis) for axis in axes}  # one phase window per axis
+    for axis in axes:
+        if offsets[axis] is not None:
+            index_jobs.append((f"Nichols overlay — {axis}", FigureJob(f"overlay.{axis}", F.overlay_figure,
+                               (views, vehicle.criteria, axis, offsets[axis]))))  # fmt: skip
+    loop_jobs: dict[int, list[tuple[str, FigureJob]]] = {}
+    for i, v in enumerate(views):
+        if v.response is None:
+            loop_jobs[i] = []
+            continue
+        k = f"{v.result.slice_name}.{v.result.axis}"
+        loop_jobs[i] = [
+            ("Bode", FigureJob(f"{k}.bode", F.bode_figure, (v,))),
+            (
+                "Nichols",
+                FigureJob(
+                    f"{k}.nichols", F.nichols_figure, (v, vehicle.criteria, offsets[v.result.axis])
+                ),
+            ),  # fmt: skip
+            ("Nyquist and s-plane", FigureJob(f"{k}.nyquist", F.nyquist_figure, (v,))),
+        ]
+    jobs = [j for _, j in index_jobs] + [j for js in loop_jobs.values() for _, j in js]
+    png = render_figures(jobs, dpi=dpi, workers=workers)
+    section_pngs = [(s.title, [_figure_png(fig, dpi) for fig in s.figures]) for s in sections]
 
-        def emit(fig, heading: str, sink: list | None) -> None:
-            if html_on and sink is not None:
-                sink.append((heading, figure_img(fig, alt=heading, dpi=dpi)))
-                fig.set_layout_engine("none")  # keep the layout just computed for the PDF page
-            if pdf is not None:
-                pdf.savefig(fig)
-            fig.clear()
-
-        if pdf is not None:
-            emit(F.summary_figure(vehicle, results), "summary", None)
-            emit(
-                F.text_figure(f"{vehicle.name}: margin summary", summary_table_text(results)),
-                "",
-                None,
-            )
-        views = [loop_view(vehicle, r, options=options) for r in results]
-        axes = list(dict.fromkeys(r.axis for r in results))
-        if results:
-            emit(
-                F.history_figure(results, vehicle.criteria),
-                "Margins against flight time",
-                index_figs,
-            )
-        emit(F.schedule_figure(vehicle, axes), "Gain schedule", index_figs)
-        for axis in axes:
-            if any(v.result.axis == axis and v.response is not None for v in views):
-                emit(
-                    F.overlay_figure(views, vehicle.criteria, axis),
-                    f"Nichols overlay — {axis}",
-                    index_figs,
-                )
-        slice_names = list(dict.fromkeys(r.slice_name for r in results))
-        order = {s.name: i for i, s in enumerate(vehicle.slices)}
-        slice_names.sort(key=lambda n: order.get(n, len(order)))
-        links = {
-            n: f"slice_{order.get(n, k):02d}_{_safe(n)}.html" for k, n in enumerate(slice_names)
-        }
-        for name in slice_names:
-            sv = [v for v in views if v.result.slice_name == name]
-            facts = slice_facts(vehicle, name)
-            if pdf is not None:
-                text = "\n".join(f"{k:>20}: {v}" for k, v in facts) + "\n\n"
-                text += "\n".join(margin_table_text(v.result) for v in sv)
-                emit(F.text_figure(f"{vehicle.name} — {name}", text), "", None)
-            per_axis = []
-            for v in sv:
-                figs: list = []
-                if v.response is not None:
-                    emit(F.bode_figure(v), "Bode", figs)
-                    emit(F.nichols_figure(v, vehicle.criteria), "Nichols", figs)
-                    emit(F.nyquist_figure(v), "Nyquist and closed-loop poles", figs)
-                per_axis.append((v, figs))
-            if html_on:
-                body = slice_body(vehicle, name, facts, per_axis)
-                (tmp / links[name]).write_text(
-                    page(f"{vehicle.name} — {name}", body), encoding="utf-8"
-                )
-            if progress is not None:
-                progress(name)
-        for s in sections:
-            if pdf is not None:
-                emit(F.text_figure(s.title, ""), "", None)
-                for fig in s.figures:
-                    pdf.savefig(fig)
+    slice_parts = []
+    for name in slice_names:
+        idx = [i for i, v in enumerate(views) if v.result.slice_name == name]
+        per_axis = [(views[i], [(h, png[j.key]) for h, j in loop_jobs[i]]) for i in idx]
+        slice_parts.append((name, slice_facts(vehicle, name), per_axis))
         if html_on:
-            meta = (
-                ("vehicle file", vehicle.source or "—"),
-                ("loops", f"{len(results)} ({len(slice_names)} slices × axes {', '.join(axes)})"),
-                (
-                    "status",
-                    ", ".join(
-                        f"{k} {sum(status_of(r) == k for r in results)}"
-                        for k in ("pass", "fail", "unstable", "error")
-                    ),
-                ),  # fmt: skip
-                ("generated by", f"rocketlin {__version__}"),
+            body = slice_body(
+                vehicle,
+                name,
+                slice_parts[-1][1],
+                [(v, [(h, png_img(b, alt=h)) for h, b in figs]) for v, figs in per_axis],
             )
-            others = [f for f in ("report.pdf", "margins.json", "margins.csv")
-                      if f.split(".")[-1] in fmts]  # fmt: skip
-            body = index_body(vehicle, results, links=links, figures=index_figs, sections=sections,
-                              files=others, meta=meta)  # fmt: skip
-            (tmp / "index.html").write_text(
-                page(f"{vehicle.name} margin report", body), encoding="utf-8"
-            )
-            files += ["index.html", *links.values()]
-    finally:
-        if pdf is not None:
-            pdf.close()
-    if pdf is not None:
+            (tmp / links[name]).write_text(page(f"{vehicle.name} — {name}", body), encoding="utf-8")
+        if progress is not None:
+            progress(name)
+    if pdf_on:
+        write_pdf(
+            tmp / "report.pdf",
+            vehicle,
+            results,
+            index_figures=[(h, png[j.key]) for h, j in index_jobs],
+            slices=slice_parts,
+            sections=section_pngs,
+        )
+    if html_on:
+        meta = (
+            ("vehicle file", vehicle.source or "—"),
+            ("loops", f"{len(results)} ({len(slice_names)} slices × axes {', '.join(axes)})"),
+            ("status", ", ".join(f"{k} {n}" for k, n in status_counts(results).items())),
+            ("generated by", f"rocketlin {__version__}"),
+        )
+        others = [f for f in ("report.pdf", "margins.json", "margins.csv")
+                  if f.split(".")[-1] in fmts]  # fmt: skip
+        index_figs = [(h, png_img(png[j.key], alt=h)) for h, j in index_jobs]
+        body = index_body(vehicle, results, links=links, figures=index_figs, sections=sections,
+                          files=others, meta=meta)  # fmt: skip
+        (tmp / "index.html").write_text(
+            page(f"{vehicle.name} margin report", body), encoding="utf-8"
+        )
+        files += ["index.html", *links.values()]
+    if pdf_on:
         files.append("report.pdf")
-    return tuple(files)
+    return tuple(files), tuple(links.values()) if html_on else ()
+
+
+def _figure_png(fig, dpi: float) -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()

@@ -126,6 +126,15 @@ def load_vehicle(path: str | Path) -> Vehicle:
     ------
     VehicleDataError
         For any missing, malformed or inconsistent data, naming file, key path, unit and shape.
+
+    Examples
+    --------
+    The quick-start vehicle (``vehicles/quickstart.toml``): three flight-time slices.
+
+    >>> from rocketlin import load_vehicle
+    >>> vehicle = load_vehicle("vehicles/quickstart.toml")
+    >>> [(s.name, s.t) for s in vehicle.slices]
+    [('liftoff', 1.0), ('max-q', 35.0), ('burnout', 65.0)]
     """
     path = Path(path)
     try:
@@ -447,7 +456,7 @@ class _Loader:
             navigation=nav,
             filters=filters,
             delay=tab.number("delay", "time", nonnegative=True),
-            sample_rate=tab.number("sample_rate", "frequency", default=None, positive=True),
+            sample_rate=tab.number("sample_rate", "frequency_hz", default=None, positive=True),
             schedule=schedule,
             mixing=mixing,
             **sampled,
@@ -467,10 +476,10 @@ class _Loader:
                 "discretisation", choices=("tustin_prewarp", "tustin")
             ),
             "attitude_sample_rate": tab.number(
-                "attitude_sample_rate", "frequency", default=None, positive=True
+                "attitude_sample_rate", "frequency_hz", default=None, positive=True
             ),
         }
-        rate = tab.number("sample_rate", "frequency", default=None, positive=True)
+        rate = tab.number("sample_rate", "frequency_hz", default=None, positive=True)
         seconds = tab.number("computation_delay", "time", default=None, nonnegative=True)
         frames = tab.number("computation_delay_frames", "dimensionless", default=None,
                             nonnegative=True)  # fmt: skip

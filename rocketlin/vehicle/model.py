@@ -25,7 +25,7 @@ from typing import Literal, get_args
 
 import numpy as np
 
-from .._frozen import frozen_array, frozen_mapping
+from .._frozen import frozen_array, frozen_mapping, value_object
 from ..errors import VehicleDataError
 from ..frames import Frame
 
@@ -92,6 +92,7 @@ class FEMBody:
         return "mixed"
 
 
+@value_object
 @dataclass(frozen=True)
 class Station:
     """A named point of the vehicle. ``position``: (3,) m, body frame."""
@@ -108,6 +109,7 @@ class Station:
         return float(self.position[0])
 
 
+@value_object
 @dataclass(frozen=True)
 class Engine:
     """A rocket engine; thrust is per slice (:attr:`TimeSlice.thrust`).
@@ -149,6 +151,7 @@ class Engine:
         return self.mass * self.cg_offset
 
 
+@value_object
 @dataclass(frozen=True)
 class SloshTank:
     """A propellant tank with a sloshing mode; per-slice values are in :class:`SloshState`.
@@ -167,6 +170,7 @@ class SloshTank:
         object.__setattr__(self, "position", frozen_array(self.position))
 
 
+@value_object
 @dataclass(frozen=True)
 class Sensor:
     """A motion sensor at a station (noise-free; dynamics are blocks, see ``rocketlin.blocks``).
@@ -294,6 +298,7 @@ class AxisGains:
     kvel: float = 0.0
 
 
+@value_object
 @dataclass(frozen=True)
 class GainSchedule:
     """Gains against flight time. ``times`` (n,) s; ``gains[axis][name]`` (n,) values."""
@@ -316,6 +321,7 @@ class GainSchedule:
         )
 
 
+@value_object
 @dataclass(frozen=True)
 class ControllerSpec:
     """The flight control law as declared in the vehicle file.
@@ -470,6 +476,7 @@ class Criteria:
         )
 
 
+@value_object
 @dataclass(frozen=True)
 class MassProperties:
     """Whole-vehicle mass properties. mass kg; cg (3,) m body frame; inertia (3,3) kg·m² about cg.
@@ -513,6 +520,7 @@ class Aero:
     ref_area: float | None = None
 
 
+@value_object
 @dataclass(frozen=True)
 class SloshState:
     """The sloshing propellant of one tank at one slice.
@@ -548,6 +556,7 @@ class SloshState:
         return frozen_array(self.position + np.array([self.pendulum_length, 0.0, 0.0]))
 
 
+@value_object
 @dataclass(frozen=True)
 class ModeSet:
     """Free-free structural modes sampled at the vehicle's named stations.
@@ -674,6 +683,7 @@ def rigid_modes(body: FEMBody, source: str = "") -> ModeSet:
     )
 
 
+@value_object
 @dataclass(frozen=True)
 class TimeSlice:
     """The vehicle frozen at one flight time.
@@ -739,6 +749,7 @@ class TimeSlice:
         return self.label or f"t={self.t:g}s"
 
 
+@value_object
 @dataclass(frozen=True)
 class Vehicle:
     """A launch vehicle: configuration plus its time slices (SI, body frame).

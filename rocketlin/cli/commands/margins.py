@@ -16,16 +16,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
-from .report import (
+from .._common import (
+    EXIT_CRITERIA,
+    EXIT_OK,
     add_selection_arguments,
-    compute,
-    flight_analysis,
-    parse_axes,
-    parse_every,
-    select_slices,
-    three_axis_slices,
+    axes_of,
+    check_axes,
+    margins_with_progress,
 )
+from .report import flight_analysis, parse_every, three_axis_slices
 
 
 def register(sub) -> None:
@@ -36,9 +35,7 @@ def register(sub) -> None:
         description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
     )
     p.add_argument("vehicle", help="vehicle TOML file")
-    p.add_argument("--slice", dest="slices", nargs="+", metavar="T",
-                   help="slices by flight time in s or by name (default all)")  # fmt: skip
-    add_selection_arguments(p, slices_flag="--slice")
+    add_selection_arguments(p)
     p.add_argument("--no-summary", action="store_true", help="omit the summary table")
     p.add_argument("--every", metavar="STEP",
                    help="also analyse every loop on a grid of STEP s (e.g. 5 or 1s) between the "
@@ -67,20 +64,11 @@ def run(args: argparse.Namespace) -> int:
     from ...report.text import margin_table_text, summary_table_text
     from ...vehicle import load_vehicle
 
-    axes = parse_axes(args.axes)
-    if isinstance(axes, str):
-        sys.stderr.write(f"rocketlin margins: error: {axes}\n")
-        return EXIT_BAD_INPUT
+    axes = axes_of(args)
     step = parse_every(args.every)
-    if isinstance(step, str):
-        sys.stderr.write(f"rocketlin margins: error: {step}\n")
-        return EXIT_BAD_INPUT
     vehicle = load_vehicle(args.vehicle)
-    slices = select_slices(vehicle, args.slices)
-    if isinstance(slices, str):
-        sys.stderr.write(f"rocketlin margins: error: {slices}\n")
-        return EXIT_BAD_INPUT
-    results = compute(vehicle, slices, axes, quiet=args.quiet)
+    check_axes(vehicle, axes)
+    results = margins_with_progress(vehicle, args.slices, axes, quiet=args.quiet)
     out = sys.stdout
     for r in results:
         out.write(margin_table_text(r) + "\n")
@@ -95,7 +83,9 @@ def run(args: argparse.Namespace) -> int:
         from ...analysis.multiloop import vehicle_three_axis_margins
         from ...report.multiloop import three_axis_text
 
-        coupled = vehicle_three_axis_margins(vehicle, slices=three_axis_slices(vehicle, slices))
+        analysed = {r.slice_name for r in results}
+        chosen = three_axis_slices(vehicle, [s for s in vehicle.slices if s.name in analysed])
+        coupled = vehicle_three_axis_margins(vehicle, slices=chosen)
         for r in coupled:
             out.write(three_axis_text(r) + "\n")
         passed = passed and all(r.passed for r in coupled)

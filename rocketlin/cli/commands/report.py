@@ -17,25 +17,28 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
+from .._common import (
+    EXIT_CRITERIA,
+    EXIT_OK,
+    add_selection_arguments,
+    axes_of,
+    check_axes,
+    margins_with_progress,
+)
+from ...errors import SelectionError
 
-AXES = ("pitch", "yaw", "roll")
 DEFAULT_EVERY = 5.0
 """s: default grid step of the report's flight-wide margins."""
 
 
-def add_selection_arguments(p: argparse.ArgumentParser, *, slices_flag: str = "--slices") -> None:
-    """The ``--slices`` and ``--axes`` options shared by the margin commands."""
-    if slices_flag == "--slices":
-        p.add_argument("--slices", nargs="+", metavar="SLICE",
-                       help="slices by name or flight time in s (comma or space separated; default all)")  # fmt: skip
-    p.add_argument("--axes", default="pitch,yaw",
-                   help="comma-separated loops to analyse: pitch, yaw, roll (default pitch,yaw)")  # fmt: skip
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+def parse_every(text) -> float | None:
+    """The grid step of ``--every`` in s (``5``, ``5s``; ``0`` or ``off``: None).
 
-
-def parse_every(text) -> float | None | str:
-    """The grid step of ``--every`` in s (``5``, ``5s``; ``0`` or ``off``: None), or an error."""
+    Raises
+    ------
+    SelectionError
+        A step that is not a positive number of seconds.
+    """
     if text is None:
         return None
     raw = str(text).strip().lower()
@@ -46,7 +49,9 @@ def parse_every(text) -> float | None | str:
     except ValueError:
         step = float("nan")
     if not step > 0 or step == float("inf"):
-        return f"--every: expected a grid step in s such as 5 or 2.5s (0 or off: none); got {text!r}"
+        raise SelectionError(
+            f"--every: expected a grid step in s such as 5 or 2.5s (0 or off: none); got {text!r}"
+        )
     return step
 
 
@@ -65,45 +70,6 @@ def flight_analysis(vehicle, axes, step: float, *, quiet: bool):
     return fm, time.perf_counter() - t0
 
 
-def parse_axes(text: str) -> tuple[str, ...] | str:
-    """The axes of ``--axes``, or an error message."""
-    axes = tuple(dict.fromkeys(a.strip() for a in text.split(",") if a.strip()))
-    bad = [a for a in axes if a not in AXES]
-    if bad or not axes:
-        return f"--axes: expected a comma-separated subset of {', '.join(AXES)}; got {text!r}"
-    return axes
-
-
-def select_slices(vehicle, items) -> tuple | str:
-    """The slices named (or timed) by ``items``, in flight order, or an error message."""
-    if not items:
-        return vehicle.slices
-    tokens = [t.strip() for item in items for t in str(item).split(",") if t.strip()]
-    chosen = []
-    for tok in tokens:
-        match = [s for s in vehicle.slices if s.name == tok]
-        if not match:
-            try:
-                t = float(tok)
-            except ValueError:
-                t = None
-            if t is not None:
-                match = [s for s in vehicle.slices if abs(s.t - t) <= 1e-9 * max(1.0, abs(t))]
-        if not match:
-            names = ", ".join(f"{s.name} (t = {s.t:g} s)" for s in vehicle.slices)
-            return f"no slice {tok!r} in {vehicle.name}; slices: {names}"
-        chosen += match
-    ids = {id(s) for s in chosen}
-    return tuple(s for s in vehicle.slices if id(s) in ids)
-
-
-def compute(vehicle, slices, axes, *, quiet: bool, description: str = "margins"):
-    """vehicle_margins with a progress bar on stderr (silent when quiet or not a terminal)."""
-    from ...analysis.vehicle import vehicle_margins
-    from ...report.progress import progress_bar
-
-    with progress_bar(len(slices) * len(axes), description=description, quiet=quiet) as advance:
-        return vehicle_margins(vehicle, axes=axes, slices=slices, progress=advance)
 
 
 def register(sub) -> None:
@@ -118,12 +84,12 @@ def register(sub) -> None:
     p.add_argument(
         "--dispersions",
         metavar="DIR",
-        help="add a dispersions section from a `rocketlin dispersions` output folder",
+        help="add a dispersions section from a rocketlin dispersions output folder",
     )
     p.add_argument(
         "--simulate",
         action="store_true",
-        help="add a time-domain section: `rocketlin simulate`'s default run (pitch)",
+        help="add a time-domain section: the default run of rocketlin simulate (pitch)",
     )
     p.add_argument("--every", default=None, metavar="STEP",
                    help="also analyse every loop on a grid of STEP s between the slices plus "
@@ -141,37 +107,28 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _bad(message: str) -> int:
-    sys.stderr.write(f"rocketlin report: error: {message}\n")
-    return EXIT_BAD_INPUT
-
-
 def run(args: argparse.Namespace) -> int:
     """Compute, write, print a summary; exit code from the criteria."""
+    from ...errors import SelectionError
     from ...report import FORMATS, default_report_folder, write_report
     from ...report.progress import progress_bar
-    from ...report.tables import status_of
+    from ...report.tables import status_counts
     from ...vehicle import load_vehicle
 
     formats = tuple(dict.fromkeys(f.strip() for f in args.format.split(",") if f.strip()))
     if not formats or any(f not in FORMATS for f in formats):
-        return _bad(
+        raise SelectionError(
             f"--format: expected a comma-separated subset of {', '.join(FORMATS)}; got {args.format!r}"
         )
-    axes = parse_axes(args.axes)
-    if isinstance(axes, str):
-        return _bad(axes)
+    axes = axes_of(args)
     every = getattr(args, "every", None)
     if every is None:
         every = "off" if args.slices else str(DEFAULT_EVERY)
     step = parse_every(every)
-    if isinstance(step, str):
-        return _bad(step)
     vehicle = load_vehicle(args.vehicle)
-    slices = select_slices(vehicle, args.slices)
-    if isinstance(slices, str):
-        return _bad(slices)
-    results = compute(vehicle, slices, axes, quiet=args.quiet)
+    check_axes(vehicle, axes)
+    results = margins_with_progress(vehicle, args.slices, axes, quiet=args.quiet)
+    slices = list(dict.fromkeys(r.slice_name for r in results))
     flight_sections: tuple = ()
     flight = None
     if step is not None and len(vehicle.slices) > 1:
@@ -193,14 +150,12 @@ def run(args: argparse.Namespace) -> int:
         from ...report.flight import flight_json
 
         (files.folder / "flight_margins.json").write_text(flight_json(flight), encoding="utf-8")
-    counts = {
-        k: sum(status_of(r) == k for r in results) for k in ("pass", "fail", "unstable", "error")
-    }
+    counts = status_counts(results)
     sys.stdout.write(
         f"{vehicle.name}: {len(results)} loops ({len(slices)} slices × {', '.join(axes)}): "
         + ", ".join(f"{n} {k}" for k, n in counts.items() if n)
-        + f"\nreport written to {files.folder}/ ({', '.join(f for f in files.files if '/' not in f and not f.startswith('slice_'))}"
-        + f" and {sum(f.startswith('slice_') for f in files.files)} slice pages)\n"
+        + f"\nreport written to {files.folder}/ ({', '.join(files.documents)}"
+        + f" and {len(files.slice_pages)} slice pages)\n"
     )
     for r in results:
         if r.report is None:
