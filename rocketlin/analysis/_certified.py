@@ -42,6 +42,8 @@ _MIN_REL_WIDTH = 1e-13  # intervals narrower than this (relative) are reported u
 _MAX_LEVELS = 80
 _TAIL_EXTENSIONS = 12
 _MAX_INTERVALS = 100_000  # live intervals per refinement level
+# multiples of ζ·ω_n around each lightly damped pole where extra samples are taken
+_PEAK_OFFSETS = (0.0, 0.125, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 20.0)
 
 
 def _scan_residues(pl: PreparedLoop) -> np.ndarray:
@@ -177,6 +179,12 @@ def certified_scan(
         unresolved.extend(zip(a.tolist(), b.tolist(), strict=True))
         nyq_ok &= not np.any(pend[2])
     unresolved = _merge(unresolved)
+    # The partition is only as fine as the proof needs; the samples also seed the search for
+    # each mode's peak (classification), so lightly damped poles get a dense cluster of them.
+    dense = frequency_grid(pl, omega_max=wmax, points_per_decade=10, cluster_offsets=_PEAK_OFFSETS)
+    dense = dense[~_in_gaps(dense, gaps)]
+    samples_w.append(dense)
+    samples_l.append(pl.response(dense))
     for w, eps, part in arcs:
         winding += _arc_winding(pl, w, eps, part)
     winding += tail_winding
@@ -205,6 +213,14 @@ def certified_scan(
         proven=True,
         cells=tuple(np.concatenate([c[k] for c in cells]) for k in range(5)) if cells else None,
     )
+
+
+def _in_gaps(w: np.ndarray, gaps) -> np.ndarray:
+    """Mask of the frequencies inside an excluded gap around a boundary pole."""
+    out = np.zeros(w.shape, bool)
+    for lo, hi in gaps:
+        out |= (w >= lo) & (w <= hi)
+    return out
 
 
 def _taylor_tighten(tau, h, lm, dlm, g0, g1, g2, eps_v, eps_d):
