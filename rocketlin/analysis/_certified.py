@@ -43,7 +43,7 @@ _MAX_LEVELS = 80
 _TAIL_EXTENSIONS = 12
 _MAX_INTERVALS = 100_000  # live intervals per refinement level
 # multiples of ζ·ω_n around each lightly damped pole where extra samples are taken
-_PEAK_OFFSETS = (0.0, 0.125, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 20.0)
+_PEAK_OFFSETS = tuple(np.round(np.arange(0.0, 3.0, 0.1), 1)) + (3.5, 4.0, 5.0, 6.0, 8.0, 12.0, 20.0)
 
 
 def _scan_residues(pl: PreparedLoop) -> np.ndarray:
