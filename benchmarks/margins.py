@@ -340,8 +340,10 @@ def _python_control_setup() -> str:
 
 
 def report(rows, args) -> None:
-    print(f"{_python_control_setup()}; BLAS threads: {args.threads} for both; load average"
-          f" {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(
+        f"{_python_control_setup()}; BLAS threads: {args.threads} for both; load average"
+        f" {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+    )
     print(f"times are best of {args.repeat} (python-control FR best of"
           f" {max(1, min(args.repeat, 3))}), seconds; ratio = pc FR2000 / rl full")  # fmt: skip
     print("wall clock:")

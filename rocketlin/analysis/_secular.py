@@ -83,7 +83,12 @@ class _Pade:
         dnn = np.polyval(np.polyder(self.num), y) * self.t
         h = (dn / nn) ** self.q
         lead = abs(self.num[0]) * self.t ** (self.num.size - 1)
-        return h, self.q * (ddn / dn - dnn / nn), self.q * dnn / nn, self.q * np.log(np.abs(nn) / lead)
+        return (
+            h,
+            self.q * (ddn / dn - dnn / nn),
+            self.q * dnn / nn,
+            self.q * np.log(np.abs(nn) / lead),
+        )
 
 
 def secular_roots(

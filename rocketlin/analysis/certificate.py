@@ -38,9 +38,9 @@ import numpy as np
 from .._frozen import frozen_array
 from ..errors import AnalysisError
 from ._pade import SECTION_ORDER, choose_sections, pade_coefficients, pade_state_space, series
-from ._secular import secular_roots
 from ._results import ToDict
 from ._scan import Scan
+from ._secular import secular_roots
 from .crossings import Crossings, crossings_and_scan
 from .response import PreparedLoop, prepare_loop
 

@@ -71,7 +71,9 @@ def test_near_coincident_poles(gap):
 
 
 def test_exactly_repeated_and_hidden_poles_are_deflated():
-    lam = np.array([-1 + 5j, -1 - 5j, -1 + 5j, -1 - 5j, -1 + 5j, -1 - 5j, -3.0, -0.5 + 9j, -0.5 - 9j])
+    lam = np.array(
+        [-1 + 5j, -1 - 5j, -1 + 5j, -1 - 5j, -1 + 5j, -1 - 5j, -3.0, -0.5 + 9j, -0.5 - 9j]
+    )
     res = np.array([0.5j, -0.5j, 0.2 + 0.1j, 0.2 - 0.1j, 1.0, 1.0, 2.0, 0.0, 0.0])
     found = secular_roots(lam, res, 0.0)
     ref = _oracle(lam, res, 0.0)
