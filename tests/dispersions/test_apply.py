@@ -49,7 +49,9 @@ def test_identity_draws_reproduce_the_nominal_margins(heavy):
     for mode in c.modes:
         key = f"{mode.name}.{'gain_margin_db' if mode.stabilisation == 'gain' else 'phase_margin_deg'}"
         assert m[key] == pytest.approx(mode.margin, rel=1e-9, abs=1e-9, nan_ok=True)
-    verdicts = {v.name.rsplit(".", 1)[0] if v.name.endswith("stabilised") else v.name: v.passed
+    # a criterion that cannot apply ('n/a') does not fail a dispersed case
+    verdicts = {v.name.rsplit(".", 1)[0] if v.name.endswith("stabilised") else v.name:
+                v.status in ("pass", "n/a")
                 for v in ref.verdicts if v.name != "closed_loop_stable"}  # fmt: skip
     assert rec["verdicts"] == verdicts
 
