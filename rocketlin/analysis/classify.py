@@ -54,7 +54,7 @@ the unstable closed-loop poles and the item whose lobe holds them.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 

@@ -25,6 +25,7 @@ invisible at the sample instants and is not classified.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any

@@ -54,11 +54,10 @@ interpolation (the usual slice times are listed in the project's domain notes).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
-
-import warnings
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -67,8 +66,8 @@ from ..errors import VehicleDataError
 from .model import Aero, MassProperties, ModeSet, SloshState, TimeSlice, Vehicle
 from .summary import slice_summary
 from .tracking import (
-    ModeTracks,
     ModeTrackingWarning,
+    ModeTracks,
     TrackingOptions,
     align_mode_set,
     track_mode_sets,

@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ...errors import SelectionError
 from .._common import (
     EXIT_CRITERIA,
     EXIT_OK,
@@ -25,7 +26,6 @@ from .._common import (
     check_axes,
     margins_with_progress,
 )
-from ...errors import SelectionError
 
 DEFAULT_EVERY = 5.0
 """s: default grid step of the report's flight-wide margins."""
