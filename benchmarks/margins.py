@@ -1,6 +1,6 @@
 """Benchmark: rocketlin's margin engine against python-control on flexible pitch loops.
 
-Loop family (pitch plane, loop broken at the actuator command, domain.md §3, §5, §7):
+Loop family (pitch plane, loop broken at the actuator command, docs/theory/plant.md, docs/theory/blocks.md, docs/theory/design.md):
 rigid body with aerodynamic instability θ̈ = μ_α θ + μ_c δ + slosh reactions, two spring-mass
 slosh modes driven by the rigid acceleration, N bending modes (ζ = 0.005, 1 to 60 Hz, log-spaced)
 driven by the gimbal force and seen by the sensor through their slopes, a second-order actuator

@@ -1,4 +1,4 @@
-"""Classify crossings into the margins a launch-vehicle control engineer signs (domain.md §6).
+"""Classify crossings into the margins a launch-vehicle control engineer signs (docs/theory/margins.md).
 
 **Every crossing is judged.** Each gain and phase crossover of the loop belongs to exactly one
 item, listed in ``ClassifiedMargins.categories``:

@@ -1,6 +1,6 @@
 """Every gain crossover (|L| = 1) and phase crossover (L real negative) of a SISO open loop.
 
-Conventions (domain.md §6): closed loop 1 + L = 0; at a gain crossover the phase margin is
+Conventions (docs/theory/margins.md): closed loop 1 + L = 0; at a gain crossover the phase margin is
 PM = 180° + ∠L wrapped to (−180°, 180°]; at a phase crossover the gain margin is
 GM = −20·log10|L| dB (GM < 0 is a gain-reduction margin). Frequencies are refined to a relative
 1e-13 (at least 1e-10) by safeguarded Newton iteration on the exact response.

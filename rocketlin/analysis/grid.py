@@ -3,7 +3,7 @@
 A logarithmic grid plus points clustered around every lightly damped pole: for a pole
 λ = −ζω_n + jω_n√(1 − ζ²) the resonance has half-power width ≈ 2ζω_n, so points at
 ω_n(1 ± kζ) for a handful of k resolve it whatever ζ is, while a plain log grid of fixed density
-steps over resonances narrower than its spacing (domain.md §6, "known numerical traps").
+steps over resonances narrower than its spacing (docs/theory/margins.md, "known numerical traps").
 """
 
 from __future__ import annotations

@@ -1,11 +1,11 @@
 """The complete margin analysis of one SISO loop: crossings, certificate, delay and disk margins,
 classification and criteria, in one typed report.
 
-Delay margin (domain.md §6): an added delay Δτ rotates L(jω) by −ωΔτ and leaves |L| unchanged,
+Delay margin (docs/theory/margins.md): an added delay Δτ rotates L(jω) by −ωΔτ and leaves |L| unchanged,
 so a closed-loop pole reaches the imaginary axis first at a gain crossover whose phase has turned
 to a critical value −180° + k·360°. At a crossover with phase margin PM that takes
 Δτ = (PM mod 360°)/ω (PM in rad). The delay margin is the minimum over all gain crossovers;
-for crossovers with PM > 0 this is PM/ω as in domain.md, and crossovers with PM < 0 (which
+for crossovers with PM > 0 this is PM/ω as in docs/theory/margins.md, and crossovers with PM < 0 (which
 need 360° + PM) are included because they can be the first to go.
 """
 

@@ -16,7 +16,7 @@ Per slice, on the coupled three-axis plant (:func:`rocketlin.plant.build_plant` 
   the delays inside L, still exact in the frequency response), with σ(I + L) and σ(I + L⁻¹).
 
 A slice whose loop cannot be built or analysed is recorded with its error; the others go on.
-References: Seiler, Packard & Gahinet (IEEE CSM 2020) for multi-loop disk margins; domain.md §3
+References: Seiler, Packard & Gahinet (IEEE CSM 2020) for multi-loop disk margins; docs/theory/plant.md
 (three-axis coupling) and Barrows & Orr (2021) on what planar models hide.
 """
 

@@ -8,7 +8,7 @@ pitch; t_y, r_z for yaw) and slosh modes (the slice's tanks), and run
 
 Crossings below ``drift_frequency`` (default 0.1 rad/s) are classified as drift-loop crossings,
 not rigid-body margins: the rigid-body crossover of a launch vehicle lies at 1–4 rad/s and its
-aerodynamic gain-reduction crossing near √μ_α (domain.md §7), while the translation (drift)
+aerodynamic gain-reduction crossing near √μ_α (docs/theory/design.md), while the translation (drift)
 dynamics live at a_x/V and below — a few hundredths of a rad/s over most of the flight.
 
 **Sampled loops.** In an exact sampled-data loop (``sampling='exact'``, L in z) a mode at ω_i

@@ -5,7 +5,7 @@ needs, ``tvc.{ch}.delta`` (rad), ``tvc.{ch}.delta_dot`` (rad/s) and, where it is
 ``tvc.{ch}.delta_ddot`` (rad/s²), so plant and actuator connect by equal names. ``ch`` is the
 planar axis (``'pitch'``, ``'yaw'``) or ``'{engine}.{pitch|yaw}'`` for multi-engine plants.
 
-Models (domain notes §5), δ(s)/u(s):
+Models (docs/theory/blocks.md), δ(s)/u(s):
 
 - ideal ``1``: δ = u, no states; it offers δ only (δ̇ = u̇ is not proper). With engines that
   carry mass the plant's δ̇ and δ̈ inputs are folded into δ where that is exact

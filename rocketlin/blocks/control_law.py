@@ -14,9 +14,8 @@ X-53036, 1964), kpos and kvel the drift feedback of the navigation solution's la
 z_n and velocity ż_n at the navigation sensor's station (drift-minimum and load-relief designs;
 Greensite, NASA CR-820 series). Position and velocity are along the plane's positive lateral
 direction (pitch: −z body, yaw: +y), so a positive kpos turns the vehicle back towards the
-reference path through the thrust tilt (F − D)·θ. The minus sign makes the loop negative feedback in the domain
-notes' convention (δ > 0 gives a nose-up moment +T_c·l_c·δ): with an ideal actuator the rigid
-loop is θ̈ = μ_c·δ = −μ_c(kp·θ + kd·θ̇) (domain notes §7).
+reference path through the thrust tilt (F − D)·θ. The minus sign makes the loop negative feedback in the sign convention of docs/theory/conventions.md (δ > 0 gives a nose-up moment +T_c·l_c·δ): with an ideal actuator the rigid
+loop is θ̈ = μ_c·δ = −μ_c(kp·θ + kd·θ̇) (docs/theory/design.md).
 
 Signals: inputs ``{gyro}.{a}.rate`` for every gyro in the blend, ``{imu}.{a}.attitude``,
 ``{accelerometer}.{a}.accel``, ``{nav}.{a}.position`` and ``{nav}.{a}.velocity`` (each present

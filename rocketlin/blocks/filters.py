@@ -23,8 +23,7 @@ All are realised as cascades of first/second-order sections (:mod:`rocketlin.blo
 **Scheduling.** A :class:`~rocketlin.vehicle.model.FilterSpec` parameter may be a number, a
 callable of flight time ``f(t) -> float``, a :class:`Scheduled` table (times, values,
 interpolation) or a mapping with those keys; :func:`filter_at` resolves them at a time t and
-:func:`filter_from_spec` builds the filter of that instant (frozen-time analysis, domain notes
-§8).
+:func:`filter_from_spec` builds the filter of that instant (frozen-time analysis, docs/theory/scheduling.md).
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ positive). Let x_c be the cylinder deflection and x_p the piston position (angul
 
       Ṫ = K_eff (q − δ̇ − c_L T),   1/K_eff = 1/K_o + 1/K_r + 1/K_b
 
-  (the series stiffness of oil, rod and backup structure; domain notes §5);
+  (the series stiffness of oil, rod and backup structure; docs/theory/blocks.md);
 - servo valve, first order: ``q̇ = ω_v (K_L e − q)``, K_L the position-loop gain (1/s);
 - position loop with load-torque (pressure) feedback:
   ``e = δ_c − x_fb − k_T·T_f``, x_fb = x_m (``position_feedback='ram'``, the transducer on
@@ -33,7 +33,7 @@ Block signals, channel ``ch``: inputs ``cmd.{ch}`` (rad), ``tvc.{ch}.delta`` (ra
 States ``act.{ch}.valve`` (q, rad/s), ``act.{ch}.torque`` (T, N·m) and, with dynamic pressure
 feedback, ``act.{ch}.pressure_washout`` (N·m). The valve, oil-column and load equations are the
 classical linearised electro-hydraulic servo model (Merritt, *Hydraulic Control Systems*, Wiley
-1967), reduced here to the gimbal axis with the series compliances the domain notes (§5) list.
+1967), reduced here to the gimbal axis with the series compliances (docs/theory/blocks.md) list.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Noise-free sensor dynamics: rate gyro, IMU attitude and accelerometer transfer functions.
 
-The plant gives the ideal measured quantity at the sensor station (domain notes §3: the gyro
+The plant gives the ideal measured quantity at the sensor station (docs/theory/plant.md: the gyro
 sees θ̇ + Σσ_i(x_r)q̇_i, the IMU θ + Σσ_i(x_n)q_i, the accelerometer the lateral specific force).
 The instrument's own dynamics are modelled as the second-order low-pass
 

@@ -21,7 +21,7 @@ pole-aware frequency grid (:func:`rocketlin.analysis.frequency_grid`), the respo
 it, the delay τ, the loop's bending and slosh modes (:func:`rocketlin.analysis.vehicle.loop_modes`)
 and the rigid-body parameters μ_α, μ_c of the slice (:mod:`rocketlin.design.rigid`).
 
-References: domain.md §§5–7; the law is documented in :mod:`rocketlin.blocks.control_law`.
+References: docs/theory/blocks.md, docs/theory/margins.md, docs/theory/design.md; the law is documented in :mod:`rocketlin.blocks.control_law`.
 """
 
 from __future__ import annotations

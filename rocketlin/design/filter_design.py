@@ -2,7 +2,7 @@
 
 Each helper takes the loops of several slices (their :class:`LoopChannels`) with their current
 laws and returns one filter that must serve them all (the vehicle file has one filter list;
-domain.md §7: "filters and gains must hold over all slices and dispersions"), with a per-slice
+docs/theory/design.md: "filters and gains must hold over all slices and dispersions"), with a per-slice
 account of what it does:
 
 * :func:`design_lowpass` — **gain-stabilise the modes above a frequency**: the highest corner
@@ -12,7 +12,7 @@ account of what it does:
 * :func:`design_notch` — attenuate one mode: centre at the mode's frequency (the loop's coupled
   pole, not the in-tank or FEM value when given a mode name), depth 20·log10(ζ_N/ζ_D) the largest
   attenuation any slice needs, width set by ζ_D. Deep notches are fragile when the mode
-  frequency is uncertain (a notch detuned by 5 % can destabilise, domain.md §7): use them for
+  frequency is uncertain (a notch detuned by 5 % can destabilise, docs/theory/design.md): use them for
   well-separated modes only.
 * :func:`design_lead_lag` — **phase-stabilise a mode** (typically bending mode 1): the
   (s/ω_z + 1)/(s/ω_p + 1) whose maximum phase, placed at the mode's frequency ω_m = √(ω_z ω_p),
@@ -24,7 +24,7 @@ Every result carries, per slice, the **rigid phase-margin loss** (the phase the 
 the slice's rigid crossover) and is ``feasible`` only when the largest loss stays within
 ``max_phase_loss_deg``.
 
-References: domain.md §7; Jang, Hall & Bedrossian / Jang et al., "Ares I flight control system
+References: docs/theory/design.md; Jang, Hall & Bedrossian / Jang et al., "Ares I flight control system
 design" (bending filter design by constrained optimisation over slices); NASA SP-8036.
 """
 

@@ -1,7 +1,7 @@
 """Time slices between breakpoints, for verifying a gain schedule where it interpolates.
 
 A schedule is designed at the vehicle's slices and flown everywhere in between (the project's
-domain notes: "always verify margins at points between breakpoints"). :func:`interpolate_slice`
+docs/theory/scheduling.md: margins must be verified between the breakpoints). :func:`interpolate_slice`
 gives the plant at a time t between two neighbouring slices of the same configuration by the
 vehicle layer's one interpolation rule (:mod:`rocketlin.vehicle.interpolation`): scalar data
 linear in time, modes blended along tracked modes (degenerate pairs as subspaces), unmatched

@@ -1,6 +1,6 @@
 """Rigid-body PD(+I) design: plant parameters, analytic placement and closed-form margins.
 
-**Plant** (domain.md §3, short-period attitude dynamics with the drift neglected)::
+**Plant** (docs/theory/plant.md, short-period attitude dynamics with the drift neglected)::
 
     θ̈ = μ_α·θ + μ_c·δ,    μ_α = N_α·l_α/I,   μ_c = T_c·l_c/I,
 
@@ -29,12 +29,12 @@ L(s) = μ_c(K_D s + K_P)/(s² − μ_α). For μ_α > 0 the loop is conditionall
   μ_c K_P > μ_α. There ∠L = atan2(ωK_D, K_P) − 180° (the denominator −ω² − μ_α is negative),
   so PM = atan2(ω_gc K_D, K_P).
 
-Example (domain.md §7): K_P = 2μ_α/μ_c, K_D = √μ_α/μ_c gives x² + x − 3 = 0 (in units of μ_α),
+Example (docs/theory/design.md): K_P = 2μ_α/μ_c, K_D = √μ_α/μ_c gives x² + x − 3 = 0 (in units of μ_α),
 ω_gc = √((√13 − 1)/2)·√μ_α = 1.1414·√μ_α, PM = atan(1.1414/2) = 29.71° and an aero gain margin
 of 20·log10(2) = 6.02 dB.
 
 References: Greensite, *Analysis and Design of Space Vehicle Flight Control Systems*, NASA
-CR-820 series (1967); Garner, NASA TM X-53036 (1964); domain.md §7.
+CR-820 series (1967); Garner, NASA TM X-53036 (1964); docs/theory/design.md.
 """
 
 from __future__ import annotations

@@ -21,7 +21,7 @@ It is a surrogate: every design this package returns is verified by the margins 
 
 A phase-stabilised mode's slack is also capped by (peak − 1 dB)/6: a lobe that shrinks towards
 0 dB is about to become a gain-stabilised mode failing its −6 dB requirement (the criteria of
-domain.md §6 jump there), and the optimiser should see that coming. With ``intents`` a mode is
+docs/theory/margins.md jump there), and the optimiser should see that coming. With ``intents`` a mode is
 judged by the chosen rule whatever its peak, which makes the slacks continuous for optimisers.
 
 Each criterion gets a normalised **slack** (value − required)/scale, with scale 6 dB for gain

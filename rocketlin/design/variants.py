@@ -1,6 +1,6 @@
 """Drift-minimum and load-relief laws: attitude plus accelerometer feedback in a steady wind.
 
-**Model** (rigid pitch plane, domain.md §3 conventions: δ > 0 gives the nose-up moment
+**Model** (rigid pitch plane, docs/theory/plant.md conventions: δ > 0 gives the nose-up moment
 +T_c l_c δ and the lateral force −T_c δ; the engine's inertial terms vanish in a steady state)::
 
     m z̈ = (F − D)·θ + N_α·α − T_c·δ

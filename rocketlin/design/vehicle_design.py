@@ -1,6 +1,6 @@
 """Design a whole vehicle: per-slice gains, shared filters, a gain schedule, verified everywhere.
 
-:func:`design_vehicle` runs the preliminary TVC design of domain.md §§7–8 end to end:
+:func:`design_vehicle` runs the preliminary TVC design of docs/theory/design.md, docs/theory/scheduling.md end to end:
 
 1. **Loops.** Each (axis, slice) loop is split into its sensor channels
    (:func:`~rocketlin.design.channels.loop_channels`).

@@ -26,7 +26,7 @@ stabilised), the other one nan. inf means the item does not exist (no aero cross
 crossover above the rigid crossover), nan that it is undefined (delay and disk margins of an
 unstable loop, a missing rigid crossover). Criteria verdicts are keyed by ``aero_gain_margin``,
 ``rigid_gain_margin``, ``rigid_phase_margin``, ``delay_margin``, ``disk_gain_margin`` and the mode
-names; an unstable case fails them all (domain.md §6).
+names; an unstable case fails them all (docs/theory/margins.md).
 """
 
 from __future__ import annotations

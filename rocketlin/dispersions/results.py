@@ -4,7 +4,7 @@ For each (slice, axis), cases i = 0 … n−1 (the nominal vehicle is kept besid
 Definitions used by :meth:`SliceDispersion.statistics`:
 
 * margins are statistics of the **stable** cases only (a margin of an unstable loop is not a
-  margin, domain.md §6); ``n_stable`` says how many that is, and unstable or failed cases are
+  margin, docs/theory/margins.md); ``n_stable`` says how many that is, and unstable or failed cases are
   listed separately (:attr:`SliceDispersion.unstable_cases`, :attr:`SliceDispersion.failed_cases`);
 * ``minimum``: the smallest value (inf when the item never exists, nan when no stable case
   defines it); ``percentiles``: the empirical quantile without interpolation, the smallest value

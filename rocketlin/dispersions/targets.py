@@ -7,7 +7,7 @@ Selectors pick the items of a multi-item target by name, with shell-style wildca
 (:func:`fnmatch.fnmatchcase`): ``modes`` (mode labels of the slice), ``tanks`` (slosh tanks present
 at the slice), ``engines`` (engines thrusting at the slice) and ``sensors`` (vehicle sensors).
 
-Physical couplings kept consistent (domain.md §3): the slosh frequency of a tank scales with
+Physical couplings kept consistent (docs/theory/plant.md): the slosh frequency of a tank scales with
 √a_x (spring-mass and pendulum: ω_s² = a_x/L_p, Abramson, NASA SP-106 ch. 6), so when thrust or
 vehicle mass move a_x = (F − D)/m, every slosh frequency follows with the pendulum length held;
 a ``slosh.frequency`` dispersion then acts on that frequency and the pendulum length is rederived

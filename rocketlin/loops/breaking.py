@@ -4,7 +4,7 @@ Breaking at a signal s (by default each axis's actuator command ``cmd.{axis}``) 
 between its driver and its consumers: an injection u feeds the consumers, and the driver's value
 y is read out. With T the transfer u → y (everything else closed),
 
-    L = −T,   closed loop ⇔ det(I + L) = 0                          (domain notes §6)
+    L = −T,   closed loop ⇔ det(I + L) = 0                          (docs/theory/margins.md)
 
 so that a negative-feedback loop K·G (controller output cmd = −K·measurement) gives L = K·G.
 Several points at once give the square MIMO L (all those loops open, the others closed);

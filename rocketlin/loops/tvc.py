@@ -7,7 +7,7 @@ Blocks (all named, wired by signal name, see :mod:`rocketlin.loops.connect`)::
         └──────────── control law (gains at t, filters, gyro blend) ◀──────────┘
 
 - plant: :func:`rocketlin.plant.build_plant` for the axis plane (prescribed engine motion by
-  default; a hydraulic actuator selects the torque-driven formulation, as domain.md §5 requires
+  default; a hydraulic actuator selects the torque-driven formulation, as docs/theory/blocks.md requires
   when TWD, load resonance and bending are close);
 - actuator: :func:`rocketlin.blocks.actuator` from :attr:`Vehicle.actuator`; where it gives no
   δ̈ (first order) or no δ̇ (ideal), the plant's derivative inputs are folded into the lower ones
@@ -46,7 +46,7 @@ of the rigid body: a cyclic coordinate, whose pole at s = 0 is unobservable from
 removed from L; this is exact (L(s) is unchanged) and keeps the closed-loop certificate about the
 loop's own dynamics (:func:`drop_unread_states`).
 
-References: domain.md §§5–7; Greensite (NASA CR-820 series) for the loop structure.
+References: docs/theory/blocks.md, docs/theory/margins.md, docs/theory/design.md; Greensite (NASA CR-820 series) for the loop structure.
 """
 
 from __future__ import annotations

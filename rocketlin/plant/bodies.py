@@ -28,7 +28,7 @@ through the mass matrix, ``m_j J_v,lockedᵀ J_d`` and so on. That matrix is not
 positive definite when many modes are retained (book, sec. 2.6); :class:`PlantModel` checks it.
 Small check (planar, engine ``m_e, l_e, I_eg`` at ``x_g = −l_c``): the rigid coupling is
 ``M_zδ = S_e``, ``M_θδ = −(I_eg + S_e l_c)`` and the modal one ``M_qδ = S_e φ(x_g) − I_eg σ(x_g)``,
-i.e. the forces ``−S_e δ̈`` and moments ``(I_eg + S_e l_c) δ̈`` of domain.md §3.
+i.e. the forces ``−S_e δ̈`` and moments ``(I_eg + S_e l_c) δ̈`` of docs/theory/plant.md.
 
 Pseudo-gravity. In the frame that follows the nominal acceleration ``a_x`` every mass ``m`` feels
 ``−m a_x X̂``; its potential ``a_x m X₂`` with ``X₂`` the second-order axial position of its c.g.

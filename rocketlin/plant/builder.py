@@ -29,7 +29,7 @@ prescribed (``'prescribed'``: their columns move to the right-hand side,
 ``B_δ = −K_fp``, ``B_δ̇ = −C_fp``, ``B_δ̈ = −M_fp``, inputs ``tvc.{…}.delta``, ``_dot``, ``_ddot``).
 The first-order model is formed by :class:`~rocketlin.plant.model.PlantModel` (Cholesky of M).
 
-Sign convention (domain.md §2): pitch-plane translation ``z_p = −t_z`` and θ about +y, so a
+Sign convention (docs/theory/conventions.md): pitch-plane translation ``z_p = −t_z`` and θ about +y, so a
 point at station x moves by ``z_p + x θ``; planar mode displacement ``φ_p = −t_z`` and slope
 ``σ_p = r_y = dφ_p/dx``. Yaw: ``y = t_y``, ψ about +z, ``σ = r_z = dφ_y/dx``; yaw mirrors pitch
 (``δ_y > 0`` gives the moment ``+T l δ_y`` about z and the force ``−T δ_y`` along y).

@@ -12,8 +12,7 @@ point moves by ``J_u(g) q`` laterally and by ``X₂(g)`` (second order) axially:
 
 In the planar pitch form (gimbal at ``x_g = −l_c`` on the axis, one mode with ``φ_g``, ``σ_g``
 there, ``β = −δ``) this is ``Q_z = T (θ + σ_g q − δ)``, ``Q_θ = T l_c δ − T (φ_g + l_c σ_g) q`` and
-``Q_q = T φ_g (σ_g q − δ)``: the control force ``−T_c δ`` and moment ``+T_c l_c δ`` of domain.md
-§2, the follower terms ``T σ_g`` and the moment ``−T φ_g q`` of the thrust acting at the
+``Q_q = T φ_g (σ_g q − δ)``: the control force ``−T_c δ`` and moment ``+T_c l_c δ`` of docs/theory/conventions.md, the follower terms ``T σ_g`` and the moment ``−T φ_g q`` of the thrust acting at the
 displaced gimbal. The thrust passes through the gimbal, so it does no work on the nozzle angle.
 Fixed engines have ``β = 0``; engines not firing at the slice (absent from its thrust table)
 exert nothing. With ``follower_thrust=False`` the local slope is left out of ``Ω``.
@@ -21,7 +20,7 @@ exert nothing. With ``follower_thrust=False`` the local slope is left out of ``�
 Axial force ``D`` (drag), along the body axis through the c.g.: ``Q = −D J_tᵀ (θ × x̂)``; with the
 thrust this gives the ``(F − D) θ`` term of the translation equation. It has no flexible terms.
 
-Aerodynamic normal force (domain.md §3), per lateral plane: ``N α`` along the plane's lateral
+Aerodynamic normal force (docs/theory/plant.md), per lateral plane: ``N α`` along the plane's lateral
 direction at the centre of pressure on the vehicle axis, with ``α = θ − ż/V + α_w`` (pitch; yaw:
 ``ψ − ẏ/V + β_w`` and ``N = N_β``). The wind angle is the input ``wind.{plane}.alpha``. With
 ``aero_on_modes`` the same lumped force also does work through the mode displacement at the

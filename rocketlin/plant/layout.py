@@ -17,7 +17,7 @@ Coordinates, in this order (planar models keep those of their plane only):
 - engines: ``tvc.{plane}.delta`` (planar: the steering engines — gimballed and firing at the
   slice — deflect by the mixing column of the axis) or ``tvc.{engine}.{plane}.delta``
   (three-axis), rad. The nozzle rotation vector is
-  ``β = −(0, δ_p, δ_y)`` so that ``δ_p > 0`` gives the nose-up moment ``+T l δ_p`` (domain.md §2).
+  ``β = −(0, δ_p, δ_y)`` so that ``δ_p > 0`` gives the nose-up moment ``+T l δ_p`` (docs/theory/conventions.md).
   With prescribed engine motion these coordinates are not states: they are moved to the inputs.
 """
 

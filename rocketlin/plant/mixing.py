@@ -1,7 +1,7 @@
 """Engine mixing: from axis commands (pitch, yaw, roll) to the deflections of gimballed engines.
 
 Engine ``k`` at gimbal ``r_k`` (relative to the c.g.) with thrust ``T_k`` turns its thrust line by
-``(δ_p, δ_y)``; its lateral force is ``T_k (0, −δ_y, δ_p)`` in the body frame (domain.md §2: a
+``(δ_p, δ_y)``; its lateral force is ``T_k (0, −δ_y, δ_p)`` in the body frame (docs/theory/conventions.md: a
 positive pitch deflection gives the nose-up moment ``+T l δ`` and the planar lateral force
 ``−T δ``; yaw mirrors it), and its moment about the c.g. ``r_k × f``. Stacking the moments
 (pitch, yaw, roll) per unit deflection gives the effectiveness ``E`` (3 × 2n). The mixing matrix

@@ -1,6 +1,6 @@
 """Plant outputs: rate gyros, IMU attitude, accelerometers, blended rate, attitude, α, deflections.
 
-Each output is ``y = c_q·q + c_v·q̇ + c_a·q̈ + d·u`` (domain.md §3), for the axes of the model
+Each output is ``y = c_q·q + c_v·q̇ + c_a·q̈ + d·u`` (docs/theory/plant.md), for the axes of the model
 (``a`` = pitch, yaw, roll; accelerometers in the lateral planes only). At a sensor point ``p`` with
 Jacobians ``J_u(p)``, ``J_r(p)`` (rigid plus mode shapes there):
 

@@ -2,7 +2,7 @@
 
 Critical points of 1 + L = 0 sit at (−180° + k·360°, 0 dB). Around each one the exclusion zone
 of the criteria is drawn as a rhombus: up to +aero GM (a point of L above the critical point
-means the gain may fall that far), down to −rigid GM, and ±PM sideways (domain.md §6). The
+means the gain may fall that far), down to −rigid GM, and ±PM sideways (docs/theory/margins.md). The
 phase is wrapped as :mod:`rocketlin.plot.phase` describes, one common window for all curves.
 Mode frequencies and crossings are marked on the curves.
 """

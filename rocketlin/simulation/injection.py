@@ -7,8 +7,7 @@ diverges; the margin lies between the last stable and the first divergent step. 
 time-invariant loop the closed loop at gain k loses stability exactly where 1 + k·L(jω) = 0 for
 some ω, i.e. at the frequency-domain gain margins (GM at phase crossovers: the smallest
 positive one when raising the gain, the smallest reduction when lowering it), and an extra delay
-destabilises first at Δτ = min PM_i/ω_i over the gain crossovers: the delay margin (domain.md
-§6). :func:`injection_margins` reports both and checks that each frequency-domain margin lies in
+destabilises first at Δτ = min PM_i/ω_i over the gain crossovers: the delay margin (docs/theory/margins.md). :func:`injection_margins` reports both and checks that each frequency-domain margin lies in
 its injection bracket.
 
 **Simulation.** The loop is discretised exactly for a command linear between samples (triangle

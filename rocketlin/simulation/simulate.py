@@ -4,7 +4,7 @@ The loop ``cmd(t) = law(t − τ)`` → actuator (rate and position limits as re
 :class:`~rocketlin.simulation.actuator.LimitedActuator`) → engine motion δ, δ̇, δ̈ → plant +
 sensors + control law (:class:`~rocketlin.simulation.scheduled.ScheduledLoop`, interpolated in
 time) is integrated with a fixed step h from a zero (trimmed) state, driven by the wind
-(:mod:`.wind`). It is the time-domain check domain.md §8 asks for: frozen-time margins do not
+(:mod:`.wind`). It is the time-domain check docs/theory/scheduling.md asks for: frozen-time margins do not
 prove stability of the time-varying loop.
 
 **Integration** (frozen-interval exact discretisation). The window is cut into intervals of

@@ -49,7 +49,7 @@ there and a time between them raises :class:`~rocketlin.errors.VehicleDataError`
 **Events** (:func:`flight_events`) are found from the slice data: the maximum of q̄ and of
 μ_α = N_α(x_cp − x_cg)/I_yy (:func:`~rocketlin.vehicle.summary.slice_summary`) by the vertex of
 the parabola through the largest sample and its two neighbours, and Mach 1 by linear
-interpolation (the usual slice times are listed in the project's domain notes).
+interpolation (the usual slice times are listed in docs/theory/scheduling.md).
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ The keys, units, defaults and optional flags of every table are defined once, in
 
 **Coefficient form.** A slice may give ``[slices.coefficients]`` instead of ``mass``, ``aero``,
 ``thrust`` and ``drag``: m, μ_α = N_α·l_α/I, μ_c = T_c·l_c/I, z_α = N_α/m, z_c = T_c/m,
-a_x = (F − D)/m and l_c (Greensite, NASA CR-820 series; domain notes §3). The loader builds the
+a_x = (F − D)/m and l_c (Greensite, NASA CR-820 series; docs/theory/plant.md). The loader builds the
 physical slice with the same planar equations — I = T_c·l_c/μ_c, x_cg = x_g + l_c,
 x_cp = x_cg + μ_α·I/N_α, N_β = N_α, T_c shared by the gimballed engines (one axial station x_g),
 D = T_c − m·a_x, planar inertia I_yy = I_zz = I — so the plant builder, and every loop after it,

@@ -1,6 +1,6 @@
 """Rigid-body summary figures of a time slice (what ``rocketlin validate`` prints).
 
-Whole-vehicle quantities from the slice data (domain.md §3; Greensite, NASA CR-820 series):
+Whole-vehicle quantities from the slice data (docs/theory/plant.md; Greensite, NASA CR-820 series):
 l_α = x_cp − x_cg (c.p. forward of c.g.), l_c = x_cg − x_g (gimbal aft of c.g., thrust-weighted
 over gimballed engines), μ_α = N_α·l_α/I_yy (aero instability, 1/s²; > 0 unstable) and
 μ_c = T_c·l_c/I_yy (control effectiveness, 1/s²), with T_c the gimballed thrust.

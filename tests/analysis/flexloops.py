@@ -1,4 +1,4 @@
-"""Flexible pitch loops for the analysis tests (built here from domain.md §3, §5, §7).
+"""Flexible pitch loops for the analysis tests (built here from docs/theory/plant.md, docs/theory/blocks.md, docs/theory/design.md).
 
 The loop is broken at the actuator command u; its output is the PD command
 y = K_P·θ_m + K_D·θ̇_m (optionally low-passed), so the closed loop u = −y is 1 + L = 0.

@@ -1,6 +1,6 @@
 """Constructed pitch loops with named states, for the classification tests.
 
-Plant (domain.md §3, §7, lumped): θ̈ = μ_α θ + μ_c δ + Σ_s k_s x_s; each slosh coordinate
+Plant (docs/theory/plant.md, docs/theory/design.md, lumped): θ̈ = μ_α θ + μ_c δ + Σ_s k_s x_s; each slosh coordinate
 ẍ_s + 2ζ_sω_s ẋ_s + ω_s² x_s = a_s θ (coupled with the rigid body, so its loaded resonance Ω_s
 moves away from ω_s); each bending mode η̈_i + 2ζ_iω_i η̇_i + ω_i² η_i = g_i δ, sensed
 θ_m = θ + Σ η_i. Actuator δ/u = ω_a²/(s² + 2ζ_aω_a s + ω_a²); law y = K_P θ_m + K_D θ̇_m

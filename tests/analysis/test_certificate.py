@@ -20,7 +20,7 @@ def test_aero_unstable_pd_loop_is_stable_with_one_counterclockwise_encirclement(
     assert cert.encirclements == -1
     assert cert.nyquist_unstable == 0 == cert.eigen_unstable
     assert cert.stable and cert.certified
-    # closed loop s² + √μ_α s + μ_α (domain.md §7)
+    # closed loop s² + √μ_α s + μ_α (docs/theory/design.md)
     np.testing.assert_allclose(np.sort_complex(cert.closed_loop_poles),
                                np.sort_complex(np.roots([1, np.sqrt(mu_a), mu_a])), rtol=1e-10)  # fmt: skip
 

@@ -14,7 +14,7 @@ from .flexloops import brute_force_crossings, flex_loop, random_flex_loop
 
 
 def pd_loop(mu_a, mu_c):
-    """domain.md §7: K_P = 2μ_α/μ_c, K_D = √μ_α/μ_c on θ̈ = μ_α θ + μ_c δ."""
+    """docs/theory/design.md: K_P = 2μ_α/μ_c, K_D = √μ_α/μ_c on θ̈ = μ_α θ + μ_c δ."""
     return flex_loop(mu_alpha=mu_a, mu_c=mu_c, kp=2 * mu_a / mu_c, kd=np.sqrt(mu_a) / mu_c,
                      actuator=None)  # fmt: skip
 

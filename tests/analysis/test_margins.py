@@ -34,7 +34,7 @@ def test_delay_margin_puts_a_closed_loop_pole_on_the_axis():
 
 
 def test_delay_margin_definition_at_positive_phase_margins():
-    # PD case (domain.md §7): one crossover, PM = 29.71° at ω = 1.1414 √μ_α
+    # PD case (docs/theory/design.md): one crossover, PM = 29.71° at ω = 1.1414 √μ_α
     mu_a, mu_c = 2.0, 3.0
     rep = stability_margins(flex_loop(mu_alpha=mu_a, mu_c=mu_c, kp=2 * mu_a / mu_c,
                                       kd=np.sqrt(mu_a) / mu_c, actuator=None))  # fmt: skip

@@ -20,7 +20,7 @@ MU_A, MU_C = 3.0, 5.0
 
 
 def rigid_plant():
-    """θ̈ = μ_α θ + μ_c δ, gyro and IMU ideal (domain notes §7)."""
+    """θ̈ = μ_α θ + μ_c δ, gyro and IMU ideal (docs/theory/design.md)."""
     return LinearSystem(
         [[0.0, 1.0], [MU_A, 0.0]],
         [[0.0], [MU_C]],
@@ -54,7 +54,7 @@ def pd_spec(kp, kd, **kw):
 
 
 def test_rigid_pd_closed_loop_and_sign():
-    """Closed loop s² + μ_c K_D s + μ_c K_P − μ_α (domain notes §7): negative feedback."""
+    """Closed loop s² + μ_c K_D s + μ_c K_P − μ_α (docs/theory/design.md): negative feedback."""
     kp, kd = 1.5, 0.4
     items = [rigid_plant(), ideal_actuator(), control_law(pd_spec(kp, kd), "pitch")]
     poles = closed_loop(items, outputs=[]).poles()
@@ -63,7 +63,7 @@ def test_rigid_pd_closed_loop_and_sign():
 
 
 def test_analytic_phase_margin_of_rigid_pd():
-    """K_P = 2μ_α/μ_c, K_D = √μ_α/μ_c: PM = 29.71° at ω = 1.1414·√μ_α (domain notes §7)."""
+    """K_P = 2μ_α/μ_c, K_D = √μ_α/μ_c: PM = 29.71° at ω = 1.1414·√μ_α (docs/theory/design.md)."""
     items = [
         rigid_plant(),
         ideal_actuator(),

@@ -1,4 +1,4 @@
-"""Rigid-body placement and closed-form margins (domain.md §7), checked against the closed
+"""Rigid-body placement and closed-form margins (docs/theory/design.md), checked against the closed
 loop's roots, the margins engine and python-control."""
 
 import numpy as np

@@ -1,7 +1,7 @@
 """Drift feedback (navigation lateral position and velocity) moves the aero gain margin as the
 hand formula of the rigid planar loop predicts.
 
-Rigid pitch plane (domain notes §3; Greensite, NASA CR-820 series), lateral velocity w = ż of
+Rigid pitch plane (docs/theory/plant.md; Greensite, NASA CR-820 series), lateral velocity w = ż of
 the c.g. along the pitch-plane "up" direction, ideal actuator, massless engine (no tail-wags-dog),
 no delay, no filters:
 
@@ -20,7 +20,7 @@ a₃s³ + a₂s² + a₁s + a₀ with
 (the k² terms cancel). It loses stability through an imaginary pair (Hurwitz a₁a₂ = a₃a₀, at
 ω² = a₁/a₃) at the k* < 1 that solves that quadratic: the aero gain margin is 20·log₁₀k* dB (a
 gain reduction). Without translation (w ≡ 0) it would be 20·log₁₀(μ_α/(μ_c·kp)), the pitch-only
-formula of the domain notes §7; the translation moves it, and kvel moves it further.
+formula of docs/theory/design.md; the translation moves it, and kvel moves it further.
 """
 
 from __future__ import annotations
@@ -115,7 +115,7 @@ def test_drift_feedback_changes_the_margin_by_a_visible_amount():
     base, _ = _hand(0.0)
     moved, _ = _hand(2.0e-3)
     assert abs(moved - base) > 0.3  # dB: the feedback is not a no-op
-    # the pitch-only formula of domain.md §7 is the no-translation limit, not this loop's margin
+    # the pitch-only formula of docs/theory/design.md is the no-translation limit, not this loop's margin
     assert base != pytest.approx(20 * np.log10(MU_A / (MU_C * KP)), abs=1e-3)
 
 

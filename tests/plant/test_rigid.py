@@ -72,7 +72,7 @@ def test_tail_wags_dog_zeros(drag):
     (the a_x S_e term is the moment of the engine's own inertial load m_e a_x acting at its c.g.,
     displaced l_e δ from the thrust line). Zeros at ±j ω_TWD with
     ω_TWD² = (T l_c + a_x S_e)/(I_eg + S_e l_c); with a_x = 0 (drag equal to thrust) this is
-    domain.md's ω_TWD = √(T_c l_c / (I_eg + S_e l_c)).
+    the classical ω_TWD (docs/theory/plant.md) = √(T_c l_c / (I_eg + S_e l_c)).
     """
     v = make_vehicle(n_alpha=0.0, slosh=(), tanks=(), drag=drag)
     ts = v.slices[0]

@@ -1,7 +1,7 @@
 """A loop known to be stable for the simulation tests: the quickstart, rigid + slosh, placed gains.
 
 The example vehicles' controllers are preliminary; here every slice gets the rigid-body PD
-placement of domain.md §7, K_P = (ω_c² + μ_α)/μ_c, K_D = 2ζω_c/μ_c with ω_c = 2.5 rad/s and
+placement of docs/theory/design.md, K_P = (ω_c² + μ_α)/μ_c, K_D = 2ζω_c/μ_c with ω_c = 2.5 rad/s and
 ζ = 0.7, scheduled linearly in time, a 40 rad/s (ζ 0.7) command low-pass as the only filter
 (independent of whatever controller the committed vehicle file carries), and the bending modes
 are truncated (n_modes = 0).

@@ -73,7 +73,7 @@ def test_bisection_refines_the_bracket_to_a_fraction_of_the_step():
 
 
 def test_an_unstable_slice_diverges_in_both_domains():
-    """kp·μ_c < μ_α: the aerodynamic instability is not overcome (domain.md §7)."""
+    """kp·μ_c < μ_α: the aerodynamic instability is not overcome (docs/theory/design.md)."""
     v = scheduled_quickstart()
     s = v.slices[1]
     weak = RIGID.__class__(plant=RIGID.plant, gains=AxisGains(kp=0.1, kd=0.34))

@@ -1,6 +1,6 @@
 """Axis conventions: the FEM x-aft frames map to the body frame as proper rotations.
 
-Invariant (domain.md §2): for a beam along x, after conversion to the body frame the rotation
+Invariant (docs/theory/conventions.md): for a beam along x, after conversion to the body frame the rotation
 shape equals the derivative of the translation shape: r_z = +d t_y/dx and r_y = −d t_z/dx.
 Checked on a non-uniform beam written in inches/slinches with x aft (both flips) and read back.
 """

@@ -137,7 +137,7 @@ def test_write_and_reload_in_any_units_and_frame(tmp_path, units, frame):
 
 
 def test_unit_factors_against_hand_numbers(tmp_path):
-    """1 slinch = 175.126835 kg, 1 slinch·in² = 0.1129848 kg·m², 1 lbf = 4.448222 N (domain.md §2)."""
+    """1 slinch = 175.126835 kg, 1 slinch·in² = 0.1129848 kg·m², 1 lbf = 4.448222 N (docs/theory/conventions.md)."""
     v = load_vehicle(QUICKSTART)
     path = write_vehicle(v, tmp_path / "qs.toml", units="in-slinch-s", frame=Frame("aft", "z"))
     doc = _doc(path)
