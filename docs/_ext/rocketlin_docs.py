@@ -111,7 +111,9 @@ def write_cli_page() -> None:
     from rocketlin.cli import build_parser
 
     parser = build_parser()
-    sub_action = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    sub_action = next(
+        a for a in parser._actions if isinstance(getattr(a, "choices", None), dict) and a.choices
+    )
     lines = [
         "# Command line reference",
         "",
