@@ -640,9 +640,7 @@ def _rigid_reference(resp_bg, drift: float, top: float) -> float | None:
     if idx.size == 0:
         return None
     i = idx[-1]
-    return float(
-        brentq(lambda x: abs(resp_bg(np.array([x]))[0]) - 1.0, w[i], w[i + 1], xtol=1e-14)
-    )
+    return float(brentq(lambda x: abs(resp_bg(np.array([x]))[0]) - 1.0, w[i], w[i + 1], xtol=1e-14))
 
 
 def classify_margins(
@@ -725,8 +723,10 @@ def classify_margins(
 
         zeta = abs(lam.real) / abs(lam) if pl.dt is None else 0.0
         near = 1.0 + min(2.0 * zeta, 0.1)  # the lobe spans at least the half-power width
-        lo = max(_valley(resp, lo_lim, w),
-                 min(_dominance_edge(resp, term, max(w / near, lo_lim), lo_lim), w / near))
+        lo = max(
+            _valley(resp, lo_lim, w),
+            min(_dominance_edge(resp, term, max(w / near, lo_lim), lo_lim), w / near),
+        )
         hi = min(_valley(resp, w, hi_lim),
                  max(_dominance_edge(resp, term, min(w * near, hi_lim), hi_lim), w * near))  # fmt: skip
         lobe_iv[name] = (lo, hi)
@@ -760,7 +760,9 @@ def classify_margins(
         for name, (lo, hi) in list(lobe_iv.items()):
             if lo <= wc <= hi:
                 w = peaks[name][0]
-                lobe_iv[name] = (np.nextafter(wc, np.inf), hi) if wc < w else (lo, np.nextafter(wc, 0))
+                lobe_iv[name] = (
+                    (np.nextafter(wc, np.inf), hi) if wc < w else (lo, np.nextafter(wc, 0))
+                )
     part = _Partition._build(drift, wc, lobe_iv, {m.name: m.kind for m in modes.modes})
     allc = crossings.all
     cat = [part.item(c.frequency, c.kind, c.magnitude_db) for c in allc]
@@ -1005,7 +1007,9 @@ def evaluate_criteria(
             items.append(("rigid_phase_margin", c.rigid_phase_margin_deg, pm_r, "deg", "", None))
         for m in c.modes:
             bend = m.kind == "bending"
-            g_req = pick(gm_req, criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db)
+            g_req = pick(
+                gm_req, criteria.flex_gain_margin_db if bend else criteria.slosh_gain_margin_db
+            )
             p_req = pick(pm_req, criteria.flex_phase_margin_deg if bend
                          else criteria.slosh_phase_margin_deg)  # fmt: skip
             unc = ""

@@ -175,7 +175,9 @@ class FlightMargins(ToDict):
         Only points with a stable closed loop are ranked (the margins of an unstable loop are
         descriptive; :attr:`unstable` lists those points), unless no point is stable."""
         best: dict[str, WorstMargin] = {}
-        stable = [p for p in self.points if p.margins.report is not None and p.margins.report.stable]
+        stable = [
+            p for p in self.points if p.margins.report is not None and p.margins.report.stable
+        ]
         for p in stable or self.points:
             rep = p.margins.report
             if rep is None:
@@ -216,7 +218,9 @@ class FlightMargins(ToDict):
             lines.append(f"  analysis failed at {len(self.errors)} points")
         if self.flagged:
             ts = sorted({p.t for p in self.flagged})
-            lines.append(f"  {len(ts)} interpolated times flagged (unmatched modes kept): {_times(ts)} s")
+            lines.append(
+                f"  {len(ts)} interpolated times flagged (unmatched modes kept): {_times(ts)} s"
+            )
         w = self.worst
         if w is not None:
             lines.append(

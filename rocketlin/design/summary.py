@@ -9,6 +9,7 @@ __all__ = ["design_summary", "filter_text"]
 
 def filter_text(f) -> str:
     """One-line description of a FilterSpec."""
+
     def one(k, v):
         if isinstance(v, float):
             return f"{k}={v:.4g}"

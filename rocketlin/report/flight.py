@@ -46,9 +46,9 @@ def _worst_table(flight) -> str:
         scale, unit = (1000.0, "ms") if w.unit == "s" else (1.0, w.unit)
         cls = "pass" if w.value >= w.required else "fail"
         rows.append(
-            f"<tr><td class=\"l\">{esc(w.name)}</td><td>{esc(w.axis)}</td><td>{w.t:g}</td>"
-            f"<td class=\"l\">{esc(w.label)}{' (interpolated)' if w.interpolated else ''}</td>"
-            f"<td class=\"{cls}\">{scale * w.value:.4g} {esc(unit)}</td>"
+            f'<tr><td class="l">{esc(w.name)}</td><td>{esc(w.axis)}</td><td>{w.t:g}</td>'
+            f'<td class="l">{esc(w.label)}{" (interpolated)" if w.interpolated else ""}</td>'
+            f'<td class="{cls}">{scale * w.value:.4g} {esc(unit)}</td>'
             f"<td>{scale * w.required:.4g} {esc(unit)}</td></tr>"
         )
     head = ("<tr><th>criterion</th><th>axis</th><th>t [s]</th><th>point</th><th>worst</th>"
@@ -73,12 +73,18 @@ def flight_section(flight, *, criteria=None, seconds: float | None = None) -> Re
     w = flight.worst
     facts = [
         ("grid", f"every {flight.step:g} s between the slices, plus flight events"),
-        ("times analysed", f"{n_t} ({n_t - n_i} delivered slices, {n_i} interpolated) × "
-                           f"{', '.join(flight.axes)}"),  # fmt: skip
+        (
+            "times analysed",
+            f"{n_t} ({n_t - n_i} delivered slices, {n_i} interpolated) × {', '.join(flight.axes)}",
+        ),  # fmt: skip
         ("events", ", ".join(f"{e.name} {e.t:.4g} s" for e in flight.events) or "—"),
-        ("status", "every point meets every criterion" if flight.passed else
-                   f"{sum(not p.margins.passed for p in flight.points)} of {len(flight.points)} "
-                   "points violate a criterion"),  # fmt: skip
+        (
+            "status",
+            "every point meets every criterion"
+            if flight.passed
+            else f"{sum(not p.margins.passed for p in flight.points)} of {len(flight.points)} "
+            "points violate a criterion",
+        ),  # fmt: skip
     ]
     if w is not None:
         facts.append((
@@ -109,7 +115,7 @@ def flight_section(flight, *, criteria=None, seconds: float | None = None) -> Re
         seen, items = set(), []
         for p in flagged:
             for n in p.notes:
-                key = (n.split(":")[0])
+                key = n.split(":")[0]
                 if key not in seen:
                     seen.add(key)
                     items.append(f"<li>{esc(n)} (e.g. t = {p.t:g} s)</li>")

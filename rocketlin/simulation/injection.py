@@ -74,6 +74,7 @@ __all__ = [
 class InjectionWarning(UserWarning):
     """An injection run is too short to resolve the loop's slowest dynamics."""
 
+
 _BLOWUP = 1e10
 _BLOCK = 64  # samples advanced per matrix product (at most)
 _BLOCK_ENTRIES = 100_000  # entries of the stacked powers (large delay buffers: fewer samples)
@@ -374,13 +375,15 @@ def injection_margins(
         dt=h,
         nominal_stable=not nominal_unstable,
         frequency_stable=bool(report.stable),
-        gain_increase=MarginBracket("gain_increase", up[0], up[1], fd_up, opts.max_gain_db, "dB",
-                                    up[2], gt),  # fmt: skip
+        gain_increase=MarginBracket(
+            "gain_increase", up[0], up[1], fd_up, opts.max_gain_db, "dB", up[2], gt
+        ),  # fmt: skip
         gain_reduction=MarginBracket(
             "gain_reduction", -down[0], -down[1], fd_down, -opts.max_gain_db, "dB", down[2], gt
         ),
-        delay_margin=MarginBracket("delay", dly[0], dly[1], fd_delay, opts.max_delay, "s",
-                                   dly[2], gt),  # fmt: skip
+        delay_margin=MarginBracket(
+            "delay", dly[0], dly[1], fd_delay, opts.max_delay, "s", dly[2], gt
+        ),  # fmt: skip
         runs=runs,
         duration=duration,
         required_duration=needed,

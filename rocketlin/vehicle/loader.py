@@ -469,12 +469,8 @@ class _Loader:
     def _sampling_keys(self, tab: TableReader) -> dict[str, Any]:
         """[controller] keys of the flight computer model (sampling, delays, anti-aliasing)."""
         out: dict[str, Any] = {
-            "sampling": tab.string(
-                "sampling", choices=("half_period", "exact", "continuous")
-            ),
-            "discretisation": tab.string(
-                "discretisation", choices=("tustin_prewarp", "tustin")
-            ),
+            "sampling": tab.string("sampling", choices=("half_period", "exact", "continuous")),
+            "discretisation": tab.string("discretisation", choices=("tustin_prewarp", "tustin")),
             "attitude_sample_rate": tab.number(
                 "attitude_sample_rate", "frequency_hz", default=None, positive=True
             ),

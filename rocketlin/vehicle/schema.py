@@ -267,7 +267,9 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
         ),
         Key("path", "string", "command", '"rate" | "attitude" | "accel" | "command"'),
         Key("name", "string", "", "label"),
-        Key("sensors", "string", NONE, "sensor names it filters (none: every sensor the law reads)"),
+        Key(
+            "sensors", "string", NONE, "sensor names it filters (none: every sensor the law reads)"
+        ),
         Key("omega", "rad/s", NONE, "lowpass2, butterworth, notch (required there)"),
         Key("zeta", "1", NONE, "lowpass2 (required there)"),
         Key("order", "1", NONE, "butterworth (required there)"),

@@ -194,16 +194,19 @@ def _criteria_table(crit, us) -> dict[str, Any]:
     }
     if crit.min_crossover:
         out["min_crossover"] = [
-            {"start": f.start, "end": f.end, "omega": f.omega, **({"label": f.label} if f.label else {})}
+            {
+                "start": f.start,
+                "end": f.end,
+                "omega": f.omega,
+                **({"label": f.label} if f.label else {}),
+            }
             for f in crit.min_crossover
         ]
     limits = crit.time_domain.active
     if limits:
         dims = {"qbar_alpha": "pressure", "drift_rate": "velocity", "drift": "length",
                 "gimbal_angle": "angle", "gimbal_rate": "frequency"}  # fmt: skip
-        out["time_domain"] = {
-            k: v / us.factor(DIMENSIONS[dims[k]]) for k, v in limits.items()
-        }
+        out["time_domain"] = {k: v / us.factor(DIMENSIONS[dims[k]]) for k, v in limits.items()}
     return out
 
 

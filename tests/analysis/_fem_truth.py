@@ -23,7 +23,9 @@ QUICK_TRUTH = (18.0, 50.0, 55.0)
 
 
 def _module(name: str):
-    spec = importlib.util.spec_from_file_location(f"_{name}_truth", ROOT / "vehicles" / f"{name}.py")
+    spec = importlib.util.spec_from_file_location(
+        f"_{name}_truth", ROOT / "vehicles" / f"{name}.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = mod  # the script's dataclasses need their module registered
     try:
@@ -34,7 +36,9 @@ def _module(name: str):
 
 
 def _split(vehicle, committed, truth_times):
-    delivered = tuple(s for s in vehicle.slices if not any(abs(s.t - t) < 1e-9 for t in truth_times))
+    delivered = tuple(
+        s for s in vehicle.slices if not any(abs(s.t - t) < 1e-9 for t in truth_times)
+    )
     truth = tuple(s for s in vehicle.slices if any(abs(s.t - t) < 1e-9 for t in truth_times))
     v = replace(vehicle, slices=delivered, controller=committed.controller,
                 criteria=committed.criteria)  # fmt: skip
@@ -65,7 +69,9 @@ def quickstart_with_truth(folder: Path):
         k = int(np.searchsorted(times, t)) - 1
         w = (t - times[k]) / (times[k + 1] - times[k])
         a, b = rows[k], rows[k + 1]
-        extra.append((f"truth{t:g}", t, *[(1 - w) * x + w * y for x, y in zip(a[2:], b[2:], strict=True)]))
+        extra.append(
+            (f"truth{t:g}", t, *[(1 - w) * x + w * y for x, y in zip(a[2:], b[2:], strict=True)])
+        )
     gen.SLICES = sorted(rows + extra, key=lambda r: r[1])
     path = gen.build(Path(folder) / "quick.toml")
     committed = load_vehicle(ROOT / "vehicles" / "quickstart.toml")

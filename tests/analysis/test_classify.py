@@ -362,6 +362,7 @@ def test_aero_margin_at_zero_frequency_matches_closed_form(report):
 
 def test_unnamed_loop_identified_by_frequency_and_margins_at_lobes(report):
     """Without state names the nearest lightly damped pole pair is taken (uncoupled: exact)."""
+
     def dense(w):
         return dense_response(*LOOP, w)
 
@@ -399,7 +400,9 @@ def test_every_crossing_covered_by_a_verdict_on_random_loops():
     for _ in range(12):
         nb = int(rng.integers(1, 4))
         ws = np.sort(rng.uniform(8.0, 90.0, nb))
-        bend = [(f"b{i}", w, rng.uniform(0.003, 0.03), rng.normal(0, 1.5)) for i, w in enumerate(ws)]
+        bend = [
+            (f"b{i}", w, rng.uniform(0.003, 0.03), rng.normal(0, 1.5)) for i, w in enumerate(ws)
+        ]
         sys = named_loop(mu_alpha=MU_A, mu_c=MU_C, kp=KP * rng.uniform(0.9, 1.4),
                          kd=KD * rng.uniform(0.7, 2.5), lowpass=(rng.uniform(20, 60), 0.6),
                          bending=bend)  # fmt: skip

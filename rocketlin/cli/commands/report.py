@@ -70,8 +70,6 @@ def flight_analysis(vehicle, axes, step: float, *, quiet: bool):
     return fm, time.perf_counter() - t0
 
 
-
-
 def register(sub) -> None:
     """Add the ``report`` sub-command."""
     p = sub.add_parser(
@@ -180,8 +178,9 @@ def _extra_sections(vehicle, args, results=()) -> tuple:
         from ...analysis.multiloop import vehicle_three_axis_margins
         from ...report.multiloop import multiloop_section
 
-        chosen = three_axis_slices(vehicle, [s for s in vehicle.slices
-                                             if s.name in {r.slice_name for r in results}])
+        chosen = three_axis_slices(
+            vehicle, [s for s in vehicle.slices if s.name in {r.slice_name for r in results}]
+        )
         sections.append(
             multiloop_section(vehicle_three_axis_margins(vehicle, slices=chosen), planar=results)
         )
