@@ -14,6 +14,7 @@ import typing
 from pathlib import Path
 
 import pytest
+from numpydoc.docscrape import NumpyDocString
 
 DOCS_EXT = Path(__file__).resolve().parents[2] / "docs" / "_ext"
 
@@ -43,8 +44,8 @@ def test_every_public_name_has_a_docstring(module):
         if DOCS._kind(obj) is None or _is_type_alias(obj):
             continue
         own = obj.__doc__ if inspect.isclass(obj) else inspect.getdoc(obj)
-        if not own or not own.strip().splitlines()[0].strip():
-            undocumented.append(name)
+        if not own or not "".join(NumpyDocString(inspect.cleandoc(own))["Summary"]).strip():
+            undocumented.append(name)  # no docstring, or no summary line before its sections
     assert undocumented == []
 
 
