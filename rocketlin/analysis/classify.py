@@ -207,7 +207,7 @@ class ModeMargin(ToDict):
     worst_margin : float
         Smallest margin (same unit) over δ ∈ [−u, u]; equal to ``margin`` when u = 0.
     worst_scale : float
-        1 + δ at the worst case.
+        1 + δ at the worst case; dimensionless.
     note : str
     """
 

@@ -78,8 +78,16 @@ class FlightPoint(ToDict):
 
 @dataclass(frozen=True)
 class FlightGap(ToDict):
-    """A flight interval with no plant: slices ``before`` (t_start) and ``after`` (t_end) differ
-    in configuration (``reason``)."""
+    """A flight interval with no plant: the slices on either side differ in configuration.
+
+    Attributes
+    ----------
+    t_start, t_end : float
+        Times of the slices before and after the gap, s.
+    before, after : str
+        Names of those slices.
+    reason : str
+        The configuration difference (engines, tanks, mode set)."""
 
     t_start: float
     t_end: float
@@ -92,10 +100,23 @@ class FlightGap(ToDict):
 class WorstMargin(ToDict):
     """The least relative margin of one criterion over the flight.
 
-    ``name`` (verdict name, e.g. ``'rigid_phase_margin'``), ``axis``, time ``t`` (s), point
-    ``label``, whether that point is ``interpolated``, ``value`` and ``required`` (``unit``),
-    ``relative`` = (value − required)/|required| (value − required where required is 0), and
-    ``passed``.
+    Attributes
+    ----------
+    name : str
+        Verdict name, e.g. ``'rigid_phase_margin'``.
+    axis : str
+    t : float
+        Flight time of the worst point, s.
+    label : str
+        Name of that point (slice, grid point or event).
+    interpolated : bool
+        Whether that point lies between delivered slices.
+    value, required : float
+        The margin and its requirement, in ``unit`` (dB, deg, s).
+    unit : str
+    relative : float
+        (value − required)/|required| (value − required where required is 0), dimensionless.
+    passed : bool
     """
 
     name: str
@@ -270,6 +291,7 @@ def flight_margins(
     options: LoopOptions | None = None,
     unmatched: UnmatchedPolicy = "keep",
     progress: Callable[[], None] | None = None,
+    results: Sequence[SliceMargins] = (),
 ) -> FlightMargins:
     """Analyse every loop over the whole flight (module docstring).
 
@@ -287,6 +309,10 @@ def flight_margins(
         or raise — then that point is recorded with the error, the others still computed).
     progress : callable, optional
         Called once per analysed (time, axis).
+    results : sequence of SliceMargins, optional
+        Margins already computed at the delivered slices with the same ``options`` (as
+        :func:`rocketlin.vehicle_margins` returns them): reused there instead of rebuilding the
+        loops, so a report assembles each delivered loop once.
 
     Raises
     ------
@@ -319,6 +345,7 @@ def flight_margins(
                 plan[_snap(e.t, times)] = ("event", e.name.replace("_", "-"))
     for s in slices:
         plan[float(s.t)] = ("slice", s.name)
+    known = {(r.slice_name, r.axis): r for r in results}
     points = []
     for t in sorted(plan):
         kind, label = plan[t]
@@ -339,6 +366,8 @@ def flight_margins(
         for axis in axes:
             if ts is None:
                 sm = SliceMargins(vehicle.name, label, t, axis, None, error)
+            elif delivered and (ts.name, axis) in known:
+                sm = known[(ts.name, axis)]
             else:
                 sm = slice_margins(vehicle, ts, axis=axis, options=options)
             points.append(FlightPoint(t, axis, "slice" if delivered else kind, label,

@@ -79,9 +79,9 @@ class MultiloopDiskMargin(ToDict):
     side : {"input", "output", "points"}
         Where the loop was broken: actuator inputs, sensor outputs or other named points.
     skew : float
-        σ of the disks (0 balanced; 1 S-based; −1 T-based).
+        σ of the disks (0 balanced; 1 S-based; −1 T-based); dimensionless.
     alpha : float
-        α_max from the μ upper bound (guaranteed); inf when μ is 0 everywhere.
+        α_max from the μ upper bound (guaranteed); inf when μ is 0 everywhere; dimensionless.
     gain_margin_db : float
         Disk gain margin of α (every channel at once), dB.
     gain_interval : tuple of float
@@ -458,7 +458,7 @@ def multiloop_disk_margin(
     loop : OpenLoop, TVCLoop, LinearSystem, control.StateSpace, control.TransferFunction or (A, B, C, D)
         The p × p loop L, 1 + L convention (rocketlin's :func:`rocketlin.loops.break_loop`).
     skew : float
-        σ of the disks; 0 for balanced disk margins.
+        σ of the disks; 0 for balanced disk margins; dimensionless.
     delay : float
         Exact delay τ in every channel, s (not for an OpenLoop, which carries its own).
     omega : sequence of float, optional

@@ -114,7 +114,7 @@ def three_axis_margins(
     options : LoopOptions, optional
         Loop options (``coupled`` is set).
     skew : float
-        σ of the multi-loop disks (0: balanced).
+        σ of the multi-loop disks (0: balanced); dimensionless.
     outputs : bool
         Also break at the sensor outputs.
     dispersed : bool
@@ -165,7 +165,28 @@ def vehicle_three_axis_margins(
     drift_frequency: float = DRIFT_FREQUENCY,
     progress: Callable[[ThreeAxisMargins], None] | None = None,
 ) -> tuple[ThreeAxisMargins, ...]:
-    """:func:`three_axis_margins` at every slice (flight order); ``progress`` after each."""
+    """:func:`three_axis_margins` at every slice (flight order).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    slices : iterable of TimeSlice, optional
+        The slices to analyse (default: all of the vehicle's).
+    options : LoopOptions, optional
+    skew : float
+        Skew σ of the disk margins (0: balanced), dimensionless.
+    outputs : bool
+        Also the simultaneous margins at the sensor outputs.
+    dispersed : bool
+        Judge against the dispersed requirements.
+    drift_frequency : float
+        rad/s; crossings below it belong to the drift loop.
+    progress : callable, optional
+        Called with each slice's result.
+
+    Returns
+    -------
+    tuple of ThreeAxisMargins"""
     out = []
     for s in vehicle.slices if slices is None else slices:
         r = three_axis_margins(

@@ -135,11 +135,11 @@ class BoxWorstCase(ToDict):
     Attributes
     ----------
     value : float
-        min of the metric over the evaluated points (attained at ``point``).
+        min of the metric over the evaluated points (attained at ``point``); in the units of the metric (dB, deg or s).
     point : Mapping[str, float]
         Where.
     vertex_value : float
-        The worst vertex (corner-case analysis: all interval ends × all choices); nan when
+        The worst vertex (corner-case analysis: all interval ends × all choices); nan when (in the units of the metric (dB, deg or s))
         the vertices were not enumerated (more than 10 intervals).
     vertex_point : Mapping[str, float] or None
     evaluations : int

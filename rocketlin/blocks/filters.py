@@ -347,6 +347,12 @@ def characteristic_frequency(spec: FilterSpec, t: float | None = None) -> float 
 
     ``omega`` for low-pass, Butterworth and notch filters (the corner or notch centre),
     √(ω_z·ω_p) for a lead-lag (its maximum phase); None for ``tf`` and ``discrete`` filters.
+
+    Parameters
+    ----------
+    spec : FilterSpec
+    t : float, optional
+        Flight time in s, for scheduled filter parameters.
     """
     spec = filter_at(spec, t)
     p = spec.params

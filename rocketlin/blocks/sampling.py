@@ -267,6 +267,11 @@ def discretize_delayed(
 def bilinear_prototype(system: LinearSystem) -> LinearSystem:
     """The continuous system whose plain Tustin map at ``system.dt`` is ``system`` exactly.
 
+    Parameters
+    ----------
+    system : LinearSystem
+        A discrete system (``dt`` in s).
+
     Raises
     ------
     ModelError
@@ -295,6 +300,20 @@ def bilinear_prototype(system: LinearSystem) -> LinearSystem:
 
 def prewarp_scale(omega0: float, dt: float, *, what: str = "filter") -> float:
     """r = (ω₀T/2)/tan(ω₀T/2): prewarping at ω₀ is the plain Tustin map of H(r·s).
+
+    Parameters
+    ----------
+    omega0 : float
+        Prewarping frequency ω₀, rad/s.
+    dt : float
+        Sample period T, s.
+    what : str
+        What is prewarped (for the error message).
+
+    Returns
+    -------
+    float
+        The frequency scale r, dimensionless.
 
     Raises
     ------

@@ -44,7 +44,7 @@ class SliceWorstCase(ToDict):
     t : float
         Flight time, s.
     nominal : float
-        The metric of the nominal loop.
+        The metric of the nominal loop; in the units of the metric (dB, deg or s).
     result : BoxWorstCase
         Worst value, where, the corner-case value and how it was searched.
     """
@@ -61,7 +61,16 @@ class SliceWorstCase(ToDict):
 def dispersion_box(
     spec, vehicle: Vehicle, time_slice: TimeSlice, *, sigma: float | None = None
 ) -> ParameterBox:
-    """The box of ``spec``'s columns at ``time_slice`` (module docstring)."""
+    """The box of ``spec``'s columns at ``time_slice`` (module docstring).
+
+    Parameters
+    ----------
+    spec : DispersionSpec
+    vehicle : Vehicle
+    time_slice : TimeSlice
+    sigma : float, optional
+        Half-width of normal distributions' intervals in standard deviations (a count; default:
+        the module's rule)."""
     sigma = spec.corner_sigma if sigma is None else float(sigma)
     if not np.isfinite(sigma) or sigma <= 0:
         raise DispersionSpecError(f"dispersion_box: sigma must be > 0; got {sigma}")
@@ -78,7 +87,13 @@ def dispersion_box(
 
 
 def margin_metric(report, metric: str) -> float:
-    """The value of ``metric`` in a :class:`~rocketlin.analysis.MarginReport` (−inf if unstable)."""
+    """The value of ``metric`` in a :class:`~rocketlin.analysis.MarginReport` (−inf if unstable).
+
+    Parameters
+    ----------
+    report : MarginReport
+    metric : str
+        A verdict name (e.g. ``'rigid_gain_margin'``) or a classified margin."""
     if report is None or not report.stable:
         return -np.inf
     c = report.classified

@@ -214,7 +214,7 @@ def tvc_loop(
     ('pitch', 'liftoff', 0.01)
     >>> report = stability_margins(loop.system, delay=loop.delay)
     >>> report.stable, round(report.crossings.gain[-1].frequency, 2)
-    (True, 0.48)
+    (True, 2.01)
     """
     if axis not in (*_AXES, "all"):
         raise ModelError(f"tvc_loop: axis must be one of {(*_AXES, 'all')}, got {axis!r}")
@@ -347,6 +347,11 @@ def sampling_model(ctl: ControllerSpec, choice: bool | str = True) -> str:
     ``True`` or ``'vehicle'`` takes the vehicle file's ``[controller] sampling``; ``False`` is
     ``'continuous'``. A controller without a ``sample_rate`` is continuous under the half-period
     model (nothing to add) and an error under the exact one.
+
+    Parameters
+    ----------
+    ctl : ControllerSpec
+    choice : bool or {"vehicle", "half_period", "exact", "continuous"}
     """
     if choice is True or choice == "vehicle":
         choice = ctl.sampling

@@ -99,13 +99,10 @@ def summary_table(results: Sequence, links: dict) -> str:
 
 
 def _criteria_table(criteria) -> str:
-    from dataclasses import fields
+    from .tables import criteria_items
 
-    def cell(v):
-        return f"{v:g}" if isinstance(v, int | float) else esc(str(v))
-
-    rows = "".join(f'<tr><th class="l">{esc(f.name)}</th><td>{cell(getattr(criteria, f.name))}</td></tr>'
-                   for f in fields(criteria))  # fmt: skip
+    rows = "".join(f'<tr><th class="l">{esc(k)}</th><td>{esc(v)}</td></tr>'
+                   for k, v in criteria_items(criteria))  # fmt: skip
     return f"<table>{rows}</table>"
 
 

@@ -19,14 +19,21 @@ import datetime as _dt
 import hashlib
 import io
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
 from ..plot._mpl import FAIL_COLOUR, PASS_COLOUR, new_figure
-from .tables import SUMMARY_COLUMNS, format_value, margin_rows, status_counts, summary_cells
+from .tables import (
+    SUMMARY_COLUMNS,
+    criteria_items,
+    format_value,
+    margin_rows,
+    status_counts,
+    summary_cells,
+)
 
 __all__ = ["PAGE_SIZE", "write_pdf", "file_digest"]
 
@@ -260,7 +267,7 @@ def _title_page(vehicle, results, created: str) -> _Page:
             ("loops", ", ".join(f"{k} {n}" for k, n in counts.items())),
         )
         y = _draw_table(fig, _facts_table("Provenance", facts), 0.06, 0.53)
-        crit = tuple((k.replace("_", " "), f"{v:g}") for k, v in asdict(vehicle.criteria).items())
+        crit = tuple((k.replace("_", " "), v) for k, v in criteria_items(vehicle.criteria))
         _draw_table(fig, _facts_table("Criteria (dB, deg, s)", crit), 0.06, y - 0.02)
 
     return draw

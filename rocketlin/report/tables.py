@@ -19,6 +19,7 @@ import numpy as np
 from ..plot.quantities import quantity, worst_mode_verdict
 
 __all__ = [
+    "criteria_items",
     "Cell",
     "MarginRow",
     "SUMMARY_COLUMNS",
@@ -239,3 +240,30 @@ def margin_rows(result) -> tuple[MarginRow, ...]:
         f" eigenvalues {cert.eigen_unstable} unstable"
         + ("" if cert.certified else "; Nyquist count not certified"))  # fmt: skip
     return tuple(rows)
+
+
+def criteria_items(criteria) -> list[tuple[str, str]]:
+    """The vehicle's criteria as (name, text) rows for the report's criteria tables.
+
+    Numbers print with ``:g``; the crossover floors as ``start–end s: ≥ ω rad/s``; the
+    time-domain limits as ``name ≤ value`` (SI); empty ones as "none".
+    """
+    from dataclasses import fields
+
+    rows = []
+    for f in fields(criteria):
+        v = getattr(criteria, f.name)
+        if f.name == "min_crossover":
+            text = "; ".join(
+                f"{c.start:g}–{c.end:g} s: ≥ {c.omega:g} rad/s"
+                + (f" ({c.label})" if c.label else "")
+                for c in v
+            )
+        elif f.name == "time_domain":
+            text = ", ".join(f"{k} ≤ {x:g}" for k, x in v.active.items())
+        elif isinstance(v, int | float):
+            text = f"{v:g}"
+        else:
+            text = str(v)
+        rows.append((f.name, text or "none"))
+    return rows

@@ -94,7 +94,7 @@ class InjectionOptions:
     duration : float or None
         Length of each run, s; None chooses it from the loop (module docstring).
     periods : float
-        Periods of the slowest crossover and closed-loop pole a run must span.
+        Periods of the slowest crossover and closed-loop pole a run must span; a count of periods.
     min_duration, max_duration : float
         Bounds of the chosen run length, s.
     omega_floor : float

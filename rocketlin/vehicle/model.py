@@ -251,8 +251,12 @@ class FilterSpec:
 class AntiAliasFilter:
     """An analog anti-aliasing filter on sensor signals, before the flight computer's sampler.
 
-    ``filter`` is a continuous :class:`FilterSpec` (its ``path`` is not used); ``sensors`` names
-    the sensors it filters (empty: every sensor the law reads).
+    Attributes
+    ----------
+    filter : FilterSpec
+        A continuous filter (its ``path`` is not used).
+    sensors : tuple of str
+        The sensors it filters (empty: every sensor the law reads).
     """
 
     filter: FilterSpec

@@ -230,9 +230,9 @@ class TrackingOptions:
     Parameters
     ----------
     min_mac : float
-        A match needs at least this MAC; below it the track ends and a new one starts.
+        A match needs at least this MAC; below it the track ends and a new one starts; dimensionless.
     ambiguity : float
-        A match whose best rival (another mode of either delivery) has a MAC within this of it
+        A match whose best rival (another mode of either delivery) has a MAC within this of it (dimensionless)
         is flagged as ambiguous.
     breaks : tuple of float
         Flight times (s) of configuration changes: no matching across them.
@@ -315,7 +315,7 @@ class ModeGroup:
     rotation : ndarray, shape (n, n)
         Orthogonal Q with Φ_b[:, modes_b] @ Q ≈ Φ_a[:, modes_a] (signs and swaps included).
     mac : float
-        Subspace MAC, mean cos² of the principal angles (the MAC for a group of one).
+        Subspace MAC, mean cos² of the principal angles (the MAC for a group of one); dimensionless.
     tracks : tuple of int
         Track of each column.
     """

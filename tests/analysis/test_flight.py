@@ -73,7 +73,8 @@ def _compare(vehicle, truth, t, *, freq, rigid_gm, rigid_pm, aero_gm=None, delay
         assert got["delay_margin"] == pytest.approx(want["delay_margin"], rel=delay)
     for name in modes or ():
         tol = 1.0 if name.endswith("phase_stabilised") else 0.3
-        assert got[name] == pytest.approx(want[name], abs=tol), name
+        # nan on both sides: a mode the classification judges n/a in both slices
+        assert got[name] == pytest.approx(want[name], abs=tol, nan_ok=True), name
     return s
 
 

@@ -23,7 +23,11 @@ def test_validate_prints_one_row_per_slice(name, capsys):
     for s in vehicle.slices:
         summ = slice_summary(vehicle, s)
         row = next(line for line in out.splitlines() if line.strip().startswith(s.name))
-        assert f"{summ.mu_alpha:.4f}" in row and f"{summ.mu_c:.4f}" in row
+
+        def shown(x):  # the table never prints "-0.0000" for a value that rounds to zero
+            return f"{x:.4f}".replace("-0.0000", "0.0000")
+
+        assert shown(summ.mu_alpha) in row and shown(summ.mu_c) in row
         assert f"{summ.mode_frequencies_hz[0]:.2f}" in row
     assert out.rstrip().endswith("valid")
 

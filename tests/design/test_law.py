@@ -86,6 +86,8 @@ def test_surrogate_agrees_with_the_margins_engine():
                 continue
             engine = {x.name: x for x in em.report.verdicts}
             for x in gm.verdicts:
+                if x.name == "rigid_crossover":  # the design's own floor: no engine verdict
+                    continue
                 e = engine[x.name]
                 if np.isfinite(e.value) and np.isfinite(x.value):
                     tol = 0.3 if x.unit == "dB" else 1.5

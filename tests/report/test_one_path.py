@@ -50,7 +50,10 @@ def test_report_run_builds_each_loop_once(tmp_path, build_counter, capsys):
     code = main(["report", str(QUICKSTART), "--out", str(tmp_path / "r"), "-q"])
     assert code == EXIT_OK, capsys.readouterr()
     slices = ("liftoff", "max-q", "burnout")
-    assert build_counter == {(s, a): 1 for s in slices for a in ("pitch", "yaw")}
+    delivered = {(s, a) for s in slices for a in ("pitch", "yaw")}
+    assert delivered <= set(build_counter)
+    # every loop — the delivered slices' and the flight-wide grid's — is assembled exactly once
+    assert set(build_counter.values()) == {1}, build_counter
     assert (tmp_path / "r" / "index.html").exists() and (tmp_path / "r" / "report.pdf").exists()
 
 

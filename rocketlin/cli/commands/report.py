@@ -55,7 +55,7 @@ def parse_every(text) -> float | None:
     return step
 
 
-def flight_analysis(vehicle, axes, step: float, *, quiet: bool):
+def flight_analysis(vehicle, axes, step: float, *, quiet: bool, results=()):
     """flight_margins with a progress bar; returns (FlightMargins, seconds)."""
     import time
 
@@ -66,7 +66,7 @@ def flight_analysis(vehicle, axes, step: float, *, quiet: bool):
     span = float(vehicle.times[-1] - vehicle.times[0])
     estimate = (int(span / step) + len(vehicle.slices) + 3) * len(axes)
     with progress_bar(estimate, description="flight", quiet=quiet) as advance:
-        fm = flight_margins(vehicle, step=step, axes=axes, progress=advance)
+        fm = flight_margins(vehicle, step=step, axes=axes, progress=advance, results=results)
     return fm, time.perf_counter() - t0
 
 
@@ -132,7 +132,7 @@ def run(args: argparse.Namespace) -> int:
     if step is not None and len(vehicle.slices) > 1:
         from ...report.flight import flight_section
 
-        flight, seconds = flight_analysis(vehicle, axes, step, quiet=args.quiet)
+        flight, seconds = flight_analysis(vehicle, axes, step, quiet=args.quiet, results=results)
         flight_sections = (flight_section(flight, criteria=vehicle.criteria, seconds=seconds),)
     out = args.out or default_report_folder(vehicle)
     with progress_bar(len(slices), description="report", quiet=args.quiet) as advance:
