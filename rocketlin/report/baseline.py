@@ -54,6 +54,10 @@ margin of phase-stabilised modes, high-frequency flex items, worst cases over mo
 uncertainty. Version-1 files (mode margins read in bands around the data frequencies) are refused
 with the command that re-saves them: their mode items do not measure the same thing."""
 _FLOOR_BAND_DB = 3.0
+_ROUNDOFF_FREQUENCY = 1e-6
+"""rad/s (a period of 72 days): crossings below it sit at a rigid body's double pole at ω = 0
+(vacuum flight), where round-off sets their frequency; they are reported as notes, never as
+appeared or disappeared margins."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -380,12 +384,12 @@ def _compare_loop(a: BaselineLoop, b: BaselineLoop, tol: Tolerances) -> list[Dif
         rows.append(row)
     for i in lost:
         c = base[i]
-        near = c.magnitude_db < floor + _FLOOR_BAND_DB
+        near = c.magnitude_db < floor + _FLOOR_BAND_DB or c.frequency < _ROUNDOFF_FREQUENCY
         rows.append(DiffRow(*key, _crossing_name(c), f"|L| {c.magnitude_db:.2f} dB", "absent", "", "",
                             "NOTE" if near else "DISAPPEARED"))  # fmt: skip
     for j in new:
         c = cur[j]
-        near = c.magnitude_db < floor + _FLOOR_BAND_DB
+        near = c.magnitude_db < floor + _FLOOR_BAND_DB or c.frequency < _ROUNDOFF_FREQUENCY
         rows.append(DiffRow(*key, _crossing_name(c), "absent", f"|L| {c.magnitude_db:.2f} dB", "", "",
                             "NOTE" if near else "APPEARED"))  # fmt: skip
     return rows
