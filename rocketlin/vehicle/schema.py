@@ -259,32 +259,6 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
         ),
         Key("den", "1", NONE, "tf (required there)"),
     ),
-    "controller.anti_aliasing[]": (
-        Key(
-            "kind",
-            "string",
-            doc='"lowpass2" | "butterworth" | "notch" | "leadlag" | "tf" | "discrete"',
-        ),
-        Key("path", "string", "command", '"rate" | "attitude" | "accel" | "command"'),
-        Key("name", "string", "", "label"),
-        Key(
-            "sensors", "string", NONE, "sensor names it filters (none: every sensor the law reads)"
-        ),
-        Key("omega", "rad/s", NONE, "lowpass2, butterworth, notch (required there)"),
-        Key("zeta", "1", NONE, "lowpass2 (required there)"),
-        Key("order", "1", NONE, "butterworth (required there)"),
-        Key("zeta_num", "1", NONE, "notch (required there)"),
-        Key("zeta_den", "1", NONE, "notch (required there)"),
-        Key("omega_zero", "rad/s", NONE, "leadlag (required there)"),
-        Key("omega_pole", "rad/s", NONE, "leadlag (required there)"),
-        Key(
-            "num",
-            "1",
-            NONE,
-            "tf: coefficients in s, highest power first; discrete: in z at sample_rate (required)",
-        ),
-        Key("den", "1", NONE, "tf (required there)"),
-    ),
     "controller.schedule": (
         Key("times", "s", doc="at least two, increasing"),
         Key("interpolation", "string", "linear", '"linear" | "pchip"'),
@@ -418,6 +392,12 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
     ),
 }
 SCHEMA["slices[].modes.frame"] = SCHEMA["frame"]
+# an anti-aliasing filter has a filter's keys (its path is not used) and the sensors it filters
+SCHEMA["controller.anti_aliasing[]"] = (
+    *SCHEMA["controller.filters[]"][:3],
+    Key("sensors", "string", NONE, "sensor names it filters (none: every sensor the law reads)"),
+    *SCHEMA["controller.filters[]"][3:],
+)
 
 _SCHEDULED_PARAMETER = (
     Key("times", "s", doc="flight times, strictly increasing"),
