@@ -8,8 +8,5 @@ from setuptools import find_packages, setup
 setup(
     packages=find_packages(include=["rocketlin", "rocketlin.*"]) + ["rocketlin._vehicles"],
     package_dir={"rocketlin._vehicles": "vehicles"},
-    package_data={
-        "rocketlin._vehicles": ["*.toml", "*.md", "*.py", "*_modes/*"],
-    },
-    include_package_data=False,
+    # package data (the vehicle files, the margins.json schema): [tool.setuptools.package-data]
 )
