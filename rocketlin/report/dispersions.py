@@ -30,6 +30,7 @@ import numpy as np
 
 from .html import figure_img
 from .section import ReportSection
+from .tables import special_value_text
 
 __all__ = ["dispersion_section", "nichols_cloud_figure", "histogram_figure", "LOOP_METRICS"]
 
@@ -62,13 +63,10 @@ def _esc(text) -> str:
 
 
 def _fmt(x, unit: str = "") -> str:
-    if x is None:
-        return "—"
+    special = special_value_text(x)
+    if special is not None:
+        return special
     x = float(x)
-    if math.isnan(x):
-        return "n/a"
-    if math.isinf(x):
-        return "∞" if x > 0 else "−∞"
     if unit == "s":
         return f"{x * 1e3:.1f} ms"
     return f"{x:.3g}" if abs(x) < 1e-2 else f"{x:.2f}"

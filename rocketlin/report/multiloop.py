@@ -15,25 +15,19 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 from ..plot._mpl import new_figure
 from .html import esc, figure_img
 from .section import ReportSection
+from .tables import special_value_text
 
 __all__ = ["multiloop_section", "multiloop_figures", "three_axis_text"]
 
 
 def _fmt(x, digits: int = 3) -> str:
-    if x is None:
-        return "—"
-    x = float(x)
-    if math.isnan(x):
-        return "n/a"
-    if math.isinf(x):
-        return "∞" if x > 0 else "−∞"
-    return f"{x:.{digits}g}"
+    special = special_value_text(x)
+    return special if special is not None else f"{float(x):.{digits}g}"
 
 
 def _loop_row(r, planar) -> str:

@@ -88,8 +88,9 @@ class MarginRow:
     status: str = ""
 
 
-def format_value(value: float | None, unit: str) -> str:
-    """A margin as text: dB and deg with one decimal, s in ms, '—' for None."""
+def special_value_text(value: float | None) -> str | None:
+    """The report's text for a value that is not a finite number ('—' None, 'n/a' NaN, '∞', '−∞'),
+    or None for a finite one (the one missing-value rule of every report table)."""
     if value is None:
         return "—"
     v = float(value)
@@ -97,6 +98,15 @@ def format_value(value: float | None, unit: str) -> str:
         return "n/a"
     if np.isinf(v):
         return "∞" if v > 0 else "−∞"
+    return None
+
+
+def format_value(value: float | None, unit: str) -> str:
+    """A margin as text: dB and deg with one decimal, s in ms, '—' for None."""
+    special = special_value_text(value)
+    if special is not None:
+        return special
+    v = float(value)
     if unit == "s":
         return f"{v * 1e3:.1f} ms"
     if unit == "dB":
