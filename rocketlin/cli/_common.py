@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import SelectionError
+
 EXIT_OK, EXIT_CRITERIA, EXIT_BAD_INPUT = 0, 1, 2
 
 
@@ -57,3 +59,49 @@ def margins_with_progress(vehicle, slices, axes, *, quiet: bool, description: st
     chosen = select_slices(vehicle, slices)
     with progress_bar(len(chosen) * len(axes), description=description, quiet=quiet) as advance:
         return vehicle_margins(vehicle, axes=axes, slices=chosen, progress=advance)
+
+
+def parse_every(text) -> float | None:
+    """The grid step of ``--every`` in s (``5``, ``5s``; ``0`` or ``off``: None).
+
+    Raises
+    ------
+    SelectionError
+        A step that is not a positive number of seconds.
+    """
+    if text is None:
+        return None
+    raw = str(text).strip().lower()
+    if raw in ("0", "off", "none", "no"):
+        return None
+    try:
+        step = float(raw[:-1] if raw.endswith("s") else raw)
+    except ValueError:
+        step = float("nan")
+    if not step > 0 or step == float("inf"):
+        raise SelectionError(
+            f"--every: expected a grid step in s such as 5 or 2.5s (0 or off: none); got {text!r}"
+        )
+    return step
+
+
+def flight_analysis(vehicle, axes, step: float, *, quiet: bool, results=()):
+    """flight_margins with a progress bar; returns (FlightMargins, seconds)."""
+    import time
+
+    from ..analysis.flight import flight_margins
+    from ..report.progress import progress_bar
+
+    t0 = time.perf_counter()
+    span = float(vehicle.times[-1] - vehicle.times[0])
+    estimate = (int(span / step) + len(vehicle.slices) + 3) * len(axes)
+    with progress_bar(estimate, description="flight", quiet=quiet) as advance:
+        fm = flight_margins(vehicle, step=step, axes=axes, progress=advance, results=results)
+    return fm, time.perf_counter() - t0
+
+
+def three_axis_slices(vehicle, slices) -> tuple:
+    """The slices where the vehicle has TVC roll authority (a three-axis loop exists)."""
+    from ..plant import engine_mixing
+
+    return tuple(s for s in slices if engine_mixing(vehicle, s)[:, 2:].any())

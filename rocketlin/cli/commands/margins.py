@@ -22,9 +22,11 @@ from .._common import (
     add_selection_arguments,
     axes_of,
     check_axes,
+    flight_analysis,
     margins_with_progress,
+    parse_every,
+    three_axis_slices,
 )
-from .report import flight_analysis, parse_every, three_axis_slices
 
 
 def register(sub) -> None:

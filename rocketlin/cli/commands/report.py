@@ -17,57 +17,20 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ...errors import SelectionError
 from .._common import (
     EXIT_CRITERIA,
     EXIT_OK,
     add_selection_arguments,
     axes_of,
     check_axes,
+    flight_analysis,
     margins_with_progress,
+    parse_every,
+    three_axis_slices,
 )
 
 DEFAULT_EVERY = 5.0
 """s: default grid step of the report's flight-wide margins."""
-
-
-def parse_every(text) -> float | None:
-    """The grid step of ``--every`` in s (``5``, ``5s``; ``0`` or ``off``: None).
-
-    Raises
-    ------
-    SelectionError
-        A step that is not a positive number of seconds.
-    """
-    if text is None:
-        return None
-    raw = str(text).strip().lower()
-    if raw in ("0", "off", "none", "no"):
-        return None
-    try:
-        step = float(raw[:-1] if raw.endswith("s") else raw)
-    except ValueError:
-        step = float("nan")
-    if not step > 0 or step == float("inf"):
-        raise SelectionError(
-            f"--every: expected a grid step in s such as 5 or 2.5s (0 or off: none); got {text!r}"
-        )
-    return step
-
-
-def flight_analysis(vehicle, axes, step: float, *, quiet: bool, results=()):
-    """flight_margins with a progress bar; returns (FlightMargins, seconds)."""
-    import time
-
-    from ...analysis.flight import flight_margins
-    from ...report.progress import progress_bar
-
-    t0 = time.perf_counter()
-    span = float(vehicle.times[-1] - vehicle.times[0])
-    estimate = (int(span / step) + len(vehicle.slices) + 3) * len(axes)
-    with progress_bar(estimate, description="flight", quiet=quiet) as advance:
-        fm = flight_margins(vehicle, step=step, axes=axes, progress=advance, results=results)
-    return fm, time.perf_counter() - t0
 
 
 def register(sub) -> None:
@@ -162,13 +125,6 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(flight.summary() + "\n")
     sys.stdout.write("all criteria met\n" if files.passed else "criteria violated\n")
     return EXIT_OK if files.passed else EXIT_CRITERIA
-
-
-def three_axis_slices(vehicle, slices) -> tuple:
-    """The slices where the vehicle has TVC roll authority (a three-axis loop exists)."""
-    from ...plant import engine_mixing
-
-    return tuple(s for s in slices if engine_mixing(vehicle, s)[:, 2:].any())
 
 
 def _extra_sections(vehicle, args, results=()) -> tuple:
