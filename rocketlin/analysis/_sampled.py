@@ -49,16 +49,17 @@ def sampled_scan(
             ):
                 break
             wmax *= 10.0
-    ref = np.abs(pl.s_poles)
-    if pl.dt is not None:
-        # discrete: the smallest pole off the boundary sets the indentation radius (a multiple
-        # boundary pole split by rounding, z = 1 ± 1e-15j, must lie inside its indentation)
-        off = pl.poles[~pl._axis_mask()]
+    # the smallest pole off the boundary sets the indentation radius; a multiple boundary pole
+    # split by rounding (z = 1 ± 1e-15j, a double integrator at ±δ) lies inside its indentation
+    off = pl.poles[~pl._axis_mask()]
+    if pl.dt is None:
+        ref = np.abs(off)
+    else:
         ref = np.abs(np.log(off[np.abs(off) > 1e-300]) / pl.dt)
     ref = float(ref[ref > 0].min()) if np.any(ref > 0) else 1.0
 
     def radius(w: float) -> float:
-        return 1e-6 * max(w, min(ref, wmax * 1e-3))
+        return max(1e-6 * max(w, min(ref, wmax * 1e-3)), 100.0 * pl.boundary_spread(w))
 
     segments, arcs, gaps = _segments(pl, wmax, radius)
     offsets = (0, 0.1, 0.2, 0.35, 0.5, 0.75, 1, 1.5, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64)

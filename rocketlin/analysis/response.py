@@ -19,11 +19,23 @@ A is transformed once, when the loop is *prepared*; each frequency then costs O(
   When A is reducible (block triangular after a permutation, as open loops broken at the
   actuator usually are: each bending mode is its own 2×2 block), the eigendecomposition is built
   block by block in O(n²) (:mod:`rocketlin.analysis._blocks`); otherwise by dense LAPACK.
+  A *nearly defective* eigenvalue (a rigid double integrator, split by rounding into ±δ with
+  δ ≈ √(ε‖A‖)‖A‖^{1/2}) passes the κ test but gives two poles with huge residues that cancel:
+  when a cluster of poles within 1e-6·max|λ| of each other loses more than four digits to that
+  cancellation (at the distance of the nearest other pole), the residue form is refused and the
+  Schur path is taken.
 * **Schur path** (fallback: defective or nearly defective A, e.g. a rigid double integrator).
   The complex Schur form ``A = Z T Zᴴ`` (unitary, backward stable) turns each frequency into one
   triangular solve ``(xI − T) y = Zᴴ b``, O(n²), done by back substitution vectorised over all
   frequencies. This is the triangular variant of the Hessenberg method of Laub (1981) and Misra &
-  Patel (1988): one O(n³) reduction, then O(n²) per frequency.
+  Patel (1988): one O(n³) reduction, then O(n²) per frequency. A defective eigenvalue on the
+  stability boundary appears on the diagonal of T split by rounding (±δ or ±jδ for a double
+  integrator), so each eigenvalue near the boundary gets its rounding radius
+  min(κᵢ·n·ε·‖A‖₁, √(nε)·‖A‖₁), κᵢ = ‖xᵢ‖‖yᵢ‖/|yᵢᴴxᵢ| its condition number from T's right and
+  left eigenvectors (Wilkinson, *The algebraic eigenvalue problem*, 1965, §2.8; the square-root
+  cap is the largest split of a defective pair by a backward error n·ε·‖A‖): a pole closer to the
+  boundary than its radius is *on* it (the Nyquist contour indents around it, P does not count
+  it), and its frequency snaps to the boundary point it cannot be told apart from.
 
 References: A. J. Laub, "Efficient multivariable frequency response computations", IEEE TAC 26
 (1981); P. Misra and R. V. Patel, "A determinant identity and its application in evaluating
@@ -48,6 +60,8 @@ __all__ = ["PreparedLoop", "prepare_loop"]
 _KAPPA_MAX = 1e8  # largest eigenvector condition number accepted for the modal path
 _REP_TOL = 1e-8  # largest relative mismatch against dense solves accepted for the modal path
 _KAPPA_TRUST = 1e4  # below this κ the a-priori error bound n·ε·κ is used instead of test solves
+_CLUSTER_LINK = 1e-6  # poles closer than this × max|λ| are tested for a defective cluster
+_DEFECTIVE_LOSS = 1e4  # cancellation in a cluster's residue sum beyond which it is refused
 _AXIS_TOL = 1e-9  # relative distance to the stability boundary below which a pole is "on" it
 _CHUNK = 2_000_000  # complex entries per (points × states) work array
 
@@ -84,6 +98,9 @@ class PreparedLoop:
     representation_error : float
         Largest relative mismatch of the modal residue sum against dense solves (0 on the Schur
         path, which is backward stable).
+    boundary_tolerance : ndarray of float, shape (n,) or (0,)
+        Rounding radius of each pole near the stability boundary (Schur path, module
+        docstring; rad/s, or z-plane units for discrete loops); empty when none is needed.
     """
 
     name: str
@@ -103,6 +120,9 @@ class PreparedLoop:
     _bt: np.ndarray = field(repr=False)
     _ct: np.ndarray = field(repr=False)
     _pairs: tuple | None = field(default=None, repr=False)
+    boundary_tolerance: np.ndarray = field(
+        default_factory=lambda: frozen_array(np.zeros(0)), repr=False
+    )
 
     # ----------------------------------------------------------------- sizes and pole sets
     @property
@@ -137,12 +157,45 @@ class PreparedLoop:
             return self.poles.real
         return np.abs(self.poles) - 1.0
 
+    def _tolerance(self) -> np.ndarray:
+        """Rounding radius of each pole (zeros where none was computed)."""
+        tol = np.asarray(self.boundary_tolerance)
+        return tol if tol.shape == self.poles.shape else np.zeros(self.poles.shape)
+
     def _axis_mask(self) -> np.ndarray:
         dist = self.boundary_distance()
         if self.dt is None:
             scale = max(float(np.max(np.abs(self.poles), initial=0.0)), 1e-12) * 1e-3
-            return np.abs(dist) <= _AXIS_TOL * np.maximum(np.abs(self.poles), scale)
-        return np.abs(dist) <= _AXIS_TOL
+            tol = _AXIS_TOL * np.maximum(np.abs(self.poles), scale)
+        else:
+            tol = np.full(self.poles.shape, _AXIS_TOL)
+        return np.abs(dist) <= np.maximum(tol, self._tolerance())
+
+    def _axis_frequencies_all(self) -> tuple[np.ndarray, np.ndarray]:
+        """(frequency ω ≥ 0 of every boundary pole, its rounding radius in rad/s)."""
+        mask = self._axis_mask()
+        p, tol = self.poles[mask], self._tolerance()[mask]
+        if self.dt is None:
+            w = np.abs(p.imag)
+        else:
+            w = np.abs(np.angle(p)) / self.dt
+            tol = np.maximum(tol, _AXIS_TOL * np.pi) / self.dt
+            # a multiple pole at z = 1 (rigid body in vacuum) splits by rounding into 1 ± εj
+            top = np.pi / self.dt
+            w = np.where(top - w <= tol, top, w)
+        return np.where(w <= tol, 0.0, w), tol
+
+    def boundary_spread(self, w: float) -> float:
+        """Largest distance (rad/s) from the boundary point at frequency ``w`` of the boundary
+        poles snapped to it: an indentation around ``w`` must be wider than this."""
+        freq, tol = self._axis_frequencies_all()
+        near = np.abs(freq - w) <= np.maximum(tol, 1e-9 * max(w, 1e-12))
+        p = self.poles[self._axis_mask()][near]
+        if p.size == 0:
+            return 0.0
+        if self.dt is None:
+            return float(np.max(np.abs(p - 1j * np.sign(p.imag + 0.0) * w)))
+        return float(np.max(np.abs(p - np.exp(1j * np.sign(np.angle(p)) * w * self.dt)))) / self.dt
 
     @property
     def n_unstable_poles(self) -> int:
@@ -156,15 +209,13 @@ class PreparedLoop:
         Integrators give ω = 0; undamped modes give ω = Im λ (continuous) or arg(λ)/Δt
         (discrete). The response is infinite there; these points are excluded from the search.
         """
-        p = self.poles[self._axis_mask()]
-        w = np.abs(p.imag) if self.dt is None else np.abs(np.angle(p)) / self.dt
-        if self.dt is not None:
-            # a multiple pole at z = 1 (rigid body in vacuum) splits by rounding into 1 ± εj
-            w = np.where(w <= _AXIS_TOL * np.pi / self.dt, 0.0, w)
-        w = np.sort(w)
+        w, tol = self._axis_frequencies_all()
+        order = np.argsort(w)
+        w, tol = w[order], tol[order]
         if w.size == 0:
             return frozen_array(w)
-        keep = np.concatenate([[True], np.diff(w) > 1e-9 * np.maximum(w[1:], 1e-12)])
+        gap = np.maximum(1e-9 * np.maximum(w[1:], 1e-12), np.maximum(tol[1:], tol[:-1]))
+        keep = np.concatenate([[True], np.diff(w) > gap])
         return frozen_array(w[keep])
 
     # ----------------------------------------------------------------- evaluation
@@ -312,6 +363,7 @@ def prepare_loop(
         kappa = np.inf
     T, Z = sla.schur(A, output="complex") if n else (np.zeros((0, 0), complex), np.eye(0))
     return PreparedLoop(
+        boundary_tolerance=frozen_array(_boundary_tolerance(T, arr.dt)),
         A=frozen_array(A), b=frozen_array(b), c=frozen_array(c), path="schur",
         poles=frozen_array(np.diag(T), dtype=complex),
         residues=frozen_array(np.zeros(0), dtype=complex),
@@ -349,7 +401,7 @@ def _modal(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float):
         kappa = np.inf if rcond <= 0 else float(1.0 / rcond)
         bt = sla.lu_solve((lu, piv), b.astype(complex), check_finite=False)
         res = (c @ V) * bt
-    if kappa > _KAPPA_MAX or not np.all(np.isfinite(res)):
+    if kappa > _KAPPA_MAX or not np.all(np.isfinite(res)) or _defective_cluster(lam, res):
         return lam, res, kappa, np.inf
     if kappa <= _KAPPA_TRUST:
         # error bound n·ε·κ is already far below _REP_TOL: skip the O(n³) test solve
@@ -361,6 +413,62 @@ def _modal(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float):
         scale = abs(d) + np.sum(np.abs(res) / np.abs(x - lam))
         err = max(err, abs(exact - (d + np.sum(res / (x - lam)))) / scale)
     return lam, res, kappa, float(err)
+
+
+def _defective_cluster(lam: np.ndarray, res: np.ndarray) -> bool:
+    """True when poles within ``_CLUSTER_LINK``·max|λ| of each other carry residues whose sum
+    loses more than ``_DEFECTIVE_LOSS`` to cancellation at the distance of the nearest other pole
+    (a defective eigenvalue split by rounding: module docstring)."""
+    n = lam.size
+    if n < 2:
+        return False
+    link = _CLUSTER_LINK * max(float(np.max(np.abs(lam))), 1e-300)
+    order = np.argsort(lam.real, kind="stable")
+    re = lam.real[order]
+    for i in range(n):
+        hi = int(np.searchsorted(re, re[i] + link, side="right"))
+        for j in range(i + 1, hi):
+            p, q = order[i], order[j]
+            if abs(lam[p] - lam[q]) > link:
+                continue
+            near = np.abs(lam - lam[p]) <= 2.0 * link
+            far = np.abs(lam[~near] - lam[p])
+            dist = float(far.min()) if far.size else max(abs(lam[p]), 1.0)
+            x = lam[p] + dist
+            terms = res[near] / (x - lam[near])
+            if np.sum(np.abs(terms)) > _DEFECTIVE_LOSS * abs(np.sum(terms)):
+                return True
+    return False
+
+
+def _boundary_tolerance(T: np.ndarray, dt: float | None) -> np.ndarray:
+    """Rounding radius of each eigenvalue of upper-triangular T near the stability boundary
+    (module docstring, Schur path); zero for the others."""
+    n = T.shape[0]
+    lam = np.diag(T)
+    tol = np.zeros(n)
+    if n == 0:
+        return tol
+    eps = np.finfo(float).eps
+    norm = float(np.abs(T).sum(axis=0).max())
+    cap = np.sqrt(n * eps) * norm
+    dist = np.abs(lam.real) if dt is None else np.abs(np.abs(lam) - 1.0)
+    for i in np.flatnonzero(dist <= cap):
+        x = np.zeros(n, complex)
+        y = np.zeros(n, complex)
+        x[i] = y[i] = 1.0
+        try:
+            with np.errstate(all="ignore"):
+                if i:
+                    x[:i] = sla.solve_triangular(T[:i, :i] - lam[i] * np.eye(i), -T[:i, i])
+                if i + 1 < n:
+                    M = T[i + 1 :, i + 1 :] - lam[i] * np.eye(n - i - 1)
+                    y[i + 1 :] = sla.solve_triangular(M.T, -T[i, i + 1 :], lower=True)
+                kappa = float(np.linalg.norm(x) * np.linalg.norm(y))
+        except (np.linalg.LinAlgError, ValueError):  # an exactly repeated diagonal entry
+            kappa = np.inf
+        tol[i] = cap if not np.isfinite(kappa) else min(kappa * n * eps * norm, cap)
+    return tol
 
 
 def _block_modal(A: np.ndarray, b: np.ndarray, c: np.ndarray):
