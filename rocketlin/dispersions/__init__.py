@@ -16,7 +16,13 @@ Specification schema: :mod:`rocketlin.dispersions.spec`; sampling:
 
 from ._errors import DispersionRunError, DispersionSpecError, DispersionStoreError
 from .apply import CaseBuilder, Column, case_columns, dispersed_case
-from .box import SliceWorstCase, dispersion_box, margin_metric, slice_worst_case
+from .box import (
+    SliceWorstCase,
+    check_metric_name,
+    dispersion_box,
+    margin_metric,
+    slice_worst_case,
+)
 from .design_cases import design_cases
 from .distributions import Discrete, Normal, TruncatedNormal, Uniform
 from .engine import BatchResult, NicholsGrid, SliceTask, evaluate_cases
@@ -29,7 +35,13 @@ from .results import (
     SliceDispersion,
     WorstCase,
 )
-from .run import load_results, resolve_slices, run_dispersions
+from .run import (
+    load_results,
+    load_worst_cases,
+    resolve_slices,
+    run_dispersions,
+    save_worst_cases,
+)
 from .sampling import CaseDesign, case_design
 from .spec import (
     DispersionSpec,
@@ -63,6 +75,7 @@ __all__ = [
     "dispersion_box",
     "margin_metric",
     "slice_worst_case",
+    "check_metric_name",
     "SliceWorstCase",
     "dispersed_case",
     "design_cases",
@@ -79,6 +92,8 @@ __all__ = [
     "available_cores",
     "run_dispersions",
     "load_results",
+    "load_worst_cases",
+    "save_worst_cases",
     "resolve_slices",
     "DEFAULT_PERCENTILES",
     "WorstCase",

@@ -31,7 +31,23 @@ from ._errors import DispersionSpecError
 from .apply import CaseBuilder, case_columns
 from .distributions import Discrete, Normal
 
-__all__ = ["dispersion_box", "margin_metric", "slice_worst_case", "SliceWorstCase"]
+__all__ = [
+    "dispersion_box",
+    "margin_metric",
+    "slice_worst_case",
+    "SliceWorstCase",
+    "check_metric_name",
+]
+
+_LOOP_METRIC_NAMES = (
+    "disk_alpha",
+    "disk_gain_margin_db",
+    "disk_phase_margin_deg",
+    "delay_margin_s",
+    "aero_gain_margin_db",
+    "rigid_gain_margin_db",
+    "rigid_phase_margin_deg",
+)
 
 
 @dataclass(frozen=True)
@@ -56,6 +72,33 @@ class SliceWorstCase(ToDict):
     metric: str
     nominal: float
     result: BoxWorstCase
+
+    @classmethod
+    def from_dict(cls, data: dict) -> SliceWorstCase:
+        """The inverse of :meth:`to_dict` (a ``worst_cases.json`` entry)."""
+        try:
+            r = data["result"]
+            result = BoxWorstCase(
+                value=float(r["value"]),
+                point={str(k): float(v) for k, v in r["point"].items()},
+                vertex_value=float(r["vertex_value"]),
+                vertex_point=None
+                if r.get("vertex_point") is None
+                else {str(k): float(v) for k, v in r["vertex_point"].items()},
+                evaluations=int(r["evaluations"]),
+                method=str(r["method"]),
+            )
+            return cls(
+                vehicle=str(data["vehicle"]),
+                slice_name=str(data["slice_name"]),
+                t=float(data["t"]),
+                axis=str(data["axis"]),
+                metric=str(data["metric"]),
+                nominal=float(data["nominal"]),
+                result=result,
+            )
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise DispersionSpecError(f"worst case entry unreadable ({exc!r})") from None
 
 
 def dispersion_box(
@@ -84,6 +127,19 @@ def dispersion_box(
         else:
             intervals[col.name] = tuple(float(x) for x in dist.extremes(sigma=sigma))
     return ParameterBox(intervals, choices)
+
+
+def check_metric_name(metric: str) -> str:
+    """``metric`` if it names a loop metric or a mode margin (module docstring), else a
+    :class:`~rocketlin.dispersions.DispersionSpecError` listing the accepted names."""
+    if metric in _LOOP_METRIC_NAMES or (
+        metric.rsplit(".", 1)[-1] in ("gain_margin_db", "phase_margin_deg") and "." in metric
+    ):
+        return metric
+    raise DispersionSpecError(
+        f"unknown worst-case metric {metric!r}; expected one of {', '.join(_LOOP_METRIC_NAMES)}"
+        " or {mode}.gain_margin_db / {mode}.phase_margin_deg (e.g. bend1.pitch.gain_margin_db)"
+    )
 
 
 def margin_metric(report, metric: str) -> float:

@@ -408,6 +408,10 @@ class DispersionResults:
         Folder the run was written to.
     elapsed_s : float
         Wall time of the run (s), not part of equality.
+    worst_cases : tuple of SliceWorstCase
+        Deterministic worst cases over the specification's box computed beside the run
+        (``rocketlin dispersions --worst-case``; stored as ``worst_cases.json``), not part of
+        equality.
     """
 
     vehicle: str
@@ -416,9 +420,11 @@ class DispersionResults:
     n_cases: int
     out: str | None = field(default=None, compare=False)
     elapsed_s: float = field(default=float("nan"), compare=False)
+    worst_cases: tuple = field(default=(), compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "slices", tuple(self.slices))
+        object.__setattr__(self, "worst_cases", tuple(self.worst_cases))
 
     def equals(self, other: DispersionResults) -> bool:
         """Same slices with equal results (:meth:`SliceDispersion.equals`)."""

@@ -40,7 +40,14 @@ from .sampling import case_design
 from .spec import DispersionSpec, spec_from_dict
 from .store import RunStore, entry_key
 
-__all__ = ["run_dispersions", "load_results", "vehicle_fingerprint", "resolve_slices"]
+__all__ = [
+    "run_dispersions",
+    "load_results",
+    "load_worst_cases",
+    "save_worst_cases",
+    "vehicle_fingerprint",
+    "resolve_slices",
+]
 
 _AXES = ("pitch", "yaw")
 _MAX_BATCH = 50
@@ -288,5 +295,40 @@ def load_results(out: str | Path, *, nichols: bool = True) -> DispersionResults:
         slices.append(slice_from_records(entry, recs, nichols=resp))
     return DispersionResults(
         vehicle=m.get("vehicle", ""), slices=tuple(slices), spec=spec, n_cases=int(m.get("n_cases", 0)),
-        out=str(out),
+        out=str(out), worst_cases=load_worst_cases(out),
     )  # fmt: skip
+
+
+WORST_CASES_FILE = "worst_cases.json"
+
+
+def save_worst_cases(out: str | Path, cases: Sequence) -> Path:
+    """Write ``cases`` (SliceWorstCase) to ``out/worst_cases.json``; the path written."""
+    import json
+
+    path = Path(out) / WORST_CASES_FILE
+    data = {"format": 1, "worst_cases": [c.to_dict() for c in cases]}
+    path.write_text(json.dumps(data, indent=1, allow_nan=True), encoding="utf-8")
+    return path
+
+
+def load_worst_cases(out: str | Path) -> tuple:
+    """The worst cases stored in ``out`` (empty when the run computed none).
+
+    Raises
+    ------
+    DispersionStoreError
+        The file exists but cannot be read.
+    """
+    import json
+
+    from .box import SliceWorstCase
+
+    path = Path(out) / WORST_CASES_FILE
+    if not path.exists():
+        return ()
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        return tuple(SliceWorstCase.from_dict(d) for d in data["worst_cases"])
+    except (OSError, ValueError, KeyError, TypeError, RocketlinError) as exc:
+        raise DispersionStoreError(f"{path}: unreadable worst cases ({exc})") from None

@@ -7,8 +7,14 @@ cluster (``--scheduler ADDRESS``). Results are written to ``--out`` as they fini
 ``dispersions-<vehicle>``); rerunning the same command resumes an interrupted run. A progress
 bar is shown on a terminal (not with ``--quiet`` or when stderr is not a terminal).
 
-Exit codes: 0 every case meets every criterion, 1 some case does not (or is unstable), 2 bad
-input (the specification is checked before any case runs).
+With ``--worst-case METRIC`` the deterministic worst case of that margin over the
+specification's box (each parameter's support, or mean ± corner_sigma·std for a normal one) is
+searched at every slice and axis beside the Monte Carlo run, printed next to the sampled
+minimum and stored as ``worst_cases.json`` in ``--out`` (``rocketlin report --dispersions``
+shows it).
+
+Exit codes: 0 every case (and every worst case) meets every criterion, 1 some does not (or is
+unstable), 2 bad input (the specification is checked before any case runs).
 """
 
 from __future__ import annotations
@@ -61,6 +67,12 @@ def register(sub) -> None:
                    help="output folder (default: dispersions-<vehicle>)")  # fmt: skip
     p.add_argument("--fresh", action="store_true", help="discard finished cases in --out")
     p.add_argument("--no-nichols", action="store_true", help="do not store open-loop responses")
+    p.add_argument("--worst-case", dest="worst_case", nargs="+", action="extend", metavar="METRIC",
+                   help="also search the worst METRIC over the dispersion box at every slice and"
+                        " axis (e.g. rigid_phase_margin_deg, disk_gain_margin_db,"
+                        " bend1.pitch.gain_margin_db; comma or space separated)")  # fmt: skip
+    p.add_argument("--worst-case-starts", type=int, default=16, metavar="N",
+                   help="start points of the several-parameter worst-case search (default 16)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -111,6 +123,56 @@ def _print_summary(results, out) -> None:
             out.write(f"  unstable cases: {shown}{more}\n")
 
 
+def _required(sd, metric: str) -> float:
+    """The requirement the run judged ``metric`` against at this slice (nan when none)."""
+    if metric not in sd.metrics:
+        return math.nan
+    st = sd.metric_statistics(metric, worst=0)
+    return float(st.required) if st.required is not None else math.nan
+
+
+def _worst_cases(vehicle, spec, results, metrics, starts: int, out) -> tuple[list, bool]:
+    """Search every metric at every (slice, axis) of ``results``; (cases, all met)."""
+    from ...dispersions import slice_worst_case
+    from ...errors import RocketlinError
+
+    by_name = {ts.name: ts for ts in vehicle.slices}
+    cases, met = [], True
+    head = (
+        f"  {'slice':<16} {'axis':<5} {'metric':<30} {'nominal':>8} {'box worst':>9} "
+        f"{'corners':>8} {'MC min':>8} {'req':>6}  verdict"
+    )
+    out.write("\nworst cases over the dispersion box (deterministic search)\n")
+    out.write(head + "\n  " + "-" * (len(head) - 2) + "\n")
+    for sd in results.slices:
+        ts = by_name.get(sd.slice_name)
+        for metric in metrics:
+            try:
+                wc = slice_worst_case(
+                    vehicle, ts, spec, axis=sd.axis, metric=metric, starts=starts
+                )
+            except RocketlinError as exc:
+                met = False
+                out.write(f"  {sd.slice_name:<16} {sd.axis:<5} {metric:<30} ERROR: {exc}\n")
+                continue
+            cases.append(wc)
+            req = _required(sd, metric)
+            mc = [sd.metric_statistics(metric, worst=0).minimum] if metric in sd.metrics else []
+            value = wc.result.value
+            if math.isnan(req):
+                verdict = "n/a (no requirement)"
+            elif value >= req:
+                verdict = "pass"
+            else:
+                verdict, met = "FAIL", False
+            out.write(
+                f"  {sd.slice_name:<16} {sd.axis:<5} {metric:<30} {_fmt(wc.nominal):>8} "
+                f"{_fmt(value):>9} {_fmt(wc.result.vertex_value):>8} "
+                f"{_fmt(mc[0] if mc else None):>8} {_fmt(req):>6}  {verdict}\n"
+            )
+    return cases, met
+
+
 def run(args: argparse.Namespace) -> int:
     """Validate, run (resumably), print the statistics; errors propagate as RocketlinError."""
     from pathlib import Path
@@ -135,6 +197,18 @@ def run(args: argparse.Namespace) -> int:
 
         raise SelectionError(f"--axes: pitch and/or yaw expected; got {' '.join(args.axes)!r}")
     slices = [t.strip() for x in (args.slices or []) for t in x.split(",") if t.strip()] or None
+    from ...dispersions import check_metric_name
+
+    metrics = tuple(
+        dict.fromkeys(
+            check_metric_name(m.strip())
+            for x in (args.worst_case or [])
+            for m in x.split(",")
+            if m.strip()
+        )
+    )
+    if args.worst_case_starts < 1:
+        raise RocketlinError(f"--worst-case-starts must be ≥ 1; got {args.worst_case_starts}")
     if args.cases is not None and args.cases < 1:
         raise RocketlinError(f"--cases must be ≥ 1; got {args.cases}")
     out_dir = args.out or f"dispersions-{vehicle.name}"
@@ -184,4 +258,11 @@ def run(args: argparse.Namespace) -> int:
     )
     _print_summary(results, out)
     passed = all(s.fraction_passed == 1.0 for s in results.slices)
+    if metrics:
+        from ...dispersions import save_worst_cases
+
+        cases, met = _worst_cases(vehicle, spec, results, metrics, args.worst_case_starts, out)
+        path = save_worst_cases(out_dir, cases)
+        out.write(f"  (written to {path})\n")
+        passed = passed and met
     return EXIT_OK if passed else EXIT_CRITERIA
