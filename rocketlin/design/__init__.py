@@ -25,7 +25,14 @@ from .filter_design import (
     design_lowpass,
     design_notch,
 )
-from .law import DesignLaw, filter_response, loop_response, loop_state_space, path_responses
+from .law import (
+    DesignLaw,
+    filter_response,
+    loop_response,
+    loop_state_space,
+    path_responses,
+    with_drift,
+)
 from .midpoints import Midpoint, interpolate_slice, midpoints, same_configuration
 from .refine import DesignPoint, RefineResult, initial_gains, placement_slacks, refine
 from .rigid import (
@@ -88,6 +95,7 @@ __all__ = [
     "path_responses",
     "loop_response",
     "loop_state_space",
+    "with_drift",
     "GridMargins",
     "GridVerdict",
     "grid_margins",

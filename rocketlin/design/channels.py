@@ -21,18 +21,32 @@ pole-aware frequency grid (:func:`rocketlin.analysis.frequency_grid`), the respo
 it, the delay τ, the loop's bending and slosh modes (:func:`rocketlin.analysis.vehicle.loop_modes`)
 and the rigid-body parameters μ_α, μ_c of the slice (:mod:`rocketlin.design.rigid`).
 
+**Drift gains are held, not designed.** The drift feedback the vehicle flies at the slice —
+kv on the integrated accelerometer, kpos and kvel on the navigation's lateral position and
+velocity (fixed or scheduled in the file) — is part of the loop the attitude gains are designed
+around: :attr:`LoopChannels.drift` keeps those gains, the accelerometer channel is built when
+kv ≠ 0, and the navigation feedback is one more additive row, H_nav = kpos·H_pos + kvel·H_vel
+(no path filter; the command filter and the delay apply to it as to the other channels):
+
+    L(s) = e^(−sτ)·F_cmd(s)·[ … + (ka + kv/s)·F_acc(s)·H_acc(s) + H_nav(s) ].
+
+The drift loop is a low-frequency (guidance) loop whose gains come from the drift / trajectory
+analysis, not from the attitude-loop margins, so the design keeps them and verifies the attitude
+design with them in the loop (docs/theory/design.md).
+
 References: docs/theory/blocks.md, docs/theory/margins.md, docs/theory/design.md; the law is documented in :mod:`rocketlin.blocks.control_law`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .._frozen import frozen_array
 from ..analysis import LoopModes, frequency_grid, prepare_loop
 from ..analysis.vehicle import loop_modes
+from ..blocks import gains_at
 from ..errors import ModelError
 from ..loops import LoopOptions, sampling_model, tvc_loop
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
@@ -82,6 +96,17 @@ class LoopChannels:
         Bending and slosh modes the margins engine classifies.
     rigid : RigidPlant
         μ_α, μ_c of the slice and axis.
+    drift : AxisGains
+        The drift gains held in the loop (kv, kpos, kvel of the vehicle at the slice; the other
+        gains 0).
+    C_nav : ndarray, shape (n,)
+    D_nav : float
+        Output row of H_nav, the navigation drift feedback with the held kpos, kvel (zero when
+        there is none).
+    H_nav : ndarray of complex, shape (m,)
+        H_nav(jω) on ``omega`` (delay excluded).
+    H0_nav : float
+        H_nav(0) (nan where the plant has a pole at s = 0).
     """
 
     vehicle: str
@@ -101,6 +126,23 @@ class LoopChannels:
     n_unstable: int
     modes: LoopModes
     rigid: RigidPlant
+    drift: AxisGains = field(default_factory=AxisGains)
+    C_nav: np.ndarray | None = None
+    D_nav: float = 0.0
+    H_nav: np.ndarray | None = None
+    H0_nav: float = 0.0
+
+    def __post_init__(self) -> None:
+        n, m = self.A.shape[0], np.asarray(self.omega).size
+        if self.C_nav is None:
+            object.__setattr__(self, "C_nav", frozen_array(np.zeros(n)))
+        if self.H_nav is None:
+            object.__setattr__(self, "H_nav", frozen_array(np.zeros(m), dtype=complex))
+
+    @property
+    def has_nav(self) -> bool:
+        """True when the channels hold a navigation drift feedback (kpos or kvel ≠ 0)."""
+        return bool(self.drift.kpos or self.drift.kvel)
 
     @property
     def nstates(self) -> int:
@@ -114,6 +156,17 @@ class LoopChannels:
         for k, pl in self._prepared():
             out[k] = pl.response(w)
         return out
+
+    def nav_response(self, omega: np.ndarray) -> np.ndarray:
+        """H_nav(jω) at ``omega`` (rad/s, shape (m,)); shape (m,), no delay."""
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        if not self.has_nav:
+            return np.zeros(w.size, dtype=complex)
+        cached = self.__dict__.get("_nav_cache")
+        if cached is None:
+            cached = prepare_loop((self.A, self.B[:, None], self.C_nav[None, :], [[self.D_nav]]))
+            object.__setattr__(self, "_nav_cache", cached)
+        return cached.response(w)
 
     def _prepared(self):
         """(row, PreparedLoop) of each available channel, prepared once and kept."""
@@ -152,7 +205,8 @@ def loop_channels(
         :func:`rocketlin.design.check_design` with the same options).
     accelerometer : bool
         Include the accelerometer channel (load relief / drift-minimum designs); it needs
-        ``vehicle.controller.accelerometer``.
+        ``vehicle.controller.accelerometer``. It is included anyway when the vehicle flies a
+        kv ≠ 0 at the slice (held drift gains, module docstring).
     drift_frequency : float
         rad/s; crossings below it belong to the drift (translation) loop and are not rigid
         margins (passed to the margins engine's classification).
@@ -166,12 +220,14 @@ def loop_channels(
         not configured, or the channel split does not reproduce the loop.
     """
     ctl = vehicle.controller
+    flown = gains_at(ctl, axis, t=time_slice.t, outside="hold")
+    drift = AxisGains(kv=flown.kv, kpos=flown.kpos, kvel=flown.kvel)
     want = []
     if ctl.attitude_sensor:
         want.append("attitude")
     if ctl.rate_blend:
         want.append("rate")
-    if accelerometer:
+    if accelerometer or drift.kv:
         if ctl.accelerometer is None:
             raise ModelError(
                 f"{vehicle.name}: the accelerometer channel needs [controller] accelerometer"
@@ -193,7 +249,8 @@ def loop_channels(
     def build(gains: AxisGains):
         return tvc_loop(bare, time_slice, axis=axis, options=replace(base, gains=gains))
 
-    ref_gains = AxisGains(kp=1.0, kd=1.0, ka=1.0 if "accel" in want else 0.0)
+    nav_gains = AxisGains(kpos=drift.kpos, kvel=drift.kvel)
+    ref_gains = replace(nav_gains, kp=1.0, kd=1.0, ka=1.0 if "accel" in want else 0.0)
     ref = build(ref_gains)
     sys = ref.system
     states = sys.states
@@ -203,10 +260,12 @@ def loop_channels(
     B = np.array(sys.B, dtype=float)[:, 0]
     C = np.zeros((3, n))
     D = np.zeros(3)
-    for k, name in enumerate(CHANNELS):
-        if name not in want:
-            continue
-        unit = build(_UNIT[name]).system
+
+    a_scale = float(np.abs(A).max(initial=0.0))
+    b_scale = float(np.abs(B).max(initial=0.0))
+
+    def row(name: str, gains: AxisGains) -> tuple[np.ndarray, float]:
+        unit = build(gains).system
         try:
             idx = np.array([index[s] for s in unit.states], dtype=int)
         except KeyError as exc:
@@ -214,17 +273,27 @@ def loop_channels(
                 f"{vehicle.name} {time_slice.name} {axis}: channel {name!r} has state {exc}"
                 " that the reference loop lacks"
             ) from None
+        # entries at rounding level of the matrix's scale may differ: the loop with the
+        # navigation feedback keeps the lateral position state, which changes the operation order
         if not (
-            np.allclose(unit.A, A[np.ix_(idx, idx)], rtol=1e-12, atol=0.0)
-            and np.allclose(unit.B[:, 0], B[idx], rtol=1e-12, atol=0.0)
+            np.allclose(unit.A, A[np.ix_(idx, idx)], rtol=1e-12, atol=1e-14 * a_scale)
+            and np.allclose(unit.B[:, 0], B[idx], rtol=1e-12, atol=1e-14 * b_scale)
         ):
             raise ModelError(
                 f"{vehicle.name} {time_slice.name} {axis}: channel {name!r} does not share the"
                 " reference loop's dynamics; the loop is not linear in the law's gains"
             )
-        C[k, idx] = unit.C[0]
-        D[k] = unit.D[0, 0]
-    total_c, total_d = C.sum(axis=0), D.sum()
+        c = np.zeros(n)
+        c[idx] = unit.C[0]
+        return c, float(unit.D[0, 0])
+
+    for k, name in enumerate(CHANNELS):
+        if name in want:
+            C[k], D[k] = row(name, _UNIT[name])
+    c_nav, d_nav = np.zeros(n), 0.0
+    if drift.kpos or drift.kvel:
+        c_nav, d_nav = row("navigation", nav_gains)
+    total_c, total_d = C.sum(axis=0) + c_nav, D.sum() + d_nav
     scale = max(float(np.abs(sys.C).max(initial=0.0)), 1e-300)
     if not (
         np.allclose(total_c, sys.C[0], rtol=1e-9, atol=1e-12 * scale)
@@ -266,9 +335,21 @@ def loop_channels(
         n_unstable=n_unstable,
         modes=modes,
         rigid=rigid_plant(vehicle, time_slice, axis=axis),
+        drift=drift,
+        C_nav=frozen_array(c_nav),
+        D_nav=d_nav,
     )
     H = channels.channel_response(omega)
     H0 = np.full(3, np.nan)
+    h0_nav = float("nan")
     if np.linalg.cond(A) < 1e12:
-        H0 = (C @ np.linalg.solve(-A, B) + D).real
-    return replace(channels, H=frozen_array(H, dtype=complex), H0=frozen_array(H0))
+        x0 = np.linalg.solve(-A, B)
+        H0 = (C @ x0 + D).real
+        h0_nav = float((c_nav @ x0 + d_nav).real)
+    return replace(
+        channels,
+        H=frozen_array(H, dtype=complex),
+        H0=frozen_array(H0),
+        H_nav=frozen_array(channels.nav_response(omega), dtype=complex),
+        H0_nav=h0_nav,
+    )

@@ -143,19 +143,23 @@ def _grid(point: DesignPoint, ppd: float) -> np.ndarray:
 
 
 def _unit_responses(point: DesignPoint, filters, w: np.ndarray, *, command: bool = True):
-    """Φ for [kp, kd, ki, ka] at ``w``: shape (4, m), delay included."""
+    """Φ for [kp, kd, ki, ka] at ``w`` and, last, the held drift feedback (coefficient 1:
+    kv/s on the accelerometer path plus the navigation row, :mod:`.channels`): shape (5, m),
+    delay included."""
     ch = point.channels
     H = ch.channel_response(w)
     f = path_responses(filters, w, t=ch.t)
     s = 1j * w
     cmd = f["command"] if command else np.ones_like(s)
     dl = np.exp(-s * ch.delay) * cmd
+    held = ch.nav_response(w) + (ch.drift.kv / s * f["accel"] * H[2] if ch.drift.kv else 0.0)
     return np.array(
         [
             dl * f["attitude"] * H[0],
             dl * f["rate"] * H[1],
             dl * f["attitude"] * H[0] / s,
             dl * f["accel"] * H[2],
+            dl * held,
         ]
     )
 
@@ -213,7 +217,8 @@ class _Setup:
             B, b = _blend_jacobian(p, self.table)
             vals = np.asarray(p.blend(self.table))
             M, a = _affine_gain_map(self.structure, vals, p.channels.rigid)
-            self.maps.append((M @ B, M @ b + a))  # [kp..ka] = G·vec(T) + g
+            G = np.vstack([M @ B, np.zeros((1, B.shape[1]))])
+            self.maps.append((G, np.append(M @ b + a, 1.0)))  # [kp..ka, held] = G·vec(T) + g
 
     def loop(self, i: int, vec_table: np.ndarray) -> np.ndarray:
         G, g = self.maps[i]
@@ -235,7 +240,7 @@ def _gain_step(setup: _Setup, rho: float, objective: str, crossovers, feasibilit
     for i, p in enumerate(setup.points):
         w = setup.grids[i]
         G, g = setup.maps[i]
-        Phi = setup.phi[i]  # (4, m)
+        Phi = setup.phi[i]  # (5, m)
         A = (G.T @ Phi).T  # (m, n): L = A @ x + a0
         a0 = g @ Phi
         L0 = A @ T0 + a0
@@ -461,7 +466,7 @@ def _numerator_step(points, structure, table, specs, criteria, rho, assess, scor
         w = _grid(p, 30.0)
         g = structure.gains(np.asarray(p.blend(table)), p.channels.rigid)
         phi = _unit_responses(p, others, w, command=False)
-        base = g.kp * phi[0] + g.kd * phi[1] + g.ki * phi[2] + g.ka * phi[3]
+        base = g.kp * phi[0] + g.kd * phi[1] + g.ki * phi[2] + g.ka * phi[3] + phi[4]
         s = 1j * w
         powers = np.vstack([s ** (deg - k) for k in range(deg + 1)]).T  # (m, deg+1)
         dval = np.polyval(den, s)

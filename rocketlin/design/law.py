@@ -6,6 +6,13 @@ each path in series, as in :mod:`rocketlin.blocks.control_law`),
     L(jω) = e^(−jωτ)·F_cmd(jω)·[ (kp + ki/(jω))·F_att(jω)·H_att(jω)
                                  + kd·F_rate(jω)·H_rate(jω) + ka·F_acc(jω)·H_acc(jω) ].
 
+plus, when the vehicle flies drift feedback, kv/s on the accelerometer path and the navigation
+row H_nav (inside F_cmd): the drift gains kv, kpos, kvel are those the channels hold
+(:attr:`LoopChannels.drift`, the vehicle's at the slice), not design variables — a law may leave
+them 0 (they are added) or state the channels' own values; other values are an error, since
+the channels were split with the vehicle's drift loop (:func:`with_drift` gives the law's
+gains with them, for the designed schedule).
+
 :func:`loop_response` evaluates it on the channels' grid in O(m) per law, and
 :func:`loop_state_space` gives its delay-free state space (channels in series with the law:
 path filters, the integrator, the command filter) for closed-loop eigenvalues. Both are checked
@@ -32,6 +39,7 @@ __all__ = [
     "path_responses",
     "loop_response",
     "loop_state_space",
+    "with_drift",
     "with_law",
 ]
 
@@ -148,18 +156,49 @@ def loop_response(
     else:
         w = np.atleast_1d(np.asarray(omega, dtype=float))
         H = channels.channel_response(w)
-    _check_gains(channels, law.gains)
+    g = with_drift(channels, law.gains)
+    _check_gains(channels, g)
     f = path_responses(law.filters, w, t=channels.t)
-    g = law.gains
     s = 1j * w
     att = g.kp + (g.ki / s if g.ki else 0.0)
     total = att * f["attitude"] * H[0] + g.kd * f["rate"] * H[1]
     if g.ka or g.kv:
         total = total + (g.ka + (g.kv / s if g.kv else 0.0)) * f["accel"] * H[2]
+    if channels.has_nav:
+        total = total + (np.asarray(channels.H_nav) if omega is None else channels.nav_response(w))
     total = total * f["command"]
     if delay and channels.delay:
         total = total * np.exp(-s * channels.delay)
     return total
+
+
+_DRIFT = ("kv", "kpos", "kvel")
+
+
+def with_drift(channels: LoopChannels, gains: AxisGains) -> AxisGains:
+    """``gains`` with the drift gains (kv, kpos, kvel) the channels hold (module docstring).
+
+    Raises
+    ------
+    ModelError
+        ``gains`` states a non-zero drift gain other than the channels' own.
+    """
+    held = channels.drift
+    bad = [
+        f"{k}={getattr(gains, k):g} (the channels hold {getattr(held, k):g})"
+        for k in _DRIFT
+        if getattr(gains, k) and not np.isclose(getattr(gains, k), getattr(held, k), rtol=1e-12)
+    ]
+    if bad:
+        raise ModelError(
+            f"{channels.vehicle} {channels.slice_name} {channels.axis}: the drift gains are"
+            f" held by the channels (the vehicle's at the slice), not designed; the law has"
+            f" {', '.join(bad)}. Leave them 0 in the law, or build the channels from a vehicle"
+            " that flies the drift gains you want"
+        )
+    if all(getattr(gains, k) == getattr(held, k) for k in _DRIFT):
+        return gains
+    return replace(gains, kv=held.kv, kpos=held.kpos, kvel=held.kvel)
 
 
 def _check_gains(channels: LoopChannels, gains: AxisGains) -> None:
@@ -167,12 +206,6 @@ def _check_gains(channels: LoopChannels, gains: AxisGains) -> None:
         raise ModelError(
             f"{channels.vehicle} {channels.slice_name}: ka or kv ≠ 0 needs channels built with"
             " accelerometer=True"
-        )
-    if gains.kpos or gains.kvel:
-        raise ModelError(
-            f"{channels.vehicle} {channels.slice_name}: the design channels carry no navigation"
-            " (drift) signals; design with kpos = kvel = 0, or analyse the loop with"
-            " rocketlin.loops.tvc_loop, which includes them"
         )
 
 
@@ -204,17 +237,20 @@ def loop_state_space(channels: LoopChannels, law: DesignLaw):
     """Delay-free (A, b, c, d) of L for ``law``: shapes (n, n), (n,), (n,), float.
 
     States: the channels', then each path's filter states (attitude, rate, accel), the
-    integrator (when ki ≠ 0) and the command filter's.
+    integrators (∫ of the filtered attitude when ki ≠ 0, of the filtered accelerometer when
+    kv ≠ 0) and the command filter's. The held navigation row adds to v directly.
     """
-    _check_gains(channels, law.gains)
-    g = law.gains
+    g = with_drift(channels, law.gains)
+    _check_gains(channels, g)
     A_h, B_h, C_h, D_h = channels.A, channels.B, channels.C, channels.D
     paths = _path_abcd(law.filters, channels.t)
     gains = (g.kp, g.kd, g.ka)
     n_h = A_h.shape[0]
     sizes = [paths[name][0].shape[0] for name in CHANNELS]
     n_f = sum(sizes)
-    n_i = 1 if g.ki else 0
+    integral = {"attitude": g.ki, "accel": g.kv}
+    slots = {name: n_h + n_f + j for j, name in enumerate(k for k in CHANNELS if integral.get(k))}
+    n_i = len(slots)
     ca, cb, cc, cd = paths["command"]
     n_c = ca.shape[0]
     n = n_h + n_f + n_i + n_c
@@ -226,6 +262,9 @@ def loop_state_space(channels: LoopChannels, law: DesignLaw):
     # v = Σ_k gain_k·(C_k x_k + D_k y_k) + ki·∫(F_att y_att), y = C_h x_h + D_h u
     v_row = np.zeros(n)
     v_d = 0.0
+    if channels.has_nav:
+        v_row[:n_h] += channels.C_nav
+        v_d += channels.D_nav
     off = n_h
     for k, name in enumerate(CHANNELS):
         fa, fb, fc, fd = paths[name]
@@ -237,12 +276,12 @@ def loop_state_space(channels: LoopChannels, law: DesignLaw):
         v_row[sl] += gains[k] * fc[0]
         v_row[:n_h] += gains[k] * fd[0, 0] * C_h[k]
         v_d += gains[k] * fd[0, 0] * D_h[k]
-        if name == "attitude" and n_i:
-            i = n_h + n_f
+        if name in slots:
+            i = slots[name]
             A[i, sl] = fc[0]
             A[i, :n_h] += fd[0, 0] * C_h[k]
             b[i] += fd[0, 0] * D_h[k]
-            v_row[i] = g.ki
+            v_row[i] = integral[name]
         off += m
     # command filter driven by v
     cs = slice(n_h + n_f + n_i, n)

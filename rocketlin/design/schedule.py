@@ -36,13 +36,20 @@ import numpy as np
 import tomli_w
 
 from ..errors import ModelError, VehicleDataError
-from ..units import unit_system
+from ..units import DIMENSIONS, unit_system
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec, GainSchedule, Vehicle
+from ..vehicle.schema import GAIN_DIMENSIONS
 from .midpoints import same_configuration
 
 __all__ = ["build_schedule", "with_schedule", "smooth_schedule", "write_design", "controller_table"]
 
-_GAINS = ("kp", "kd", "ki", "ka")
+_GAINS = ("kp", "kd", "ki", "ka", "kv", "kpos", "kvel")
+
+
+def _to_file(name: str, value: float, length_m: float) -> float:
+    """A gain in SI as written in a file whose length unit is ``length_m`` metres (the gain's
+    dimension from the schema: rad per L, L/s or L/s² scale with L; the others do not)."""
+    return float(value) * length_m ** -DIMENSIONS[GAIN_DIMENSIONS[name]].length
 
 
 def build_schedule(
@@ -169,7 +176,8 @@ def configuration_breaks(vehicle: Vehicle) -> tuple[int, ...]:
 
 def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
     """The ``[controller]`` TOML table of ``vehicle.controller`` (gains in the file's units:
-    ka per (L/s²) with L = ``length_m`` metres; everything else unit-free or in s, rad/s)."""
+    ka per (L/s²), kv and kvel per (L/s), kpos per L, with L = ``length_m`` metres; everything
+    else unit-free or in s, rad/s)."""
     ctl = vehicle.controller
     table: dict = {}
     if ctl.attitude_sensor:
@@ -178,6 +186,8 @@ def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
         table["rate_blend"] = {k: float(v) for k, v in ctl.rate_blend.items()}
     if ctl.accelerometer:
         table["accelerometer"] = ctl.accelerometer
+    if ctl.navigation:
+        table["navigation"] = ctl.navigation
     table["delay"] = float(ctl.delay)
     if ctl.sample_rate:
         table["sample_rate"] = float(ctl.sample_rate)
@@ -212,10 +222,7 @@ def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
         table["filters"] = filters
     for axis, g in ctl.axes.items():
         row = {"kp": float(g.kp), "kd": float(g.kd)}
-        if g.ki:
-            row["ki"] = float(g.ki)
-        if g.ka:
-            row["ka"] = float(g.ka) * length_m
+        row.update({k: _to_file(k, getattr(g, k), length_m) for k in _GAINS[2:] if getattr(g, k)})
         table[axis] = row
     if ctl.schedule is not None:
         sched = {
@@ -223,9 +230,7 @@ def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
             "interpolation": ctl.schedule.interpolation,
         }
         for axis, row in ctl.schedule.gains.items():
-            sched[axis] = {
-                k: [float(x) * (length_m if k == "ka" else 1.0) for x in v] for k, v in row.items()
-            }
+            sched[axis] = {k: [_to_file(k, x, length_m) for x in v] for k, v in row.items()}
         table["schedule"] = sched
     return table
 

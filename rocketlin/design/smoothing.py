@@ -17,6 +17,9 @@ if TYPE_CHECKING:
 
 __all__ = ["smooth_design"]
 
+_HELD = ("kv", "kpos", "kvel")
+"""Drift gains the design holds as the vehicle flies them (:mod:`.channels`): not smoothed."""
+
 
 def smooth_design(
     design: VehicleDesign,
@@ -53,7 +56,7 @@ def smooth_design(
             out = {}
             for name, values in row.items():
                 g = np.asarray(values, dtype=float)
-                if np.any(g == 0.0) or n < 3:
+                if np.any(g == 0.0) or n < 3 or name in _HELD:  # drift gains: held, as flown
                     out[name] = g
                     continue
                 b = bands[axis]

@@ -44,7 +44,7 @@ from ..vehicle.model import Criteria
 from ._bands import mode_bands
 from ._results import ToDict
 from .channels import LoopChannels
-from .law import DesignLaw, loop_response, loop_state_space, path_responses
+from .law import DesignLaw, loop_response, loop_state_space, path_responses, with_drift
 
 __all__ = ["GridVerdict", "GridMargins", "grid_margins", "slack_scale"]
 
@@ -259,15 +259,17 @@ def grid_margins(
     w = np.asarray(channels.omega)
     lv = loop_response(channels, law) if response is None else np.asarray(response)
     l0 = None
-    if not law.gains.ki and np.all(np.isfinite(channels.H0)):
+    g = with_drift(channels, law.gains)
+    h0_nav = channels.H0_nav if channels.has_nav else 0.0
+    if not (g.ki or g.kv) and np.all(np.isfinite(channels.H0)) and np.isfinite(h0_nav):
         f0 = path_responses(law.filters, np.zeros(1), t=channels.t)
-        g = law.gains
         l0 = complex(
             f0["command"][0]
             * (
                 g.kp * f0["attitude"][0] * channels.H0[0]
                 + g.kd * f0["rate"][0] * channels.H0[1]
                 + g.ka * f0["accel"][0] * channels.H0[2]
+                + h0_nav
             )
         )
     gains, phases = _crossings(w, lv, l0)

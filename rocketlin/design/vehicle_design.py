@@ -67,7 +67,7 @@ from ..vehicle.model import AxisGains, FilterSpec, GainSchedule, TimeSlice, Vehi
 from ._results import ToDict
 from .channels import LoopChannels, loop_channels
 from .filter_schedule import schedule_filters
-from .law import DesignLaw
+from .law import DesignLaw, with_drift
 from .midpoints import midpoints as _midpoints
 from .refine import DesignPoint, RefineResult, initial_gains, refine
 from .rigid import RigidPlant, place_pd
@@ -564,8 +564,8 @@ def _result(ctx: _Context, run: _Run, checks, rounds: int, notes, elapsed: float
             ch.t,
             ch.axis,
             ch.rigid,
-            structure.gains(run.table0[r], ch.rigid),
-            structure.gains(run.table[r], ch.rigid),
+            with_drift(ch, structure.gains(run.table0[r], ch.rigid)),
+            with_drift(ch, structure.gains(run.table[r], ch.rigid)),
         )  # fmt: skip
         for r, ch in enumerate(ctx.flat)
     )
@@ -617,8 +617,10 @@ def _schedule(ctx: _Context, table) -> GainSchedule:
     per_axis = {}
     K = ctx.K
     for a_i, axis in enumerate(ctx.opt.axes):
-        per_axis[axis] = [
-            ctx.structure.gains(table[a_i * K + k], ctx.flat[a_i * K + k].rigid) for k in range(K)
+        rows = [ctx.flat[a_i * K + k] for k in range(K)]
+        per_axis[axis] = [  # the drift gains held at each slice go into the schedule as flown
+            with_drift(ch, ctx.structure.gains(table[a_i * K + k], ch.rigid))
+            for k, ch in enumerate(rows)
         ]
     return build_schedule(ctx.times, per_axis, interpolation=ctx.opt.interpolation)
 
