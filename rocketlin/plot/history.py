@@ -18,6 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..vehicle.model import ControllerSpec, Criteria
+from ..vehicle.schema import GAIN_UNITS
 from ._mpl import AXIS_COLOURS, FAIL_COLOUR, axes_or_new, colour_cycle
 from .quantities import MarginQuantity, quantity
 
@@ -26,8 +27,6 @@ __all__ = ["margin_history_plot", "gain_schedule_plot", "GAIN_UNITS"]
 # (line style, marker, size, filled): later axes hollow and larger, so equal values of pitch and
 # yaw (a symmetric vehicle) show both markers instead of one hiding the other
 _STYLES = (("-", "o", 4, True), ("--", "s", 8, False), (":", "^", 10, False))
-
-GAIN_UNITS = {"kp": "rad/rad", "kd": "s", "ki": "1/s", "ka": "rad/(m/s²)"}
 
 
 def margin_history_plot(
@@ -137,7 +136,7 @@ def gain_schedule_plot(
     ----------
     controller : ControllerSpec
     axis : str
-    gain : {'kp', 'kd', 'ki', 'ka'}
+    gain : {'kp', 'kd', 'ki', 'ka', 'kv', 'kpos', 'kvel'}
     ax : Axes, optional
     t_range : (float, float), optional
         Time span, s (default: the slices' and breakpoints' span).

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import RocketlinError
 from ..plot.response import FrequencyResponse, frequency_response
-from ..vehicle import slice_summary
+from ..vehicle import gains_text, slice_summary
 from ..vehicle.model import Vehicle
 
 __all__ = ["LoopView", "loop_view", "slice_facts"]
@@ -83,7 +83,7 @@ def loop_facts(loop) -> tuple[tuple[str, str], ...]:
         ("formulation", ", ".join(f"{k} {v}" for k, v in plant.formulation.items()) or "—"),
         ("delay", f"{loop.delay * 1e3:.2f} ms ({loop.delay_model})"),
         ("sampling", _sampling_fact(loop)),
-        ("gains", f"kp {g.kp:.4g} rad/rad, kd {g.kd:.4g} s, ki {g.ki:.4g} 1/s, ka {g.ka:.4g} rad/(m/s²)"),
+        ("gains", gains_text(g)),
         ("open-loop RHP poles", str(_unstable_poles(loop.system))),
     )  # fmt: skip
 

@@ -34,7 +34,7 @@ from .model import (
     Vehicle,
     rigid_modes,
 )
-from .summary import SliceSummary, slice_summary
+from .summary import SliceSummary, controller_lines, gains_text, slice_summary
 from .tracking import (
     ModeDelivery,
     ModeGroup,
@@ -54,6 +54,8 @@ __all__ = [
     "read_mode_file",
     "to_mode_set",
     "slice_summary",
+    "gains_text",
+    "controller_lines",
     "slice_interpolator",
     "SliceInterpolator",
     "ModeGroup",

@@ -24,6 +24,8 @@ __all__ = [
     "Derived",
     "SCHEMA",
     "GAIN_DIMENSIONS",
+    "GAIN_UNITS",
+    "DRIFT_GAINS",
     "table_keys",
     "render_reference",
 ]
@@ -39,6 +41,20 @@ GAIN_DIMENSIONS = {
 }
 """Gains of an axis (:class:`~rocketlin.vehicle.model.AxisGains`) and their dimensions
 (:data:`rocketlin.units.DIMENSIONS`), for fixed gains and schedules alike."""
+
+GAIN_UNITS = {
+    "kp": "rad/rad",
+    "kd": "s",
+    "ki": "1/s",
+    "ka": "rad/(m/s²)",
+    "kv": "rad/(m/s)",
+    "kpos": "rad/m",
+    "kvel": "rad/(m/s)",
+}
+"""The SI unit of each gain as reports and ``validate`` print it (the model holds SI)."""
+
+DRIFT_GAINS = ("kv", "kpos", "kvel")
+"""The drift gains: integrated accelerometer and navigation lateral position and velocity."""
 
 
 class _Required:

@@ -1,4 +1,5 @@
-"""Rigid-body summary figures of a time slice (what ``rocketlin validate`` prints).
+"""Rigid-body summary figures of a time slice and the controller lines (what ``rocketlin validate``
+prints, and the gains line of the reports).
 
 Whole-vehicle quantities from the slice data (docs/theory/plant.md; Greensite, NASA CR-820 series):
 l_α = x_cp − x_cg (c.p. forward of c.g.), l_c = x_cg − x_g (gimbal aft of c.g., thrust-weighted
@@ -12,9 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import TimeSlice, Vehicle
+from .model import AxisGains, ControllerSpec, TimeSlice, Vehicle
+from .schema import DRIFT_GAINS, GAIN_UNITS
 
-__all__ = ["SliceSummary", "slice_summary"]
+__all__ = ["SliceSummary", "slice_summary", "gains_text", "controller_lines"]
 
 
 @dataclass(frozen=True)
@@ -82,3 +84,46 @@ def slice_summary(vehicle: Vehicle, s: TimeSlice) -> SliceSummary:
         mode_frequencies_hz=freqs,
         slosh_frequencies_hz=tuple((st.tank, st.frequency / (2 * np.pi)) for st in s.slosh),
     )
+
+
+def gains_text(gains: AxisGains) -> str:
+    """One line of an axis's gains with their SI units: kp, kd, ki, ka always, then the drift
+    gains (kv, kpos, kvel) when any is non-zero."""
+    text = ", ".join(
+        f"{k} {getattr(gains, k):.4g} {GAIN_UNITS[k]}" for k in ("kp", "kd", "ki", "ka")
+    )
+    if any(getattr(gains, k) for k in DRIFT_GAINS):
+        text += "; drift " + ", ".join(
+            f"{k} {getattr(gains, k):.4g} {GAIN_UNITS[k]}" for k in DRIFT_GAINS
+        )
+    return text
+
+
+def controller_lines(spec: ControllerSpec) -> tuple[str, ...]:
+    """The controller as ``validate`` prints it: the sensors each gain reads, then per axis the
+    fixed gains (:func:`gains_text`) and the scheduled gains with their range (SI units)."""
+    sensors = [f"attitude {spec.attitude_sensor}" if spec.attitude_sensor else "no attitude sensor"]
+    if spec.rate_blend:
+        sensors.append("rate " + " + ".join(f"{w:g}·{k}" for k, w in spec.rate_blend.items()))
+    if spec.accelerometer:
+        sensors.append(f"accelerometer {spec.accelerometer} (ka, kv)")
+    if spec.navigation:
+        sensors.append(f"navigation {spec.navigation} (kpos, kvel)")
+    lines = ["controller: " + ", ".join(sensors) + f"; {len(spec.filters)} filters"]
+    sched = spec.schedule
+    axes = dict.fromkeys([*spec.axes, *(sched.gains if sched is not None else ())])
+    for axis in axes:
+        fixed = spec.axes.get(axis, AxisGains())
+        line = f"  {axis}: {gains_text(fixed)}"
+        table = sched.gains.get(axis, {}) if sched is not None else {}
+        if table:
+            ranges = ", ".join(
+                f"{k} {float(min(v)):.4g}…{float(max(v)):.4g} {GAIN_UNITS.get(k, '')}"
+                for k, v in table.items()
+            )
+            line += (
+                f"\n  {axis} scheduled ({sched.interpolation}, {len(sched.times)} breakpoints):"
+                f" {ranges}"
+            )
+        lines.append(line)
+    return tuple(lines)

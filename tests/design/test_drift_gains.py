@@ -29,9 +29,9 @@ from rocketlin.loops import LoopOptions, tvc_loop
 from rocketlin.vehicle import AxisGains, FilterSpec, load_vehicle, vehicle_from_dict
 
 ROOT = Path(__file__).resolve().parents[2]
-KVEL = [2.0e-3, 3.0e-3, 4.0e-3]  # rad/(m/s), scheduled at the quickstart's slice times
-KPOS = 5.0e-5  # rad/m, fixed
-KV = 4.0e-4  # rad/(m/s) on the integrated accelerometer, fixed
+KVEL = [1.0e-3, 1.5e-3, 1.0e-3]  # rad/(m/s), scheduled at the quickstart's slice times
+KPOS = 2.0e-5  # rad/m, fixed
+KV = -4.0e-4  # rad/(m/s) on the integrated accelerometer, fixed (a separate vehicle)
 FILTERS = (
     FilterSpec("lowpass2", {"omega": 12.0, "zeta": 0.7}, path="command"),
     FilterSpec("leadlag", {"omega_zero": 2.0, "omega_pole": 6.0}, path="accel"),
@@ -42,18 +42,21 @@ def _doc() -> dict:
     return tomllib.loads((ROOT / "vehicles" / "quickstart.toml").read_text(encoding="utf-8"))
 
 
-def _drifting(doc: dict | None = None):
-    """The quickstart with an INS and an accelerometer at the IMU, flying kv and kpos (fixed)
-    and kvel (scheduled) in pitch."""
-    doc = doc or _doc()
+def _drifting(*, nav: bool = True, kv: float = 0.0):
+    """The quickstart with an INS and an accelerometer at the IMU, flying kpos (fixed) and kvel
+    (scheduled) in pitch when ``nav``, and ``kv``; each closed loop stays stable."""
+    doc = _doc()
     doc["sensors"] += [
         {"name": "ins", "kind": "navigation", "station": "imu"},
         {"name": "acc", "kind": "accelerometer", "station": "imu"},
     ]
     ctl = doc["controller"]
     ctl.update(navigation="ins", accelerometer="acc")
-    ctl["pitch"].update(kpos=KPOS, kv=KV)
-    ctl["schedule"]["pitch"]["kvel"] = KVEL
+    if kv:
+        ctl["pitch"]["kv"] = kv
+    if nav:
+        ctl["pitch"]["kpos"] = KPOS
+        ctl["schedule"]["pitch"]["kvel"] = KVEL
     return vehicle_from_dict(doc, source="drifting.toml", base_dir=ROOT / "vehicles")
 
 
@@ -70,22 +73,28 @@ def _assembled(vehicle, s, gains, filters=FILTERS):
     return ref, prepare_loop(ref.system, delay=ref.delay)
 
 
-@pytest.mark.parametrize("k", [0, 2])
-def test_channels_hold_the_drift_gains_and_equal_the_assembled_loop(drifting, k):
+@pytest.mark.parametrize(
+    ("k", "nav", "kv"), [(0, True, 0.0), (2, True, 0.0), (1, False, KV), (2, True, KV)]
+)
+def test_channels_hold_the_drift_gains_and_equal_the_assembled_loop(k, nav, kv):
     """loop_response and loop_state_space of an attitude-only law on the channels equal the TVC
     loop assembled with the law plus the vehicle's drift gains at the slice (an independent
     assembly by the loops layer); without the drift gains the loop differs."""
-    s = drifting.slices[k]
-    ch = loop_channels(drifting, s, axis="pitch")
-    assert ch.drift == AxisGains(kv=KV, kpos=KPOS, kvel=KVEL[k])
-    assert "accel" in ch.available  # kv ≠ 0 needs the accelerometer channel
-    law = DesignLaw(AxisGains(kp=0.3, kd=0.3, ki=0.05, ka=2e-3), FILTERS)
-    full = dataclasses.replace(law.gains, kv=KV, kpos=KPOS, kvel=KVEL[k])
-    ref, prepared = _assembled(drifting, s, full)
+    vehicle = _drifting(nav=nav, kv=kv)
+    s = vehicle.slices[k]
+    ch = loop_channels(vehicle, s, axis="pitch", accelerometer=False)
+    held = AxisGains(kv=kv, kpos=KPOS if nav else 0.0, kvel=KVEL[k] if nav else 0.0)
+    assert ch.drift == held
+    assert ("accel" in ch.available) == bool(kv)  # kv ≠ 0 needs the accelerometer channel
+    ka = 2e-3 if kv else 0.0
+    filters = FILTERS if kv else FILTERS[:1]  # no accelerometer path without kv, ka
+    law = DesignLaw(AxisGains(kp=0.3, kd=0.3, ki=0.05, ka=ka), filters)
+    full = dataclasses.replace(law.gains, kv=held.kv, kpos=held.kpos, kvel=held.kvel)
+    ref, prepared = _assembled(vehicle, s, full, filters)
     w = np.asarray(ch.omega)
     expected = prepared.response(w)
     assert loop_response(ch, law) == pytest.approx(expected, rel=1e-6)
-    assert loop_response(ch, DesignLaw(full, FILTERS)) == pytest.approx(expected, rel=1e-6)
+    assert loop_response(ch, DesignLaw(full, filters)) == pytest.approx(expected, rel=1e-6)
     A, b, c, d = loop_state_space(ch, law)
     assert A.shape[0] == ref.system.nstates  # both integrators (ki, kv), no spurious state
     mine = prepare_loop((A, b[:, None], c[None, :], [[d]]), delay=ch.delay).response(w)
@@ -96,7 +105,7 @@ def test_channels_hold_the_drift_gains_and_equal_the_assembled_loop(drifting, k)
         rtol=1e-7,
         atol=1e-9,
     )
-    _, bare = _assembled(drifting, s, law.gains)
+    _, bare = _assembled(vehicle, s, law.gains, filters)
     low = w < 1.0
     assert np.max(np.abs(bare.response(w[low]) / expected[low] - 1.0)) > 0.05
 
@@ -104,8 +113,8 @@ def test_channels_hold_the_drift_gains_and_equal_the_assembled_loop(drifting, k)
 def test_a_law_stating_other_drift_gains_is_refused(drifting):
     ch = loop_channels(drifting, drifting.slices[0], axis="pitch")
     g = AxisGains(kp=0.3, kd=0.3)
-    assert with_drift(ch, g) == AxisGains(kp=0.3, kd=0.3, kv=KV, kpos=KPOS, kvel=KVEL[0])
-    with pytest.raises(ModelError, match=r"kvel=0\.01 \(the channels hold 0\.002\)"):
+    assert with_drift(ch, g) == AxisGains(kp=0.3, kd=0.3, kpos=KPOS, kvel=KVEL[0])
+    with pytest.raises(ModelError, match=r"kvel=0\.01 \(the channels hold 0\.001\)"):
         loop_response(ch, DesignLaw(dataclasses.replace(g, kvel=0.01)))
     with pytest.raises(ModelError, match="kpos"):
         loop_state_space(ch, DesignLaw(dataclasses.replace(g, kpos=1.0)))
@@ -151,10 +160,11 @@ def test_surrogate_margins_see_the_drift_feedback(drifting):
     assert abs(other["aero_gain_margin"] - mine["aero_gain_margin"]) > 0.1
 
 
-def test_schedule_and_written_file_carry_the_drift_gains_as_flown(drifting, tmp_path):
+def test_schedule_and_written_file_carry_the_drift_gains_as_flown():
     """Per-slice designed gains with the held drift gains become a schedule whose values at the
     slice times are the vehicle's; the written [controller] reloads to the same gains in SI
     (kpos per L, kv and kvel per L/s in a file of length unit L)."""
+    drifting = _drifting(kv=KV)
     times = [s.t for s in drifting.slices]
     chans = [loop_channels(drifting, s, axis="pitch") for s in drifting.slices]
     designed = [with_drift(ch, AxisGains(kp=0.2 + 0.1 * i, kd=0.3)) for i, ch in enumerate(chans)]
@@ -182,3 +192,23 @@ def test_schedule_and_written_file_carry_the_drift_gains_as_flown(drifting, tmp_
     assert inch["schedule"]["pitch"]["kpos"] == pytest.approx([KPOS * 0.0254] * 3)
     assert inch["pitch"]["kv"] == pytest.approx(KV * 0.0254)
     assert inch["pitch"]["kp"] == pytest.approx(v2.controller.axes["pitch"].kp)
+
+
+@pytest.mark.slow
+def test_a_design_keeps_the_drift_gains_the_vehicle_flies():
+    """design_vehicle tunes the attitude gains around the held drift feedback: the designed
+    vehicle flies the file's kpos, kvel at every slice, its verification ran with them in the
+    loop, and the attitude gains changed."""
+    from rocketlin.design import DesignOptions, design_vehicle
+
+    v = _drifting()
+    d = design_vehicle(v, options=DesignOptions(axes=("pitch",), per_interval=0, rounds=1))
+    for s, kvel in zip(v.slices, KVEL, strict=True):
+        g = gains_at(d.vehicle.controller, "pitch", t=s.t)
+        assert (g.kpos, g.kvel) == pytest.approx((KPOS, kvel), rel=1e-12)
+        assert g.kp != pytest.approx(gains_at(v.controller, "pitch", t=s.t).kp, rel=1e-3)
+    for sd in d.slices:
+        assert (sd.gains.kpos, sd.gains.kvel) == pytest.approx(
+            (KPOS, KVEL[[x.name for x in v.slices].index(sd.slice_name)])
+        )
+    assert d.checks and all(c.skipped is None for c in d.checks)

@@ -20,7 +20,7 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the summary of every slice; errors propagate as RocketlinError (exit 2)."""
-    from ...vehicle import load_vehicle, slice_summary
+    from ...vehicle import controller_lines, load_vehicle, slice_summary
 
     vehicle = load_vehicle(args.vehicle)
     out = sys.stdout
@@ -37,6 +37,8 @@ def run(args: argparse.Namespace) -> int:
         + (f", ζ_a {a.damping:g}" if a.model in ("second_order", "third_order") else "")
         + "\n"
     )
+    for line in controller_lines(vehicle.controller):
+        out.write(line + "\n")
     for note in vehicle.notes:
         out.write(f"note: {note}\n")
     header = (
