@@ -139,3 +139,33 @@ def test_validate_prints_the_default_actuator_the_form_and_the_thrusts(tmp_path,
     assert "note: no [actuator] table: the default second_order actuator is used" in out
     assert "physical form; T_c 4e+05 N of F 4e+05 N, D 2e+04 N" in out
     assert "coefficient form" in out
+    # the controller, with the navigation sensor and the drift gain the example flies
+    assert "controller: attitude imu, rate 1·gyro, navigation ins (kpos, kvel); 1 filters" in out
+    assert (
+        "  pitch: kp 1.5 rad/rad, kd 0.6 s, ki 0 1/s, ka 0 rad/(m/s²);"
+        " drift kv 0 rad/(m/s), kpos 0 rad/m, kvel 0.001 rad/(m/s)\n" in out
+    )
+    assert "  yaw: kp 1.5 rad/rad, kd 0.6 s, ki 0 1/s, ka 0 rad/(m/s²)\n" in out  # no drift
+
+
+def test_validate_prints_scheduled_drift_gains_in_si(tmp_path, capsys):
+    """kvel given per (in/s) in an inch file is printed in rad/(m/s): 0.0254 rad/(in/s) is
+    1 rad/(m/s)."""
+    import tomli_w
+
+    from rocketlin.cli import EXIT_OK, main
+
+    doc = _example()
+    doc["controller"]["schedule"] = {
+        "times": [0.0, 100.0],
+        "pitch": {"kp": [1.0, 2.0], "kd": [0.5, 0.6], "kvel": [0.0254, 0.0508]},
+    }
+    doc["units"]["system"] = "in-slinch-s"
+    path = tmp_path / "v.toml"
+    path.write_text(tomli_w.dumps(doc), encoding="utf-8")
+    assert main(["validate", str(path)]) == EXIT_OK
+    out = capsys.readouterr().out
+    assert (
+        "  pitch scheduled (linear, 2 breakpoints): kp 1…2 rad/rad, kd 0.5…0.6 s,"
+        " kvel 1…2 rad/(m/s)" in out
+    )
