@@ -463,6 +463,17 @@ class _Loader:
         )
         if spec.sample_rate is None and any(f.kind == "discrete" for f in filters):
             raise tab.error("filters", "a 'discrete' filter needs [controller] sample_rate (Hz)")
+        for key, sensor, names in (
+            ("navigation", nav, ("kpos", "kvel")),
+            ("accelerometer", accel, ("ka", "kv")),
+        ):
+            uses = _gain_used(spec, names) if sensor is None else []
+            if uses:
+                raise tab.error(
+                    key,
+                    f"missing: the gains {uses} read the {key} sensor; name it here (a"
+                    f" [[sensors]] entry of kind {key!r}) or set those gains to 0",
+                )
         tab.finish()
         return spec
 
@@ -640,6 +651,13 @@ class _Loader:
             coef_modes = coef_tab.tables("modes", required=False)
             coef_tab.finish()
         else:
+            absent = [k for k in ("mass", "aero", "thrust") if not tab.has(k)]
+            if absent:
+                raise tab.error(
+                    absent[0],
+                    f"missing {absent}: a slice in physical form needs mass, aero and thrust"
+                    " (or give it in coefficient form, [slices.coefficients])",
+                )
             mass = self._mass(tab.table("mass"))
             thrust = tab.mapping_of_numbers("thrust", "force", nonnegative=True)
             for name in thrust:
@@ -724,6 +742,12 @@ class _Loader:
             i_zz = tab.number("inertia_yaw", "inertia", default=i_yy, positive=True)
             tab.finish()
             return _planar_mass(mass, cg, i_yy, i_zz)
+        if not tab.has("inertia"):
+            raise tab.error(
+                "inertia",
+                "missing: give the 3×3 inertia tensor about the c.g., or inertia_pitch"
+                " (and inertia_yaw) for a planar-only study, in inertia units",
+            )
         inertia_file = tab.array("inertia", "inertia", shape=(3, 3))
         if not np.allclose(
             inertia_file, inertia_file.T, rtol=1e-9, atol=1e-12 * np.abs(inertia_file).max()
@@ -878,6 +902,13 @@ class _Loader:
             n_beta = n_alpha if n_beta is None else n_beta
             aero = Aero(n_alpha=n_alpha, x_cp=x_cp, n_beta=n_beta)
         else:
+            absent = [k for k in ("cn_alpha", "ref_area") if not tab.has(k)]
+            if absent:
+                raise tab.error(
+                    absent[0],
+                    f"missing {absent}: give n_alpha (force per rad), or cn_alpha (per rad)"
+                    " with ref_area (area)",
+                )
             cn_alpha = tab.number("cn_alpha", "dimensionless", nonnegative=True)
             ref_area = tab.number("ref_area", "area", positive=True)
             cn_beta = tab.number("cn_beta", "dimensionless", default=None, nonnegative=True)

@@ -177,6 +177,77 @@ def test_every_documented_default_is_what_the_loader_uses(base, data):
     _same(va, vb)
 
 
+def _optional_present(doc: dict) -> list[tuple[str, str, str]]:
+    """(schema path, location, key) of every optional key the file gives, whatever its default
+    (constant, derived, or "none"), except the conditionally required ones (their meaning says
+    where they are required: a filter kind's parameters, the physical form's tables)."""
+    return [
+        (path, where, k.name)
+        for path, keys in SCHEMA.items()
+        for where, tab in _instances(doc, path)
+        for k in keys
+        if not k.required and "required" not in k.doc and k.name in tab
+    ]
+
+
+@pytest.mark.parametrize("base", [0, 1])
+@settings(max_examples=20, deadline=None)
+@given(data=st.data())
+def test_every_documented_optional_key_can_be_omitted(base, data):
+    """Omitting any set of the optional keys a file gives is never reported as a missing key
+    and never escapes as anything but a VehicleDataError; omitted one at a time (the first
+    draw), each still loads unless the data left behind contradicts itself, which the error
+    says with the location."""
+    doc, base_dir = _bases()[base]
+    keys = _optional_present(doc)
+    assert len(keys) > 20
+    chosen = data.draw(st.lists(st.sampled_from(keys), unique=True, min_size=1, max_size=8))
+    omitted = copy.deepcopy(doc)
+    for path, where, key in chosen:
+        table = dict(_instances(omitted, path)).get(where)
+        if table is not None:
+            table.pop(key, None)
+    try:
+        vehicle_from_dict(omitted, source="v.toml", base_dir=base_dir)
+    except VehicleDataError as exc:
+        assert "required key is missing" not in str(exc), (chosen, str(exc))
+        assert "v.toml" in str(exc)
+
+
+def test_each_optional_key_of_the_readme_example_can_be_omitted_alone():
+    """One at a time, every optional key the README example gives can be left out (its default
+    then applies); the only exceptions are keys whose default contradicts other data, listed
+    here with the reason and the words the error must say."""
+    doc, base_dir = _bases()[0]
+    contradicting = {
+        # m_e·l_e² > 0 with the default I_eg = 0 (the loader's consistency check)
+        ("engines[]", "inertia_gimbal"): "below m_e·l_e²",
+        # kvel ≠ 0 reads the navigation sensor the default (none) removes
+        ("controller", "navigation"): "read the navigation sensor",
+        # the default "none" while other tables name them
+        ("", "tanks"): "no tank called 'lox'",
+        ("", "sensors"): "no sensor called",
+        # one of a group is needed: the error names the alternatives
+        ("slices[].mass", "inertia"): "or inertia_pitch",
+        ("slices[].aero", "cn_alpha"): "give n_alpha",
+        ("slices[].aero", "ref_area"): "give n_alpha",
+        ("slices[].slosh.*", "frequency_hz"): "give exactly one of frequency_hz",
+    }
+    unexpected, seen = [], set()
+    for path, where, key in _optional_present(doc):
+        omitted = copy.deepcopy(doc)
+        dict(_instances(omitted, path))[where].pop(key)
+        try:
+            vehicle_from_dict(omitted, source="v.toml", base_dir=base_dir)
+        except VehicleDataError as exc:
+            words = contradicting.get((path, key))
+            if words is None or words not in str(exc):
+                unexpected.append((where, key, str(exc)))
+            seen.add((path, key))
+    assert not unexpected
+    assert seen == set(contradicting)  # each listed exception is real
+
+
 def test_the_loader_reads_only_schema_keys_and_defaults_are_not_redefined():
     """The reader refuses undeclared keys and loader defaults that differ from the schema's:
     loading both example vehicles and the README example exercises every table."""
