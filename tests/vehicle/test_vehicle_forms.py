@@ -81,6 +81,8 @@ def test_drift_gains_schedule_and_navigation_survive_write_and_reload(tmp_path):
         "pitch": {"kp": [1.0, 2.0], "kvel": [1e-3, 2e-3], "kpos": [0.0, 1e-5]},
     }
     doc["controller"]["pitch"]["kv"] = 3e-4
+    doc["sensors"].append({"name": "acc", "kind": "accelerometer", "station": "imu"})
+    doc["controller"]["accelerometer"] = "acc"
     v = vehicle_from_dict(doc, source="x.toml")
     assert v.controller.axes["pitch"].kvel == 1e-3
     for units in ("SI", "in-slinch-s"):
