@@ -102,11 +102,11 @@ class LoopChannels:
     C_nav : ndarray, shape (n,)
     D_nav : float
         Output row of H_nav, the navigation drift feedback with the held kpos, kvel (zero when
-        there is none).
+        there is none); rad of command per rad of command, like the rows of ``C``.
     H_nav : ndarray of complex, shape (m,)
         H_nav(jω) on ``omega`` (delay excluded).
     H0_nav : float
-        H_nav(0) (nan where the plant has a pole at s = 0).
+        H_nav(0), dimensionless (nan where the plant has a pole at s = 0).
     """
 
     vehicle: str

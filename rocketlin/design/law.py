@@ -178,6 +178,17 @@ _DRIFT = ("kv", "kpos", "kvel")
 def with_drift(channels: LoopChannels, gains: AxisGains) -> AxisGains:
     """``gains`` with the drift gains (kv, kpos, kvel) the channels hold (module docstring).
 
+    Parameters
+    ----------
+    channels : LoopChannels
+        Their :attr:`~LoopChannels.drift` gains are used.
+    gains : AxisGains
+        Gains of a candidate law, SI; its drift gains 0 or the channels' own.
+
+    Returns
+    -------
+    AxisGains
+
     Raises
     ------
     ModelError

@@ -88,7 +88,13 @@ def slice_summary(vehicle: Vehicle, s: TimeSlice) -> SliceSummary:
 
 def gains_text(gains: AxisGains) -> str:
     """One line of an axis's gains with their SI units: kp, kd, ki, ka always, then the drift
-    gains (kv, kpos, kvel) when any is non-zero."""
+    gains (kv, kpos, kvel) when any is non-zero.
+
+    Parameters
+    ----------
+    gains : AxisGains
+        SI, as the model holds them.
+    """
     text = ", ".join(
         f"{k} {getattr(gains, k):.4g} {GAIN_UNITS[k]}" for k in ("kp", "kd", "ki", "ka")
     )
@@ -101,7 +107,13 @@ def gains_text(gains: AxisGains) -> str:
 
 def controller_lines(spec: ControllerSpec) -> tuple[str, ...]:
     """The controller as ``validate`` prints it: the sensors each gain reads, then per axis the
-    fixed gains (:func:`gains_text`) and the scheduled gains with their range (SI units)."""
+    fixed gains (:func:`gains_text`) and the scheduled gains with their range (SI units).
+
+    Parameters
+    ----------
+    spec : ControllerSpec
+        The vehicle's controller.
+    """
     sensors = [f"attitude {spec.attitude_sensor}" if spec.attitude_sensor else "no attitude sensor"]
     if spec.rate_blend:
         sensors.append("rate " + " + ".join(f"{w:g}·{k}" for k, w in spec.rate_blend.items()))
