@@ -212,3 +212,23 @@ def test_a_design_keeps_the_drift_gains_the_vehicle_flies():
             (KPOS, KVEL[[x.name for x in v.slices].index(sd.slice_name)])
         )
     assert d.checks and all(c.skipped is None for c in d.checks)
+
+
+@pytest.mark.parametrize("kv", [0.0, KV])
+def test_convex_step_model_of_the_loop_includes_the_held_drift_feedback(kv):
+    """The convex gain step's affine loop model (gains × unit responses + the held row) equals
+    loop_response of the same law on the same grid."""
+    from rocketlin.design import ConvexOptions, DesignPoint, GainStructure
+    from rocketlin.design.convex import _Setup
+
+    vehicle = _drifting(kv=kv)
+    ch = loop_channels(vehicle, vehicle.slices[1], axis="pitch")
+    point = DesignPoint.at_row(ch, 0)
+    table = np.array([[0.35, 0.3]])
+    setup = _Setup([point], FILTERS[:1], GainStructure(), table, vehicle.criteria,
+                   ConvexOptions(), [{}], 20.0)  # fmt: skip
+    w = setup.grids[0]
+    mine = setup.loop(0, table.ravel())
+    expected = loop_response(ch, DesignLaw(AxisGains(kp=0.35, kd=0.3), FILTERS[:1]), w)
+    assert mine == pytest.approx(expected, rel=1e-9)
+    assert ch.has_nav
