@@ -181,6 +181,14 @@ class LoopChannels:
         return cached
 
 
+def _flown(ctl, axis: str, t: float) -> AxisGains:
+    """The gains the controller flies on ``axis`` at ``t`` (none yet: zero, e.g. before a
+    first design)."""
+    if axis not in ctl.axes and (ctl.schedule is None or axis not in ctl.schedule.gains):
+        return AxisGains()
+    return gains_at(ctl, axis, t=t, outside="hold")
+
+
 def loop_channels(
     vehicle: Vehicle,
     time_slice: TimeSlice,
@@ -220,7 +228,7 @@ def loop_channels(
         not configured, or the channel split does not reproduce the loop.
     """
     ctl = vehicle.controller
-    flown = gains_at(ctl, axis, t=time_slice.t, outside="hold")
+    flown = _flown(ctl, axis, time_slice.t)
     drift = AxisGains(kv=flown.kv, kpos=flown.kpos, kvel=flown.kvel)
     want = []
     if ctl.attitude_sensor:

@@ -232,3 +232,14 @@ def test_convex_step_model_of_the_loop_includes_the_held_drift_feedback(kv):
     expected = loop_response(ch, DesignLaw(AxisGains(kp=0.35, kd=0.3), FILTERS[:1]), w)
     assert mine == pytest.approx(expected, rel=1e-9)
     assert ch.has_nav
+
+
+def test_channels_of_an_axis_without_gains_yet_hold_no_drift():
+    """A vehicle file not designed yet (no [controller.pitch], no schedule) still splits."""
+    v = load_vehicle("vehicles/quickstart.toml")
+    ctl = v.controller
+    bare = dataclasses.replace(
+        v, controller=dataclasses.replace(ctl, axes={"yaw": ctl.axes["yaw"]}, schedule=None)
+    )
+    ch = loop_channels(bare, v.slices[0], axis="pitch")
+    assert ch.drift == AxisGains() and ch.available == ("attitude", "rate")
