@@ -238,6 +238,41 @@ def _worst_table(sd, k: int) -> str:
     return "\n".join(rows)
 
 
+def _box_table(sd, cases) -> str:
+    """The deterministic worst cases over the box of this (slice, axis), beside the sampled
+    minimum of the same metric; empty when the run computed none."""
+    mine = [c for c in cases if c.slice_name == sd.slice_name and c.axis == sd.axis]
+    if not mine:
+        return ""
+    rows = [
+        "<h4>Worst cases over the dispersion box</h4>",
+        '<p class="note">A deterministic search of the box (each parameter\'s support, or mean ±'
+        " corner_sigma·std for a normal one): the smallest value found, the worst corner, and the"
+        " Monte Carlo minimum of the same margin. The search's value is attained at the point"
+        " listed (a lower bound would need a proof the search cannot give).</p>",
+        "<table><tr><th>margin</th><th>unit</th><th>required</th><th>nominal</th><th>box worst</th>"
+        '<th>worst corner</th><th>MC min</th><th>method</th><th class="l">at</th></tr>',
+    ]
+    for c in mine:
+        st = sd.metric_statistics(c.metric, worst=0) if c.metric in sd.metrics else None
+        unit = st.unit if st is not None else ""
+        req = st.required if st is not None else None
+        bad = req is not None and not math.isnan(req) and c.result.value < req
+        cls = "" if req is None or math.isnan(req) else (' class="fail"' if bad else ' class="pass"')
+        at = ", ".join(f"{_esc(n)} = {x:.6g}" for n, x in c.result.point.items())
+        rows.append(
+            f'<tr><td class="l">{_esc(c.metric)}</td><td>{_esc(unit)}</td>'
+            f"<td>{_fmt(req, unit)}</td><td>{_fmt(c.nominal, unit)}</td>"
+            f"<td{cls}>{_fmt(c.result.value, unit)}</td><td>{_fmt(c.result.vertex_value, unit)}</td>"
+            f"<td>{_fmt(st.minimum if st is not None else None, unit)}</td>"
+            f"<td>{_esc(c.result.method)} ({c.result.evaluations} evaluations)</td>"
+            f'<td class="l"><details><summary>{len(c.result.point)} values</summary>{at}'
+            "</details></td></tr>"
+        )
+    rows.append("</table>")
+    return "\n".join(rows)
+
+
 def dispersion_section(results, *, worst: int = 5, charts: bool = True) -> ReportSection:
     """The report section of a dispersion run.
 
@@ -277,6 +312,7 @@ def dispersion_section(results, *, worst: int = 5, charts: bool = True) -> Repor
             parts.append(f'<p class="note">Unstable cases ({unstable.size}): {shown}</p>')
         parts.append(_stats_table(sd))
         parts.append("<h4>Worst cases</h4>" + _worst_table(sd, worst))
+        parts.append(_box_table(sd, getattr(results, "worst_cases", ())))
         if charts:
             cloud = nichols_cloud_figure(sd)
             hist = histogram_figure(sd)
