@@ -186,8 +186,39 @@ class FlightMargins(ToDict):
 
     @property
     def passed(self) -> bool:
-        """Every point analysed, stable and meeting every criterion."""
+        """Every point analysed, stable and meeting every criterion: the whole-flight verdict.
+
+        Interpolated points count as much as delivered slices: a margin that fails between
+        slices fails the flight."""
         return bool(self.points) and all(p.margins.passed for p in self.points)
+
+    @property
+    def failures(self) -> tuple[FlightPoint, ...]:
+        """Points that fail the whole-flight verdict (analysis failed, unstable, or a criterion
+        violated), in time order."""
+        return tuple(p for p in self.points if not p.margins.passed)
+
+    def failure_lines(self, n: int = 6) -> tuple[str, ...]:
+        """One line per failing (time, axis), at most ``n`` (then a count of the rest): the time,
+        whether interpolated, and the criteria it violates with value and requirement."""
+        out = []
+        for p in self.failures[:n]:
+            where = f"t = {p.t:g} s ({p.axis}, {'interpolated' if p.interpolated else 'slice'} {p.label})"
+            rep = p.margins.report
+            if rep is None:
+                why = f"analysis failed: {p.margins.error}"
+            elif not rep.stable:
+                why = "closed loop unstable"
+            else:
+                why = "; ".join(
+                    f"{v.name} {v.value:.4g} {v.unit} < {v.required:.4g}"
+                    for v in rep.verdicts
+                    if v.status == "fail"
+                ) or "criteria violated"
+            out.append(f"{where}: {why}")
+        if len(self.failures) > n:
+            out.append(f"… and {len(self.failures) - n} more failing points")
+        return tuple(out)
 
     def worst_by_criterion(self) -> tuple[WorstMargin, ...]:
         """Per criterion name (over all axes and times): the worst point, least relative
@@ -249,6 +280,16 @@ class FlightMargins(ToDict):
                 f"at t = {w.t:g} s ({w.axis}, {'interpolated' if w.interpolated else 'slice'} "
                 f"{w.label})"
             )
+        fails = self.failures
+        if not fails:
+            lines.append(f"  whole flight: every one of {len(self.points)} points meets every criterion")
+        else:
+            between = sorted({p.t for p in fails if p.interpolated})
+            lines.append(
+                f"  whole flight: FAILS at {len(fails)} of {len(self.points)} points"
+                + (f", {len(between)} of them between slices ({_times(between)} s)" if between else "")
+            )
+            lines += [f"    {x}" for x in self.failure_lines()]
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
@@ -259,6 +300,7 @@ class FlightMargins(ToDict):
             "axes": list(self.axes),
             "unmatched": self.unmatched,
             "passed": self.passed,
+            "failures": list(self.failure_lines(n=len(self.points))),
             "points": [
                 {
                     "t": p.t,

@@ -79,13 +79,16 @@ def flight_section(flight, *, criteria=None, seconds: float | None = None) -> Re
         ),  # fmt: skip
         ("events", ", ".join(f"{e.name} {e.t:.4g} s" for e in flight.events) or "—"),
         (
-            "status",
+            "whole-flight verdict",
             "every point meets every criterion"
             if flight.passed
-            else f"{sum(not p.margins.passed for p in flight.points)} of {len(flight.points)} "
-            "points violate a criterion",
+            else f"FAILS: {len(flight.failures)} of {len(flight.points)} points violate a "
+            "criterion (this verdict, slices and interpolated points alike, is the report's "
+            "exit code)",
         ),  # fmt: skip
     ]
+    for line in flight.failure_lines():
+        facts.append(("fails at", line))
     if w is not None:
         facts.append((
             "worst margin over the flight",

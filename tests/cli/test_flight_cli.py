@@ -67,3 +67,52 @@ def test_report_writes_the_flight_section_and_json(tmp_path, capsys):
     assert "Margins over the flight" in index
     doc = json.loads((out / "flight_margins.json").read_text(encoding="utf-8"))
     assert {p["kind"] for p in doc["points"]} >= {"slice", "grid", "event"}
+
+
+def _dip_between_slices(tmp_path: Path) -> Path:
+    """The quick start with requirements of 0 (every delivered slice passes, as the slices-only
+    run below shows) and one extra gain-schedule breakpoint at t = 20 s, between the slices at
+    1 and 35 s, where kp and kd drop to 5 % of their linear values: the rigid loop of this
+    aerodynamically unstable vehicle is unstable around 20 s and nowhere at the slices."""
+    import tomllib
+
+    import tomli_w
+
+    doc = tomllib.loads(QUICKSTART.read_text())
+    doc["criteria"] = {k: 0.0 for k in ("rigid_gain_margin_db", "aero_gain_margin_db",
+                                        "phase_margin_deg", "flex_gain_margin_db",
+                                        "flex_phase_margin_deg", "slosh_gain_margin_db",
+                                        "slosh_phase_margin_deg", "delay_margin_s",
+                                        "disk_margin_db")}  # fmt: skip
+    for s in doc["slices"]:
+        s["modes"]["file"] = str((QUICKSTART.parent / s["modes"]["file"]).resolve())
+    sched = doc["controller"]["schedule"]
+    assert sched["times"][:2] == [1.0, 35.0]
+    sched["times"] = [1.0, 20.0, *sched["times"][1:]]
+    for axis in ("pitch", "yaw"):
+        for g in ("kp", "kd"):
+            v = sched[axis][g]
+            sched[axis][g] = [v[0], 0.05 * (v[0] + (v[1] - v[0]) * 19.0 / 34.0), *v[1:]]
+    out = tmp_path / "dip.toml"
+    out.write_text(tomli_w.dumps(doc))
+    return out
+
+
+def test_a_failure_between_slices_fails_the_report_and_is_named_with_its_time(tmp_path, capsys):
+    vehicle = _dip_between_slices(tmp_path)
+    base = ["report", str(vehicle), "--axes", "pitch", "--format", "json", "-q"]
+    assert main([*base, "--out", str(tmp_path / "slices"), "--every", "0"]) == EXIT_OK
+    assert "all criteria met" in capsys.readouterr().out  # every delivered slice passes
+    code = main([*base, "--out", str(tmp_path / "flight"), "--every", "5"])
+    text = capsys.readouterr().out
+    assert code == EXIT_CRITERIA, text
+    assert "criteria violated over the flight at t = " in text
+    assert "20 s (interpolated)" in text and "whole flight: FAILS" in text
+    doc = json.loads((tmp_path / "flight" / "flight_margins.json").read_text(encoding="utf-8"))
+    assert doc["passed"] is False
+    failing = [p for p in doc["points"] if not p["passed"]]
+    assert failing and all(p["interpolated"] for p in failing)
+    assert 20.0 in {p["t"] for p in failing}
+    assert any(f.startswith("t = 20 s (pitch, interpolated") for f in doc["failures"])
+    slices = json.loads((tmp_path / "flight" / "margins.json").read_text(encoding="utf-8"))
+    assert slices["passed"] is True  # the slices alone would have passed

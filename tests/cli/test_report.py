@@ -99,14 +99,33 @@ def test_bad_vehicle_exits_2(tmp_path, capsys):
     assert "missing.toml" in capsys.readouterr().err
 
 
-def test_not_a_terminal_means_no_progress_bar(tmp_path):
-    """stderr is a pipe here: a multi-slice run prints no progress bar and nothing else."""
-    done = subprocess.run(
-        [sys.executable, "-m", "rocketlin", "report", str(QUICKSTART), "--out", str(tmp_path / "r"),
+@pytest.fixture(scope="module")
+def quickstart_main_job(tmp_path_factory):
+    """The README's main job, ``rocketlin report vehicles/quickstart.toml`` (default 5 s flight
+    grid), run once in a subprocess whose stderr is a pipe."""
+    out = tmp_path_factory.mktemp("main_job") / "r"
+    return subprocess.run(
+        [sys.executable, "-m", "rocketlin", "report", str(QUICKSTART), "--out", str(out),
          "--format", "json"], capture_output=True, text=True, check=False,
     )  # fmt: skip
-    assert done.returncode == EXIT_OK  # the committed quick-start vehicle meets its criteria
-    assert done.stderr == ""
+
+
+def test_not_a_terminal_means_no_progress_bar(quickstart_main_job):
+    """stderr is a pipe here: a multi-slice run prints no progress bar and nothing else."""
+    assert quickstart_main_job.returncode in (EXIT_OK, EXIT_CRITERIA)
+    assert quickstart_main_job.stderr == ""
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="depends on h19 (issue 19): the committed quick-start controller meets its criteria "
+    "at the 3 slices but not between them (bend1 gain-stabilised 0.51 dB at t = 55 s, "
+    "interpolated), and the report's exit code is the whole-flight verdict; remove this marker "
+    "when the redesigned controller lands",
+)
+def test_the_readme_main_job_meets_every_criterion_over_the_whole_flight(quickstart_main_job):
+    assert quickstart_main_job.returncode == EXIT_OK, quickstart_main_job.stdout
+    assert "all criteria met over the whole flight" in quickstart_main_job.stdout
 
 
 @pytest.mark.parametrize(

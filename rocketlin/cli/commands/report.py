@@ -6,10 +6,10 @@ closed-loop poles, model summary), report.pdf, margins.json and margins.csv. Unl
 0``, every loop is also analysed on a grid (default every 5 s; off when ``--slices`` picks
 slices) between the slices plus flight events: the "Margins over the flight" section charts the margins against flight time with the
 delivered slices marked and gives the worst margin of each criterion with its time
-(flight_margins.json holds the points). Exit code 0 when every loop at the delivered slices is
-stable and meets every criterion, 1 otherwise (also when a slice failed), 2 on bad input; the
-flight-wide result is printed and reported (``rocketlin margins --every`` makes it decide the
-exit code).
+(flight_margins.json holds the points). Exit code 0 when every loop is stable and meets every
+criterion over the whole flight — at the delivered slices and, unless ``--every 0``, at every
+grid point and event between them (a failure between slices fails the run and is printed with
+its time) — 1 otherwise (also when a slice failed), 2 on bad input.
 """
 
 from __future__ import annotations
@@ -123,8 +123,21 @@ def run(args: argparse.Namespace) -> int:
             sys.stdout.write(f"  {r.slice_name} {r.axis}: ERROR: {r.error}\n")
     if flight is not None:
         sys.stdout.write(flight.summary() + "\n")
-    sys.stdout.write("all criteria met\n" if files.passed else "criteria violated\n")
-    return EXIT_OK if files.passed else EXIT_CRITERIA
+    passed = files.passed and (flight is None or flight.passed)
+    if passed:
+        sys.stdout.write("all criteria met" + (" over the whole flight\n" if flight else "\n"))
+    elif files.passed:
+        where = {p.t: p.interpolated for p in flight.failures}
+        shown = [f"{t:g} s" + (" (interpolated)" if i else "") for t, i in sorted(where.items())]
+        sys.stdout.write(
+            "criteria violated over the flight at t = "
+            + ", ".join(shown[:8])
+            + (f", … ({len(shown)} times)" if len(shown) > 8 else "")
+            + "\n"
+        )
+    else:
+        sys.stdout.write("criteria violated\n")
+    return EXIT_OK if passed else EXIT_CRITERIA
 
 
 def _extra_sections(vehicle, args, results=()) -> tuple:
