@@ -8,6 +8,8 @@ Typical use::
     vehicle, spec = load_vehicle_with_dispersions("vehicles/heavy_launcher.toml")
     results = run_dispersions(vehicle, spec, cases=1000, slices="max-q", out="runs/hl")
     stats = results.get("max-q", "pitch").statistics()
+    # between the delivered slices: the one interpolation rule's slice, then dispersed
+    between = run_dispersions(vehicle, spec, cases=200, times=[55.0], out="runs/hl-55s")
 
 Specification schema: :mod:`rocketlin.dispersions.spec`; sampling:
 :mod:`rocketlin.dispersions.sampling`; what a case computes:
@@ -29,7 +31,7 @@ from .results import (
     SliceDispersion,
     WorstCase,
 )
-from .run import load_results, resolve_slices, run_dispersions
+from .run import dispersion_slices, load_results, resolve_slices, run_dispersions
 from .sampling import CaseDesign, case_design
 from .spec import (
     DispersionSpec,
@@ -80,6 +82,7 @@ __all__ = [
     "run_dispersions",
     "load_results",
     "resolve_slices",
+    "dispersion_slices",
     "DEFAULT_PERCENTILES",
     "WorstCase",
     "MarginStatistics",

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..analysis import frequency_grid, prepare_loop, stability_margins
 from ..analysis.vehicle import loop_modes
-from ..errors import RocketlinError
+from ..errors import ModelError, RocketlinError
 from ..loops import LoopOptions, tvc_loop
 from ..vehicle.model import TimeSlice, Vehicle
 from ._blas import single_blas_thread
@@ -97,24 +97,38 @@ class SliceTask:
     vehicle : Vehicle
         Nominal vehicle.
     slice_index : int
-        Index of the slice in ``vehicle.slices``.
+        Index of a delivered slice in ``vehicle.slices`` (−1 when ``slice`` is given).
     axis : {"pitch", "yaw"}
     spec : DispersionSpec
     loop_options : LoopOptions or None
     nichols : NicholsGrid
+    slice : TimeSlice or None
+        The nominal slice itself, for a time between the delivered slices (as
+        :meth:`rocketlin.vehicle.SliceInterpolator.at` gives it); None: ``slice_index``'s.
     """
 
     vehicle: Vehicle
-    slice_index: int
+    slice_index: int = -1
     axis: str
     spec: object
     loop_options: LoopOptions | None = None
     nichols: NicholsGrid = field(default_factory=NicholsGrid)
+    slice: TimeSlice | None = None
+
+    def __post_init__(self) -> None:
+        n = len(self.vehicle.slices)
+        if self.slice is None and not (
+            isinstance(self.slice_index, int) and -n <= self.slice_index < n
+        ):
+            raise ModelError(
+                f"SliceTask: vehicle {self.vehicle.name!r} has {n} slices; slice_index "
+                f"{self.slice_index!r} is none of them and no slice is given"
+            )
 
     @property
     def time_slice(self) -> TimeSlice:
         """The nominal slice."""
-        return self.vehicle.slices[self.slice_index]
+        return self.slice if self.slice is not None else self.vehicle.slices[self.slice_index]
 
 
 @dataclass(frozen=True)

@@ -187,6 +187,11 @@ class SliceDispersion:
     nominal : dict or None
         The record of the nominal vehicle (case −1).
     nichols : NicholsCloud or None
+    interpolated : bool
+        The nominal slice lies between delivered slices and was given by the one interpolation
+        rule (:mod:`rocketlin.vehicle.interpolation`).
+    notes : tuple of str
+        Flags of that interpolated slice (unmatched modes kept from the nearer delivery).
     """
 
     vehicle: str
@@ -208,8 +213,11 @@ class SliceDispersion:
     required: Mapping[str, float]
     nominal: Mapping | None = None
     nichols: NicholsCloud | None = field(default=None, compare=False)
+    interpolated: bool = False
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "notes", tuple(self.notes))
         object.__setattr__(self, "cases", frozen_array(self.cases, dtype=int))
         object.__setattr__(self, "draws", frozen_array(self.draws))
         object.__setattr__(self, "stable", frozen_array(self.stable, dtype=bool))
@@ -381,6 +389,8 @@ class SliceDispersion:
             "vehicle": self.vehicle,
             "slice": self.slice_name,
             "t": self.t,
+            "interpolated": self.interpolated,
+            "notes": list(self.notes),
             "axis": self.axis,
             "sampling": self.sampling,
             "seed": self.seed,
@@ -450,7 +460,7 @@ def slice_from_records(
     """Assemble a :class:`SliceDispersion` from case records (any order; case −1 is nominal).
 
     ``entry`` gives ``vehicle``, ``slice``, ``t``, ``axis``, ``sampling``, ``seed`` and
-    ``columns``. Metrics and verdicts missing from a record (failed cases, a mode that does not
+    ``columns`` (and, for a slice between deliveries, ``interpolated`` and ``notes``). Metrics and verdicts missing from a record (failed cases, a mode that does not
     exist in a case) are nan and False.
     """
     nominal = next((r for r in records if r["case"] == -1), None)
@@ -490,4 +500,6 @@ def slice_from_records(
         required=required,
         nominal=nominal,
         nichols=None if nichols is None else NicholsCloud(nichols),
+        interpolated=bool(entry.get("interpolated", False)),
+        notes=tuple(entry.get("notes", ())),
     )

@@ -4,6 +4,13 @@
 
 1. resolve the slices and axes and **validate the specification against the vehicle** at those
    slices (:meth:`~rocketlin.dispersions.spec.DispersionSpec.check`), before any case runs;
+   flight times between the delivered slices (``times=``) are dispersed at the slice that the
+   vehicle layer's one interpolation rule gives there
+   (:class:`~rocketlin.vehicle.interpolation.SliceInterpolator`: tracked modes, degenerate
+   pairs as subspaces, trajectory and mass data linear in time), so a dispersed case between
+   slices is the interpolated nominal slice with the case's draws applied — the same drawn
+   values, for ``random`` sampling, as at the delivered slices (one dispersed vehicle along the
+   flight);
 2. compute each slice's design (:func:`~rocketlin.dispersions.sampling.case_design`);
 3. open the output folder, if any, and skip the cases it already holds (resume);
 4. split the remaining cases of every (slice, axis) into batches and run them on the executor
@@ -22,6 +29,7 @@ import hashlib
 import math
 import pickle
 import time
+import warnings
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
@@ -30,7 +38,9 @@ import numpy as np
 from .. import __version__
 from ..errors import RocketlinError
 from ..loops import LoopOptions
+from ..vehicle.interpolation import SliceInterpolator, slice_interpolator
 from ..vehicle.model import TimeSlice, Vehicle
+from ..vehicle.tracking import ModeTrackingWarning
 from ._errors import DispersionSpecError, DispersionStoreError
 from ._portable import Portable, pack
 from .engine import NicholsGrid, SliceTask, run_batch
@@ -40,7 +50,13 @@ from .sampling import case_design
 from .spec import DispersionSpec, spec_from_dict
 from .store import RunStore, entry_key
 
-__all__ = ["run_dispersions", "load_results", "vehicle_fingerprint", "resolve_slices"]
+__all__ = [
+    "run_dispersions",
+    "load_results",
+    "vehicle_fingerprint",
+    "resolve_slices",
+    "dispersion_slices",
+]
 
 _AXES = ("pitch", "yaw")
 _MAX_BATCH = 50
@@ -76,6 +92,77 @@ def resolve_slices(
     return tuple(out)
 
 
+def dispersion_slices(
+    vehicle: Vehicle,
+    slices: Iterable[str | int | TimeSlice] | str | None = None,
+    times: Iterable[float] | None = None,
+    *,
+    interpolator: SliceInterpolator | None = None,
+) -> tuple[tuple[TimeSlice, int, tuple[str, ...]], ...]:
+    """The nominal slices a dispersion study runs at, in flight order.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    slices : label(s), index(es) or TimeSlice(s), optional
+        Delivered slices (:func:`resolve_slices`). Default: every slice when ``times`` is None,
+        none otherwise.
+    times : iterable of float, optional
+        Flight times, s. A time of a delivered slice is that slice; any other time inside the
+        slice span is the slice the one interpolation rule gives there
+        (:meth:`~rocketlin.vehicle.interpolation.SliceInterpolator.at`), named ``'t=<t>s'``.
+    interpolator : SliceInterpolator, optional
+        Interpolation with tracks made elsewhere (default: :func:`slice_interpolator` of
+        ``vehicle``, unmatched modes kept and flagged).
+
+    Returns
+    -------
+    tuple of (TimeSlice, int, tuple of str)
+        Per slice: the nominal slice, its index in ``vehicle.slices`` (−1 when interpolated)
+        and the interpolation's flags (unmatched modes kept from the nearer delivery).
+
+    Raises
+    ------
+    DispersionSpecError
+        An unknown slice, a time that is not a finite number, outside the slice span or across
+        a configuration change (staging), naming the time and the slices around it.
+    """
+    chosen = {}
+    if slices is not None or times is None:
+        for i in resolve_slices(vehicle, slices):
+            chosen[round(float(vehicle.slices[i].t), 9)] = (vehicle.slices[i], i, ())
+    if times is not None:
+        interp = interpolator
+        for t in times:
+            try:
+                t = float(t)
+            except (TypeError, ValueError):
+                t = float("nan")
+            if not np.isfinite(t):
+                raise DispersionSpecError(
+                    f"vehicle {vehicle.name!r}: dispersion times must be flight times in s; "
+                    f"got {t!r}"
+                )
+            hit = np.flatnonzero(np.abs(vehicle.times - t) <= 1e-9)
+            if hit.size:
+                i = int(hit[0])
+                chosen[round(float(vehicle.slices[i].t), 9)] = (vehicle.slices[i], i, ())
+                continue
+            if interp is None:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ModeTrackingWarning)  # flagged per slice
+                    interp = slice_interpolator(vehicle)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ModeTrackingWarning)
+                    ts = interp.at(t)
+                notes = interp.notes(t)
+            except RocketlinError as exc:
+                raise DispersionSpecError(f"dispersion time t = {t:g} s: {exc}") from None
+            chosen[round(t, 9)] = (ts, -1, tuple(notes))
+    return tuple(chosen[k] for k in sorted(chosen))
+
+
 def _identity_row(spec: DispersionSpec, columns) -> np.ndarray:
     return np.array(
         [1.0 if spec.parameters[c.parameter].apply == "scale" else 0.0 for c in columns]
@@ -88,6 +175,7 @@ def run_dispersions(
     *,
     cases: int | None = None,
     slices: Iterable[str | int | TimeSlice] | str | None = None,
+    times: Iterable[float] | None = None,
     axes: Sequence[str] = ("pitch",),
     executor: Executor | None = None,
     batch_size: int | None = None,
@@ -96,6 +184,7 @@ def run_dispersions(
     loop_options: LoopOptions | None = None,
     nichols: NicholsGrid | None = None,
     progress: Callable[[int, int], None] | None = None,
+    interpolator: SliceInterpolator | None = None,
 ) -> DispersionResults:
     """Margins of dispersed cases of a vehicle, slice by slice and axis by axis.
 
@@ -108,7 +197,11 @@ def run_dispersions(
     cases : int, optional
         Number of cases per (slice, axis) (default ``spec.cases``; corners: 2^k).
     slices : label(s), index(es) or TimeSlice(s), optional
-        Default: every slice.
+        Delivered slices. Default: every slice when ``times`` is None, none otherwise.
+    times : iterable of float, optional
+        Flight times (s) to disperse at, between or at the delivered slices: the nominal slice
+        there is the one interpolation rule's (:func:`dispersion_slices`), flagged in the
+        results when it kept an unmatched mode (``SliceDispersion.interpolated``, ``notes``).
     axes : sequence of {"pitch", "yaw"}
     executor : Executor, optional
         Default: :class:`ProcessExecutor` on all cores.
@@ -125,6 +218,8 @@ def run_dispersions(
         Grid of the stored open-loop responses (``NicholsGrid(enabled=False)`` stores none).
     progress : callable(done, total), optional
         Called after each finished batch with the cases done so far and the cases to do.
+    interpolator : SliceInterpolator, optional
+        Interpolation for ``times`` with tracks made elsewhere (default: made here).
 
     Returns
     -------
@@ -147,12 +242,12 @@ def run_dispersions(
         raise DispersionSpecError(f"cases must be an integer ≥ 1; got {cases!r}")
     if batch_size is not None and not (isinstance(batch_size, int) and batch_size >= 1):
         raise DispersionSpecError(f"batch_size must be an integer ≥ 1; got {batch_size!r}")
-    indices = resolve_slices(vehicle, slices)
-    spec.check(vehicle, [vehicle.slices[i] for i in indices])
+    chosen = dispersion_slices(vehicle, slices, times, interpolator=interpolator)
+    spec.check(vehicle, [ts for ts, _, _ in chosen])
     executor = executor or ProcessExecutor()
     nichols = nichols or NicholsGrid()
     n = spec.case_count(cases)
-    designs = {i: case_design(spec, vehicle, vehicle.slices[i], cases=n) for i in indices}
+    designs = [case_design(spec, vehicle, ts, cases=n) for ts, _, _ in chosen]
 
     store = (
         None if out is None else _open_store(out, vehicle, spec, n, loop_options, nichols, resume)
@@ -160,9 +255,7 @@ def run_dispersions(
 
     entries, payloads, batches, records, responses = {}, {}, [], {}, {}
     todo_total = 0
-    for i in indices:
-        ts = vehicle.slices[i]
-        design = designs[i]
+    for (ts, i, notes), design in zip(chosen, designs, strict=True):
         for axis in axes:
             key = entry_key(ts.name, axis)
             entries[key] = {
@@ -175,9 +268,11 @@ def run_dispersions(
                 "columns": list(design.column_names),
                 "file": f"{key}.jsonl",
             }
+            if i < 0:
+                entries[key].update(interpolated=True, notes=list(notes))
             task = SliceTask(
                 vehicle=vehicle, slice_index=i, axis=axis, spec=spec,
-                loop_options=loop_options, nichols=nichols,
+                loop_options=loop_options, nichols=nichols, slice=None if i >= 0 else ts,
             )  # fmt: skip
             done = {}
             if store is not None:

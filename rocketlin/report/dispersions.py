@@ -73,7 +73,8 @@ def _fmt(x, unit: str = "") -> str:
 
 
 def _title(sd) -> str:
-    return f"{sd.vehicle} · {sd.slice_name} (t = {sd.t:g} s) · {sd.axis}"
+    between = ", interpolated" if getattr(sd, "interpolated", False) else ""
+    return f"{sd.vehicle} · {sd.slice_name} (t = {sd.t:g} s{between}) · {sd.axis}"
 
 
 # --------------------------------------------------------------------- Nichols cloud
@@ -267,7 +268,12 @@ def dispersion_section(results, *, worst: int = 5, charts: bool = True) -> Repor
         unstable = sd.unstable_cases
         shown = ", ".join(f"#{c}" for c in unstable[:20]) + (" …" if unstable.size > 20 else "")
         banner = "pass" if sd.fraction_passed == 1.0 else "fail"
-        parts.append(f"<h3>{_esc(sd.slice_name)} (t = {sd.t:g} s) · {_esc(sd.axis)}</h3>")
+        between = ", interpolated between the delivered slices" if sd.interpolated else ""
+        parts.append(
+            f"<h3>{_esc(sd.slice_name)} (t = {sd.t:g} s{between}) · {_esc(sd.axis)}</h3>"
+        )
+        for note in sd.notes:
+            parts.append(f"<p>Flagged: {_esc(note)}</p>")
         parts.append(
             f'<div class="banner {banner}">{sd.n_cases} cases: {100 * sd.fraction_stable:.1f} % '
             f"stable, {100 * sd.fraction_passed:.1f} % meet every criterion, "

@@ -112,3 +112,23 @@ def test_progress_bar_on_a_terminal_and_quiet(tmp_path, monkeypatch, capsys):
     main([*args, "--quiet"])
     assert term.getvalue() == ""
     capsys.readouterr()
+
+
+def test_at_disperses_between_the_slices_and_marks_the_point(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["dispersions", str(QUICK), "--cases", "3", "--at", "50", "--serial", "--out",
+               str(out), "--no-nichols"])  # fmt: skip
+    captured = capsys.readouterr()
+    s = load_results(out).get("t=50s", "pitch")
+    assert rc == (EXIT_OK if s.fraction_passed == 1.0 else EXIT_CRITERIA)
+    assert s.interpolated and s.t == 50.0 and s.n_cases == 3
+    assert "t=50s (t = 50 s, interpolated between slices, pitch): 3 cases" in captured.out
+    assert [x.slice_name for x in load_results(out).slices] == ["t=50s"]
+
+
+@pytest.mark.parametrize(("at", "message"), [("soon", "--at: flight times in s"),
+                                             ("99", "outside the slices")])  # fmt: skip
+def test_at_a_bad_time_exits_2(tmp_path, capsys, at, message):
+    rc = main(["dispersions", str(QUICK), "--cases", "2", "--at", at, "--serial", "--out",
+               str(tmp_path / "run")])  # fmt: skip
+    assert rc == EXIT_BAD_INPUT and message in capsys.readouterr().err

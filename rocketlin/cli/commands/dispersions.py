@@ -44,6 +44,10 @@ def register(sub) -> None:
     )
     p.add_argument("--slices", "--slice", dest="slices", nargs="+", action="extend", metavar="SLICE",
                    help="slice labels (comma or space separated; default: every slice)")  # fmt: skip
+    p.add_argument("--at", dest="times", nargs="+", action="extend", metavar="T",
+                   help="flight times in s between (or at) the slices, dispersed at the slice the "
+                        "one interpolation rule gives there (comma or space separated; with "
+                        "--slices both, else only these)")  # fmt: skip
     p.add_argument("--axes", "--axis", dest="axes", nargs="+", action="extend", metavar="AXIS",
                    help="loop axes: pitch, yaw (comma or space separated; default: pitch)")  # fmt: skip
     p.add_argument("--spec", default=None, help="dispersion specification file")
@@ -88,8 +92,9 @@ def _fmt(x: float) -> str:
 
 def _print_summary(results, out) -> None:
     for s in results.slices:
+        between = ", interpolated between slices" if s.interpolated else ""
         out.write(
-            f"\n{s.slice_name} (t = {s.t:g} s, {s.axis}): {s.n_cases} cases, "
+            f"\n{s.slice_name} (t = {s.t:g} s{between}, {s.axis}): {s.n_cases} cases, "
             f"{100 * s.fraction_stable:.1f} % stable, {100 * s.fraction_passed:.1f} % meet every "
             f"criterion, {s.failed_cases.size} failed\n"
         )
@@ -105,6 +110,8 @@ def _print_summary(results, out) -> None:
                 f"{_fmt(st.percentiles.get(5.0)):>8} {_fmt(st.percentiles.get(50.0)):>8} "
                 f"{meet:>7}  {worst}\n"
             )
+        for note in s.notes:
+            out.write(f"  flagged: {note}\n")
         if s.unstable_cases.size:
             shown = ", ".join(f"#{c}" for c in s.unstable_cases[:10])
             more = f" … ({s.unstable_cases.size} in all)" if s.unstable_cases.size > 10 else ""
@@ -135,6 +142,15 @@ def run(args: argparse.Namespace) -> int:
 
         raise SelectionError(f"--axes: pitch and/or yaw expected; got {' '.join(args.axes)!r}")
     slices = [t.strip() for x in (args.slices or []) for t in x.split(",") if t.strip()] or None
+    times = None
+    if args.times:
+        raw = [t.strip() for x in args.times for t in x.split(",") if t.strip()]
+        try:
+            times = [float(t[:-1] if t.endswith("s") else t) for t in raw]
+        except ValueError:
+            from ...errors import SelectionError
+
+            raise SelectionError(f"--at: flight times in s expected; got {' '.join(raw)!r}") from None
     if args.cases is not None and args.cases < 1:
         raise RocketlinError(f"--cases must be ≥ 1; got {args.cases}")
     out_dir = args.out or f"dispersions-{vehicle.name}"
@@ -156,6 +172,7 @@ def run(args: argparse.Namespace) -> int:
             spec,
             cases=args.cases,
             slices=slices,
+            times=times,
             axes=axes,
             executor=_executor(args),
             batch_size=args.batch_size,
