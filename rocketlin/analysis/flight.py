@@ -210,11 +210,12 @@ class FlightMargins(ToDict):
             elif not rep.stable:
                 why = "closed loop unstable"
             else:
+                bad = [v for v in rep.verdicts if v.status == "fail"]
                 why = "; ".join(
-                    f"{v.name} {v.value:.4g} {v.unit} < {v.required:.4g}"
-                    for v in rep.verdicts
-                    if v.status == "fail"
+                    f"{v.name} {v.value:.4g} {v.unit} < {v.required:.4g}" for v in bad[:3]
                 ) or "criteria violated"
+                if len(bad) > 3:
+                    why += f"; and {len(bad) - 3} more criteria"
             out.append(f"{where}: {why}")
         if len(self.failures) > n:
             out.append(f"… and {len(self.failures) - n} more failing points")

@@ -18,8 +18,8 @@ from rocketlin.frames import Frame
 from rocketlin.vehicle import load_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
-HEAVY_TRUTH = (30.0, 66.0, 77.0, 110.0, 300.0)
-QUICK_TRUTH = (18.0, 50.0, 55.0)
+HEAVY_TRUTH = (15.0, 30.0, 64.0, 66.0, 77.0, 80.5, 110.0, 125.0, 300.0)
+QUICK_TRUTH = (10.0, 18.0, 50.0, 55.0, 60.0)
 
 
 def _module(name: str):

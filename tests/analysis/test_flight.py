@@ -17,6 +17,17 @@ the propellant load has an error growing with the square of the spacing):
 - stage 2 of the heavy launcher (300 s between 155 s and 450 s, 7 shared stations): the first
   two bending pairs 0.5 % [0.3 %]; higher modes are far off [29 %] and partly unmatched —
   the slices there are flagged.
+
+The times above sit near the middle of their intervals (w ≈ 0.5). Away from the middle
+(w = 0.22…0.83: heavy 15, 64, 80.5, 125 s; quick start 10, 60 s) the widely spaced tolerances
+hold unchanged [heavy 15 s: 7.4 %, rigid GM 0.24 dB, PM 0.38°; 125 s: 3.8 %, 0.01 dB, 1.1°;
+quick start 10 s: 6.7 %, 0.41 dB, 0.89°, delay 8 %; 60 s: 4.2 %, 0.81 dB, 0.33°, delay 9 %].
+Between the closely spaced heavy deliveries the error is *larger* off the middle than at it
+(bend4 runs 136.4 → 144.7 rad/s over 70.5 → 83.5 s but is already 141.5 at 80.5 s: the FEM
+frequency is not a parabola in time there), so those points have their own stated tolerances
+(64 s, w = 0.24; 80.5 s, w = 0.77): the first three bending pairs 0.5 % [0.16 %], every mode
+1.5 % [0.95 %]; rigid GM 0.3 dB [0.18], rigid PM 0.5° [0.27°], aero GM 0.5 dB [0.29]; slosh
+and the first three pairs' margins 0.5 dB / 2.5° [0.33 dB / 2.1°].
 """
 
 from __future__ import annotations
@@ -54,7 +65,7 @@ def _verdicts(vehicle, ts):
 
 
 def _compare(vehicle, truth, t, *, freq, rigid_gm, rigid_pm, aero_gm=None, delay=None,
-             modes=None):  # fmt: skip
+             modes=None, mode_tol=(0.3, 1.0)):  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         s = slice_interpolator(vehicle).at(t)
@@ -72,7 +83,7 @@ def _compare(vehicle, truth, t, *, freq, rigid_gm, rigid_pm, aero_gm=None, delay
     if delay is not None:
         assert got["delay_margin"] == pytest.approx(want["delay_margin"], rel=delay)
     for name in modes or ():
-        tol = 1.0 if name.endswith("phase_stabilised") else 0.3
+        tol = mode_tol[1] if name.endswith("phase_stabilised") else mode_tol[0]
         # nan on both sides: a mode the classification judges n/a in both slices
         assert got[name] == pytest.approx(want[name], abs=tol, nan_ok=True), name
     return s
@@ -89,11 +100,25 @@ def test_heavy_closely_spaced_deliveries_interpolate_to_the_fem(heavy_truth, t):
 
 
 @QUIET
-@pytest.mark.parametrize("t", [30.0, 110.0])
+@pytest.mark.parametrize("t", [64.0, 80.5])
+def test_heavy_closely_spaced_deliveries_away_from_the_middle(heavy_truth, t):
+    """Interpolation weights 0.24 and 0.77 (module docstring for the stated tolerances)."""
+    v, truth = heavy_truth
+    low = [n for n in _verdicts(v, truth[t])[1]
+           if n.startswith(("slosh.lox", "slosh.fuel", "bend1.", "bend2.", "bend3."))]  # fmt: skip
+    assert len(low) >= 6
+    s = _compare(v, truth, t, freq=0.015, rigid_gm=0.3, rigid_pm=0.5, aero_gm=0.5, modes=low,
+                 mode_tol=(0.5, 2.5))  # fmt: skip
+    np.testing.assert_allclose(np.sort(s.modes.frequencies)[:6],
+                               np.sort(truth[t].modes.frequencies)[:6], rtol=0.005)  # fmt: skip
+
+
+@QUIET
+@pytest.mark.parametrize("t", [15.0, 30.0, 110.0, 125.0])
 def test_heavy_widely_spaced_deliveries_within_their_stated_tolerance(heavy_truth, t):
     v, truth = heavy_truth
     s = _compare(v, truth, t, freq=0.10, rigid_gm=1.0, rigid_pm=2.0)
-    if t == 30.0:  # the liftoff → transonic pair with no match: kept and flagged
+    if t in (15.0, 30.0):  # the liftoff → transonic pair with no match: kept and flagged
         assert "FLAGGED" in s.modes.source
 
 
@@ -107,7 +132,7 @@ def test_heavy_stage2_low_modes_and_flags(heavy_truth):
     assert interp.notes(300.0) and s.modes.count == ts.modes.count
 
 
-@pytest.mark.parametrize("t", [18.0, 50.0, 55.0])
+@pytest.mark.parametrize("t", [10.0, 18.0, 50.0, 55.0, 60.0])
 def test_quickstart_interpolates_to_the_fem_within_its_tolerance(quick_truth, t):
     v, truth = quick_truth
     _compare(v, truth, t, freq=0.08, rigid_gm=1.5, rigid_pm=1.5, delay=0.15)

@@ -59,32 +59,45 @@ def _loop_response(v, s, axis="pitch"):
     return prepare_loop(loop.system).response(OMEGA)
 
 
+WEIGHTS = (0.15, 0.6, 0.9)  # interpolation weights checked (not only the middle)
+
+
 @pytest.mark.parametrize("k_rot", [0, 1])
 def test_rotated_degenerate_pairs_give_the_same_interpolated_slice_and_loop(quick, k_rot):
-    """Slice ``k_rot`` delivered with its pairs turned by 0°…90°: frequencies, the pitch and yaw
-    loops' L(jω) and the rigid margins between slices 0 and 1 are those of the plain delivery."""
-    t = 0.4 * quick.slices[0].t + 0.6 * quick.slices[1].t
+    """Slice ``k_rot`` delivered with its pairs turned by 0°…90°: frequencies and the pitch and
+    yaw loops' L(jω) at weights 0.15, 0.6 and 0.9 between slices 0 and 1, and the margins at
+    0.6, are those of the plain delivery."""
+    times = [(1 - w) * quick.slices[0].t + w * quick.slices[1].t for w in WEIGHTS]
+    t = times[1]
     with warnings.catch_warnings():
         warnings.simplefilter("error", ModeTrackingWarning)  # no poor or ambiguous match
-        ref = slice_interpolator(quick).at(t)
+        plain = slice_interpolator(quick)
+        refs = {tt: plain.at(tt) for tt in times}
+    ref = refs[t]
     assert ref.modes.count == 4
-    ref_l = {ax: _loop_response(quick, ref, ax) for ax in ("pitch", "yaw")}
+    ref_l = {(tt, ax): _loop_response(quick, refs[tt], ax) for tt in times for ax in ("pitch", "yaw")}
     ref_m = slice_margins(quick, ref, axis="pitch").report
     for angle in ANGLES:
         v = _with_rotated_slice(quick, k_rot, angle)
         with warnings.catch_warnings():
             warnings.simplefilter("error", ModeTrackingWarning)
             interp = slice_interpolator(v)
-            s = interp.at(t)
-        assert interp.notes(t) == ()
-        assert s.modes.count == 4, angle
-        np.testing.assert_allclose(
-            np.sort(s.modes.frequencies), np.sort(ref.modes.frequencies), rtol=1e-12
-        )
-        for ax in ("pitch", "yaw"):
+            got = {tt: interp.at(tt) for tt in times}
+        s = got[t]
+        for tt in times:
+            assert interp.notes(tt) == ()
+            assert got[tt].modes.count == 4, angle
             np.testing.assert_allclose(
-                _loop_response(v, s, ax), ref_l[ax], rtol=1e-9, atol=1e-12 * np.abs(ref_l[ax]).max()
+                np.sort(got[tt].modes.frequencies), np.sort(refs[tt].modes.frequencies), rtol=1e-12
             )
+            for ax in ("pitch", "yaw"):
+                # rtol 1e-8: measured 5e-9 (rotated liftoff slice, any weight; 4e-13 with the
+                # max-q slice rotated) — round-off through the rotated basis; a basis that is
+                # not aligned (Procrustes replaced by I) is off by O(1)
+                want = ref_l[(tt, ax)]
+                np.testing.assert_allclose(
+                    _loop_response(v, got[tt], ax), want, rtol=1e-8, atol=1e-12 * np.abs(want).max()
+                )
         rep = slice_margins(v, s, axis="pitch").report
         assert rep.stable == ref_m.stable
         np.testing.assert_allclose(rep.delay_margin, ref_m.delay_margin, rtol=1e-7)
@@ -160,9 +173,10 @@ def test_an_unmatched_mode_is_kept_from_the_nearer_slice_and_flagged(quick):
 
 def test_rank_labelled_crossing_design_and_vehicle_agree_on_the_true_slice(quick):
     """Two modes swap frequency order between slices, both deliveries label by rank (mode1,
-    mode2 — what a punch file gives). Truth at the mid-time: the mode going 20 → 40 rad/s is at
-    30, the one going 30 → 25 at 27.5; the design mid-points and the vehicle interpolation must
-    give that same slice."""
+    mode2 — what a punch file gives). Truth at weight w: the mode going 20 → 40 rad/s is at
+    20 + 20w (30 at the mid-time), the one going 30 → 25 at 30 − 5w (27.5), each with its own
+    damping and shape; the design mid-points and the vehicle interpolation must give that same
+    slice at every weight, through the crossing (w = 0.4) included."""
     s0, s1 = quick.slices[0], quick.slices[1]
     body = FEMBody(includes_slosh=False, includes_engines=False)
     stations = s0.modes.stations
@@ -175,18 +189,23 @@ def test_rank_labelled_crossing_design_and_vehicle_agree_on_the_true_slice(quick
                  np.stack([-shapes[:, :, 1], shapes[:, :, 0]], axis=2), ("mode1", "mode2"),
                  body)  # fmt: skip
     v = replace(quick, slices=(replace(s0, modes=m0), replace(s1, modes=m1)))
-    mid = 0.5 * (s0.t + s1.t)
-    a = interpolate_slice(v, mid)
-    b = design_interpolate_slice(v, mid)
-    for s in (a, b):
-        got = np.array(sorted(zip(s.modes.frequencies, s.modes.damping, strict=True)))
-        np.testing.assert_allclose(got, [[27.5, 0.02], [30.0, 0.01]], rtol=1e-12)
-        k = int(np.argmin(np.abs(s.modes.frequencies - 27.5)))
-        np.testing.assert_allclose(np.abs(s.modes.shapes[:, :, k]), np.abs(shapes[:, :, 1]),
-                                   atol=1e-15)  # fmt: skip
-    np.testing.assert_array_equal(a.modes.frequencies, b.modes.frequencies)
-    np.testing.assert_array_equal(a.modes.shapes, b.modes.shapes)
-    np.testing.assert_allclose(_loop_response(v, a), _loop_response(v, b), rtol=1e-12)
+    # w = 0.4 is the crossing itself (both at 28 rad/s); 0.1 and 0.25 before it, 0.5 … 0.9 after
+    for w in (0.1, 0.25, 0.4, 0.5, 0.75, 0.9):
+        t = (1 - w) * s0.t + w * s1.t
+        a = interpolate_slice(v, t)
+        b = design_interpolate_slice(v, t)
+        up, down = 20.0 + 20.0 * w, 30.0 - 5.0 * w  # the true tracks: 20 → 40 and 30 → 25 rad/s
+        for s in (a, b):
+            for omega, zeta, shape in ((up, 0.01, shapes[:, :, 0]), (down, 0.02, shapes[:, :, 1])):
+                # the mode with this track's damping is the track (frequencies may coincide)
+                k = int(np.argmin(np.abs(s.modes.damping - zeta)))
+                assert s.modes.frequencies[k] == pytest.approx(omega, rel=1e-12), (w, omega)
+                assert s.modes.damping[k] == pytest.approx(zeta, rel=1e-12)
+                np.testing.assert_allclose(np.abs(s.modes.shapes[:, :, k]), np.abs(shape),
+                                           atol=1e-15)  # fmt: skip
+        np.testing.assert_array_equal(a.modes.frequencies, b.modes.frequencies)
+        np.testing.assert_array_equal(a.modes.shapes, b.modes.shapes)
+        np.testing.assert_allclose(_loop_response(v, a), _loop_response(v, b), rtol=1e-12)
 
 
 def test_design_layer_reports_configuration_changes_as_model_errors(quick):
