@@ -116,14 +116,11 @@ def test_not_a_terminal_means_no_progress_bar(quickstart_main_job):
     assert quickstart_main_job.stderr == ""
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="depends on h19 (issue 19): the committed quick-start controller meets its criteria "
-    "at the 3 slices but not between them (bend1 gain-stabilised 0.51 dB at t = 55 s, "
-    "interpolated), and the report's exit code is the whole-flight verdict; remove this marker "
-    "when the redesigned controller lands",
-)
 def test_the_readme_main_job_meets_every_criterion_over_the_whole_flight(quickstart_main_job):
+    """The exit code is the whole-flight verdict (slices and every interpolated grid point and
+    event): the committed quick-start controller must meet every criterion between the slices
+    too (measured: worst margin rigid GM 6.11 dB against 6 dB at max-q; issue 19 owns the
+    controller)."""
     assert quickstart_main_job.returncode == EXIT_OK, quickstart_main_job.stdout
     assert "all criteria met over the whole flight" in quickstart_main_job.stdout
 
