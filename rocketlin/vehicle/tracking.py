@@ -357,7 +357,11 @@ class ModeTracks:
     times : ndarray, shape (n_deliveries,)
         Delivery times, s.
     labels : tuple of str, length n_tracks
-        Track names (the label of the track's first mode; unique within a segment).
+        Track names, unique within a segment: the label its modes carry in most of the
+        deliveries along it (ties: the earliest), tracks carried by more deliveries choosing
+        first; a track whose labels are all taken gets its first label with a ``~n`` suffix.
+        So a mode that every delivery of an interval calls ``bend7`` is ``bend7`` between
+        them, even when a poorly matched earlier delivery called it otherwise.
     index : ndarray of int, shape (n_deliveries, n_tracks)
         Mode index of the track in each delivery, −1 where the track is absent.
     sign : ndarray, shape (n_deliveries, n_tracks)
@@ -647,7 +651,7 @@ def track_modes(
             freq[k, t_i] = dels[k].frequencies[j]
     return ModeTracks(
         times=times,
-        labels=tuple(label for label, _ in tracks),
+        labels=_track_names(tracks, dels, segments),
         index=index,
         sign=sign,
         frequencies=freq,
@@ -731,6 +735,30 @@ def _point_key(p: Hashable) -> Hashable:
 
 def _break_between(breaks: tuple[float, ...], t0: float, t1: float) -> bool:
     return any(t0 < b <= t1 for b in breaks)
+
+
+def _track_names(tracks, dels, segments) -> tuple[str, ...]:
+    """Names of the tracks (ModeTracks.labels): per segment, the most common delivery label
+    along each track, tracks with the most deliveries first (see ModeTracks)."""
+    names: list[str | None] = [None] * len(tracks)
+    for lo, hi in segments:
+        members = [t for t, (_l, hits) in enumerate(tracks) if lo <= min(hits) <= hi]
+        votes = {}
+        for t in members:
+            count: dict[str, int] = {}
+            for k in sorted(tracks[t][1]):
+                lab = dels[k].labels[tracks[t][1][k][0]]
+                count[lab] = count.get(lab, 0) + 1
+            # most deliveries first; ties keep the earliest label (dicts keep insertion order)
+            votes[t] = sorted(count.items(), key=lambda kv: -kv[1])
+        taken: set[str] = set()
+        order = sorted(members, key=lambda t: (-votes[t][0][1], min(tracks[t][1]), t))
+        for t in order:
+            free = [lab for lab, _n in votes[t] if lab not in taken]
+            name = free[0] if free else _unique(votes[t][0][0], taken)
+            taken.add(name)
+            names[t] = name
+    return tuple(str(n) for n in names)
 
 
 def _unique(label: str, taken: set[str]) -> str:

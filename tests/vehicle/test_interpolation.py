@@ -195,3 +195,29 @@ def test_event_and_grid_slices_are_labelled_and_inside_the_span():
     np.testing.assert_allclose([s.t for s in grid], 1.0 + 8.0 * np.arange(9))
     with pytest.raises(VehicleDataError, match="step must be a positive"):
         grid_slices(interp, step=0.0)
+
+
+def test_a_mode_every_delivery_of_an_interval_names_alike_keeps_that_name_between_them():
+    """The heavy launcher's liftoff→transonic pair matches poorly (liftoff's 259 rad/s mode
+    continues as transonic's bend7 at 354 rad/s, liftoff's bend7 is unmatched). From transonic
+    to pre-staging every delivery calls the 261 rad/s mode bend6 and the 354…398 one bend7:
+    the interpolated slices there must use those names, each mode between its neighbours'
+    frequencies of the same name (tracks named after the first delivery would call them
+    bend6~2 and bend6)."""
+    from rocketlin.vehicle.tracking import ModeTrackingWarning
+
+    v = load_vehicle(Path(__file__).resolve().parents[2] / "vehicles" / "heavy_launcher.toml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModeTrackingWarning)
+        interp = slice_interpolator(v)
+    for t in (66.0, 77.0, 100.0, 130.0):
+        k, k1 = interp.segment(t)
+        a, b = v.slices[k], v.slices[k1]
+        assert a.modes.labels == b.modes.labels  # both neighbours name their modes alike
+        s = interp.at(t)
+        assert set(s.modes.labels) == set(a.modes.labels), t
+        for lab, omega in zip(s.modes.labels, s.modes.frequencies, strict=True):
+            lo, hi = sorted((a.modes.frequencies[a.modes.labels.index(lab)],
+                             b.modes.frequencies[b.modes.labels.index(lab)]))  # fmt: skip
+            assert lo * (1 - 1e-12) <= omega <= hi * (1 + 1e-12), (t, lab)
+        assert interp.at(a.t).modes.labels == a.modes.labels  # the delivery itself, too
