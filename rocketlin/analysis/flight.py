@@ -211,9 +211,12 @@ class FlightMargins(ToDict):
                 why = "closed loop unstable"
             else:
                 bad = [v for v in rep.verdicts if v.status == "fail"]
-                why = "; ".join(
-                    f"{v.name} {v.value:.4g} {v.unit} < {v.required:.4g}" for v in bad[:3]
-                ) or "criteria violated"
+                why = (
+                    "; ".join(
+                        f"{v.name} {v.value:.4g} {v.unit} < {v.required:.4g}" for v in bad[:3]
+                    )
+                    or "criteria violated"
+                )
                 if len(bad) > 3:
                     why += f"; and {len(bad) - 3} more criteria"
             out.append(f"{where}: {why}")
@@ -283,12 +286,18 @@ class FlightMargins(ToDict):
             )
         fails = self.failures
         if not fails:
-            lines.append(f"  whole flight: every one of {len(self.points)} points meets every criterion")
+            lines.append(
+                f"  whole flight: every one of {len(self.points)} points meets every criterion"
+            )
         else:
             between = sorted({p.t for p in fails if p.interpolated})
             lines.append(
                 f"  whole flight: FAILS at {len(fails)} of {len(self.points)} points"
-                + (f", {len(between)} of them between slices ({_times(between)} s)" if between else "")
+                + (
+                    f", {len(between)} of them between slices ({_times(between)} s)"
+                    if between
+                    else ""
+                )
             )
             lines += [f"    {x}" for x in self.failure_lines()]
         return "\n".join(lines)

@@ -269,9 +269,7 @@ def dispersion_section(results, *, worst: int = 5, charts: bool = True) -> Repor
         shown = ", ".join(f"#{c}" for c in unstable[:20]) + (" …" if unstable.size > 20 else "")
         banner = "pass" if sd.fraction_passed == 1.0 else "fail"
         between = ", interpolated between the delivered slices" if sd.interpolated else ""
-        parts.append(
-            f"<h3>{_esc(sd.slice_name)} (t = {sd.t:g} s{between}) · {_esc(sd.axis)}</h3>"
-        )
+        parts.append(f"<h3>{_esc(sd.slice_name)} (t = {sd.t:g} s{between}) · {_esc(sd.axis)}</h3>")
         for note in sd.notes:
             parts.append(f"<p>Flagged: {_esc(note)}</p>")
         parts.append(

@@ -144,7 +144,12 @@ def _fmt(value, scale, unit) -> str:
 def _injection_table(margins: Sequence) -> str:
     rows = []
     for m in margins:
-        cells = [esc(m.slice_name), f"{m.t:g}"]
+        run = f"{m.duration:.4g} s"
+        short = getattr(m, "duration_sufficient", True) is False
+        cells = [esc(m.slice_name), f"{m.t:g}",
+                 f'<td class="{"fail" if short else "pass"}">{run}'
+                 + (f" (too short: the loop needs {m.required_duration:.4g} s)" if short else "")
+                 + "</td>"]  # fmt: skip
         for b in m.brackets:
             scale, unit = (1000.0, "ms") if b.kind == "delay" else (1.0, "dB")
             rng = f"[{scale * b.stable:.3g}, {scale * b.diverged:.3g}] {unit}"
@@ -154,7 +159,7 @@ def _injection_table(margins: Sequence) -> str:
             "<tr>" + "".join(c if c.startswith("<td") else f"<td>{c}</td>" for c in cells) + "</tr>"
         )
     head = (
-        "<tr><th>slice</th><th>t [s]</th><th>gain increase</th><th>gain reduction</th>"
+        "<tr><th>slice</th><th>t [s]</th><th>run</th><th>gain increase</th><th>gain reduction</th>"
         "<th>delay</th></tr>"
     )
     return f"<table>{head}{''.join(rows)}</table>"

@@ -28,7 +28,9 @@ def _metrics(report) -> dict[str, float]:
     c = report.classified
     out = {
         "rigid_phase_margin_deg": c.rigid_phase_margin_deg,
-        "rigid_gain_margin_db": np.inf if c.rigid_gain_margin_db is None else c.rigid_gain_margin_db,
+        "rigid_gain_margin_db": np.inf
+        if c.rigid_gain_margin_db is None
+        else c.rigid_gain_margin_db,
         "aero_gain_margin_db": np.inf if c.aero_gain_margin_db is None else c.aero_gain_margin_db,
         "delay_margin_s": report.delay_margin,
     }

@@ -6,11 +6,14 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from rocketlin.report import ReportSection
 from rocketlin.report.simulation import simulation_section, write_simulation
 from rocketlin.simulation import (
     Gust,
     InjectionOptions,
+    InjectionWarning,
     SimulationOptions,
     WindProfile,
     injection_margins,
@@ -24,14 +27,16 @@ def test_section_and_files(tmp_path):
     v = scheduled_quickstart()
     wind = WindProfile(gusts=(Gust(start=34.0, duration=2.0, amplitude=9.0),))
     res = simulate(v, t_start=33.0, t_end=38.0, wind=wind, options=SimulationOptions(loop=RIGID))
-    inj = injection_margins(
-        v,
-        v.slices[1],
-        options=InjectionOptions(
-            loop=RIGID, dt=2e-3, duration=30.0, gain_step_db=3.0, delay_step=0.05, refine=1
-        ),
-    )
+    with pytest.warns(InjectionWarning, match="30 s run is shorter than"):  # kept short: speed
+        inj = injection_margins(
+            v,
+            v.slices[1],
+            options=InjectionOptions(
+                loop=RIGID, dt=2e-3, duration=30.0, gain_step_db=3.0, delay_step=0.05, refine=1
+            ),
+        )
     section = simulation_section(res, injection=[inj])
+    assert f"too short: the loop needs {inj.required_duration:.4g} s" in section.html
     assert isinstance(section, ReportSection)
     assert section.title.startswith("Time-domain simulation")
     assert section.html.count("<img") == 2 and "max-q" in section.html

@@ -75,7 +75,9 @@ def test_rotated_degenerate_pairs_give_the_same_interpolated_slice_and_loop(quic
         refs = {tt: plain.at(tt) for tt in times}
     ref = refs[t]
     assert ref.modes.count == 4
-    ref_l = {(tt, ax): _loop_response(quick, refs[tt], ax) for tt in times for ax in ("pitch", "yaw")}
+    ref_l = {
+        (tt, ax): _loop_response(quick, refs[tt], ax) for tt in times for ax in ("pitch", "yaw")
+    }
     ref_m = slice_margins(quick, ref, axis="pitch").report
     for angle in ANGLES:
         v = _with_rotated_slice(quick, k_rot, angle)

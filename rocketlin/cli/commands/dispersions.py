@@ -150,7 +150,9 @@ def run(args: argparse.Namespace) -> int:
         except ValueError:
             from ...errors import SelectionError
 
-            raise SelectionError(f"--at: flight times in s expected; got {' '.join(raw)!r}") from None
+            raise SelectionError(
+                f"--at: flight times in s expected; got {' '.join(raw)!r}"
+            ) from None
     if args.cases is not None and args.cases < 1:
         raise RocketlinError(f"--cases must be ≥ 1; got {args.cases}")
     out_dir = args.out or f"dispersions-{vehicle.name}"
