@@ -50,6 +50,10 @@ def register(sub) -> None:
     )
     p.add_argument("--slices", "--slice", dest="slices", nargs="+", action="extend", metavar="SLICE",
                    help="slice labels (comma or space separated; default: every slice)")  # fmt: skip
+    p.add_argument("--at", dest="times", nargs="+", action="extend", metavar="T",
+                   help="flight times in s between (or at) the slices, dispersed at the slice the "
+                        "one interpolation rule gives there (comma or space separated; with "
+                        "--slices both, else only these)")  # fmt: skip
     p.add_argument("--axes", "--axis", dest="axes", nargs="+", action="extend", metavar="AXIS",
                    help="loop axes: pitch, yaw (comma or space separated; default: pitch)")  # fmt: skip
     p.add_argument("--spec", default=None, help="dispersion specification file")
@@ -71,8 +75,13 @@ def register(sub) -> None:
                    help="also search the worst METRIC over the dispersion box at every slice and"
                         " axis (e.g. rigid_phase_margin_deg, disk_gain_margin_db,"
                         " bend1.pitch.gain_margin_db; comma or space separated)")  # fmt: skip
-    p.add_argument("--worst-case-starts", type=int, default=16, metavar="N",
-                   help="start points of the several-parameter worst-case search (default 16)")
+    p.add_argument(
+        "--worst-case-starts",
+        type=int,
+        default=16,
+        metavar="N",
+        help="start points of the several-parameter worst-case search (default 16)",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -100,8 +109,9 @@ def _fmt(x: float) -> str:
 
 def _print_summary(results, out) -> None:
     for s in results.slices:
+        between = ", interpolated between slices" if s.interpolated else ""
         out.write(
-            f"\n{s.slice_name} (t = {s.t:g} s, {s.axis}): {s.n_cases} cases, "
+            f"\n{s.slice_name} (t = {s.t:g} s{between}, {s.axis}): {s.n_cases} cases, "
             f"{100 * s.fraction_stable:.1f} % stable, {100 * s.fraction_passed:.1f} % meet every "
             f"criterion, {s.failed_cases.size} failed\n"
         )
@@ -117,6 +127,8 @@ def _print_summary(results, out) -> None:
                 f"{_fmt(st.percentiles.get(5.0)):>8} {_fmt(st.percentiles.get(50.0)):>8} "
                 f"{meet:>7}  {worst}\n"
             )
+        for note in s.notes:
+            out.write(f"  flagged: {note}\n")
         if s.unstable_cases.size:
             shown = ", ".join(f"#{c}" for c in s.unstable_cases[:10])
             more = f" … ({s.unstable_cases.size} in all)" if s.unstable_cases.size > 10 else ""
@@ -131,12 +143,13 @@ def _required(sd, metric: str) -> float:
     return float(st.required) if st.required is not None else math.nan
 
 
-def _worst_cases(vehicle, spec, results, metrics, starts: int, out) -> tuple[list, bool]:
-    """Search every metric at every (slice, axis) of ``results``; (cases, all met)."""
-    from ...dispersions import slice_worst_case
+def _worst_cases(vehicle, spec, results, metrics, starts: int, out, slices, times):
+    """Search every metric at every (slice, axis) of ``results`` (interpolated slices too, the
+    same nominal slices the run dispersed); (cases, all met)."""
+    from ...dispersions import dispersion_slices, slice_worst_case
     from ...errors import RocketlinError
 
-    by_name = {ts.name: ts for ts in vehicle.slices}
+    by_name = {ts.name: ts for ts, _, _ in dispersion_slices(vehicle, slices, times)}
     cases, met = [], True
     head = (
         f"  {'slice':<16} {'axis':<5} {'metric':<30} {'nominal':>8} {'box worst':>9} "
@@ -148,9 +161,7 @@ def _worst_cases(vehicle, spec, results, metrics, starts: int, out) -> tuple[lis
         ts = by_name.get(sd.slice_name)
         for metric in metrics:
             try:
-                wc = slice_worst_case(
-                    vehicle, ts, spec, axis=sd.axis, metric=metric, starts=starts
-                )
+                wc = slice_worst_case(vehicle, ts, spec, axis=sd.axis, metric=metric, starts=starts)
             except RocketlinError as exc:
                 met = False
                 out.write(f"  {sd.slice_name:<16} {sd.axis:<5} {metric:<30} ERROR: {exc}\n")
@@ -209,6 +220,17 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.worst_case_starts < 1:
         raise RocketlinError(f"--worst-case-starts must be ≥ 1; got {args.worst_case_starts}")
+    times = None
+    if args.times:
+        raw = [t.strip() for x in args.times for t in x.split(",") if t.strip()]
+        try:
+            times = [float(t[:-1] if t.endswith("s") else t) for t in raw]
+        except ValueError:
+            from ...errors import SelectionError
+
+            raise SelectionError(
+                f"--at: flight times in s expected; got {' '.join(raw)!r}"
+            ) from None
     if args.cases is not None and args.cases < 1:
         raise RocketlinError(f"--cases must be ≥ 1; got {args.cases}")
     out_dir = args.out or f"dispersions-{vehicle.name}"
@@ -230,6 +252,7 @@ def run(args: argparse.Namespace) -> int:
             spec,
             cases=args.cases,
             slices=slices,
+            times=times,
             axes=axes,
             executor=_executor(args),
             batch_size=args.batch_size,
@@ -261,7 +284,9 @@ def run(args: argparse.Namespace) -> int:
     if metrics:
         from ...dispersions import save_worst_cases
 
-        cases, met = _worst_cases(vehicle, spec, results, metrics, args.worst_case_starts, out)
+        cases, met = _worst_cases(
+            vehicle, spec, results, metrics, args.worst_case_starts, out, slices, times
+        )
         path = save_worst_cases(out_dir, cases)
         out.write(f"  (written to {path})\n")
         passed = passed and met
