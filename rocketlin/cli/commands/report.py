@@ -62,6 +62,12 @@ def register(sub) -> None:
         help="add a coupled three-axis section: loops broken with the others closed, "
         "multi-loop disk margins, σ(I + L) plots",
     )
+    p.add_argument(
+        "--compare-sampling",
+        action="store_true",
+        help="add a section with every loop in the half-period (T/2) and the exact sampled-data"
+        " model side by side (the vehicle's own model is the one the margins above use)",
+    )
     p.add_argument("--format", default="html,pdf,json,csv",
                    help="comma-separated outputs: html, pdf, json, csv (default all)")  # fmt: skip
     add_selection_arguments(p)
@@ -140,9 +146,41 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK if passed else EXIT_CRITERIA
 
 
+def _sampling_comparison(vehicle, results):
+    """The sampling-model comparison section: the loops of ``results`` in both models (those
+    already analysed in one of them are not analysed again)."""
+    from ...analysis import vehicle_margins
+    from ...errors import SelectionError
+    from ...loops import LoopOptions
+    from ...report.sampling import SAMPLING_MODELS, sampling_section
+
+    if not vehicle.controller.sample_rate:
+        raise SelectionError(
+            f"--compare-sampling: {vehicle.name} declares no [controller] sample_rate (Hz), so"
+            " there is no sampled-data model to compare"
+        )
+    slices = list(dict.fromkeys(r.slice_name for r in results))
+    axes = tuple(dict.fromkeys(r.axis for r in results))
+    comparison = {}
+    for model in SAMPLING_MODELS:
+        mine = [r for r in results if r.sampling == model]
+        if len(mine) == len(results):
+            comparison[model] = results
+        else:
+            comparison[model] = vehicle_margins(
+                vehicle, slices=slices, axes=axes, options=LoopOptions(sampling=model)
+            )
+    return sampling_section(
+        comparison, vehicle.criteria, sample_rate=vehicle.controller.sample_rate
+    )
+
+
 def _extra_sections(vehicle, args, results=()) -> tuple:
-    """Dispersion, three-axis and simulation sections asked for on the command line."""
+    """Dispersion, three-axis, sampling-comparison and simulation sections asked for on the
+    command line."""
     sections = []
+    if getattr(args, "compare_sampling", False):
+        sections.append(_sampling_comparison(vehicle, results))
     if getattr(args, "three_axis", False):
         from ...analysis.multiloop import vehicle_three_axis_margins
         from ...report.multiloop import multiloop_section
