@@ -65,6 +65,22 @@ class Frame:
         r.setflags(write=False)
         return r
 
+    @property
+    def axial_sign(self) -> float:
+        """``R[0, 0]``: +1.0 when the file's x axis points forward (as the body's), -1.0 when aft.
+
+        Axial stations and slopes along x (a mode's rotation σ = dφ/dx) change sign with it.
+        """
+        return 1.0 if self.x == "forward" else -1.0
+
+    def axial_to_body(self, x: float) -> float:
+        """An axial station ``x`` of the file (length unit of the file) as a body-frame station."""
+        return self.axial_sign * x
+
+    def axial_from_body(self, x: float) -> float:
+        """A body-frame axial station ``x`` (length unit kept) as a station of this frame."""
+        return self.axial_sign * x
+
     def to_body(self, v: np.ndarray) -> np.ndarray:
         """Rotate vectors with a last axis of length 3 from this frame to the body frame."""
         return np.asarray(v, dtype=float) @ self.rotation.T

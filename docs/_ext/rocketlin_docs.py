@@ -40,6 +40,7 @@ MODULES = [
     ("rocketlin.linsys", "Named linear systems"),
     ("rocketlin.units", "Units"),
     ("rocketlin.frames", "Frames"),
+    ("rocketlin.axes", "Control axes"),
     ("rocketlin.errors", "Errors"),
     ("rocketlin.examples", "Example vehicles"),
 ]

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..axes import PLANAR_AXES, Axis
 from ..errors import AnalysisError, RocketlinError
 from ..loops import LoopOptions
 from ..vehicle.interpolation import (
@@ -286,7 +287,7 @@ def flight_margins(
     vehicle: Vehicle,
     *,
     step: float = 5.0,
-    axes: Sequence[str] = ("pitch", "yaw"),
+    axes: Sequence[Axis] = PLANAR_AXES,
     events: bool = True,
     options: LoopOptions | None = None,
     unmatched: UnmatchedPolicy = "keep",

@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..axes import AXES
 from ..blocks import control_law, gains_at
 from ..errors import RocketlinError
 from ..loops import LoopOptions, tvc_loop
@@ -37,7 +38,7 @@ from .vehicle import DRIFT_FREQUENCY, SliceMargins, slice_margins
 
 __all__ = ["ThreeAxisMargins", "three_axis_margins", "vehicle_three_axis_margins", "sensor_points"]
 
-THREE_AXES = ("pitch", "yaw", "roll")
+THREE_AXES = AXES
 
 
 @dataclass(frozen=True)

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from .._frozen import value_object
+from ..axes import AXES, PLANAR_AXES, Axis
 from ..errors import RocketlinError, SelectionError
 from ..loops import LoopOptions, TVCLoop, tvc_loop
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
@@ -51,9 +52,6 @@ __all__ = [
     "DRIFT_FREQUENCY",
     "AXES",
 ]
-
-AXES: tuple[str, ...] = ("pitch", "yaw", "roll")
-"""The loops :func:`slice_margins` can break (the :data:`rocketlin.loops.Axis` values)."""
 
 DRIFT_FREQUENCY = 0.1
 """rad/s: default boundary below which crossings belong to the drift loop."""
@@ -206,7 +204,7 @@ def slice_margins(
     vehicle: Vehicle,
     time_slice: TimeSlice,
     *,
-    axis: str = "pitch",
+    axis: Axis = "pitch",
     options: LoopOptions | None = None,
     dispersed: bool = False,
     drift_frequency: float = DRIFT_FREQUENCY,
@@ -347,7 +345,7 @@ def select_axes(axes: str | Iterable[str]) -> tuple[str, ...]:
 def vehicle_margins(
     vehicle: Vehicle,
     *,
-    axes: Sequence[str] = ("pitch", "yaw"),
+    axes: Sequence[Axis] = PLANAR_AXES,
     slices: Iterable[TimeSlice | str | float] | None = None,
     options: LoopOptions | None = None,
     dispersed: bool = False,

@@ -15,7 +15,7 @@ from .actuators import (
     second_order_actuator,
     third_order_actuator,
 )
-from .control_law import control_law, engine_mixing, gains_at, mixing_from_spec
+from .control_law import control_law, gains_at, mixing_block, mixing_from_spec
 from .delays import (
     ExactDelay,
     FrequencyElement,
@@ -95,6 +95,6 @@ __all__ = [
     # control law
     "gains_at",
     "control_law",
-    "engine_mixing",
+    "mixing_block",
     "mixing_from_spec",
 ]

@@ -28,9 +28,11 @@ state count of a scheduled law can change where ki or kv crosses zero.
 :class:`GainSchedule` is present, interpolates it at flight time t (linear, or PCHIP when
 ``schedule.interpolation == 'pchip'``); gains the schedule does not list keep their fixed value.
 
-**Engine mixing.** :func:`engine_mixing` is the static map from axis commands ``cmd.{axis}`` to
-engine-plane commands ``cmd.{engine}.{pitch|yaw}`` given by the (2·n_engines, n_axes) matrix of
-:attr:`ControllerSpec.mixing` (rows δ_p, δ_y of each engine in order).
+**Engine mixing.** :func:`mixing_block` is the static block from axis commands ``cmd.{axis}`` to
+engine-plane commands ``cmd.{engine}.{pitch|yaw}`` of a given (2·n_engines, n_axes) matrix, such
+as :attr:`ControllerSpec.mixing` (rows δ_p, δ_y of each engine in order). The vehicle's mixing
+matrix itself (given, or derived from the engine geometry) is
+:func:`rocketlin.plant.engine_mixing`.
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..axes import PLANAR_AXES
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec
@@ -47,7 +50,7 @@ from ._realize import ABCD, cascade, series
 from .filters import characteristic_frequency, filter_from_spec, interpolate_schedule
 from .sampling import prewarp_scale
 
-__all__ = ["gains_at", "control_law", "engine_mixing", "mixing_from_spec"]
+__all__ = ["gains_at", "control_law", "mixing_block", "mixing_from_spec"]
 
 _GAIN_NAMES = ("kp", "kd", "ki", "ka", "kv", "kpos", "kvel")
 _PATHS = ("rate", "attitude", "accel", "command")
@@ -261,17 +264,21 @@ def control_law(
     )
 
 
-def engine_mixing(
+def mixing_block(
     matrix: np.ndarray, *, engines: Sequence[str], axes: Sequence[str]
 ) -> LinearSystem:
-    """Static map from axis commands to engine-plane commands.
+    """Static block from axis commands to engine-plane commands, of a given mixing matrix.
+
+    The matrix of a vehicle at a slice is :func:`rocketlin.plant.engine_mixing`.
 
     Parameters
     ----------
     matrix : ndarray, shape (2·n_engines, n_axes)
         Rows (δ_p, δ_y) of each engine in ``engines`` order, columns ``axes``; rad per rad.
     engines : sequence of str
-    axes : sequence of str
+        Engine names, in the row order of ``matrix``; they name the outputs.
+    axes : sequence of {"pitch", "yaw", "roll"}
+        Axis of each column of ``matrix``; they name the inputs ``cmd.{axis}``.
 
     Returns
     -------
@@ -285,7 +292,7 @@ def engine_mixing(
             f"mixing matrix must have shape (2·n_engines, n_axes) = {shape} for engines"
             f" {list(engines)} and axes {list(axes)}; got {mat.shape}"
         )
-    outputs = tuple(f"cmd.{e}.{p}" for e in engines for p in ("pitch", "yaw"))
+    outputs = tuple(f"cmd.{e}.{p}" for e in engines for p in PLANAR_AXES)
     return LinearSystem(
         np.zeros((0, 0)),
         np.zeros((0, len(axes))),
@@ -301,11 +308,32 @@ def engine_mixing(
 def mixing_from_spec(
     spec: ControllerSpec, *, engines: Sequence[str], axes: Sequence[str] | None = None
 ) -> LinearSystem:
-    """:func:`engine_mixing` of :attr:`ControllerSpec.mixing` (axes default to ``spec.axes``)."""
+    """:func:`mixing_block` of :attr:`ControllerSpec.mixing` (axes default to ``spec.axes``).
+
+    Parameters
+    ----------
+    spec : ControllerSpec
+        Controller whose ``mixing`` matrix, shape (2·n_engines, n_axes), rad per rad, is used.
+    engines : sequence of str
+        Engine names, in the row order of ``spec.mixing``.
+    axes : sequence of {"pitch", "yaw", "roll"}, optional
+        Axis of each column; default the axes the controller has gains for (``spec.axes``).
+
+    Returns
+    -------
+    LinearSystem
+        No states; inputs ``cmd.{axis}``, outputs ``cmd.{engine}.pitch``, ``cmd.{engine}.yaw``.
+
+    Raises
+    ------
+    ModelError
+        ``spec.mixing`` is None (the plant derives the mixing from geometry) or has the wrong
+        shape.
+    """
     if spec.mixing is None:
         raise ModelError(
             "ControllerSpec.mixing is None: the plant builder derives the mixing from geometry;"
-            " pass that matrix to engine_mixing()"
+            " pass that matrix to mixing_block()"
         )
     axes = tuple(axes) if axes is not None else tuple(spec.axes)
-    return engine_mixing(spec.mixing, engines=engines, axes=axes)
+    return mixing_block(spec.mixing, engines=engines, axes=axes)

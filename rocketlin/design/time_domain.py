@@ -28,6 +28,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..axes import PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 from ..vehicle.model import GainSchedule, Vehicle
 from ._results import ToDict
@@ -119,7 +120,7 @@ def time_domain_check(
 def variant_vehicles(
     designed: Vehicle,
     *,
-    axes: Sequence[str] = ("pitch", "yaw"),
+    axes: Sequence[PlanarAxis] = PLANAR_AXES,
     load_relief_ratio: float = 0.5,
 ) -> dict[str, Vehicle]:
     """The attitude design and its drift-minimum and load-relief variants.

@@ -61,6 +61,7 @@ from typing import Literal
 import numpy as np
 import scipy.interpolate
 
+from ..axes import PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 from ..loops import LoopOptions
 from ..vehicle.model import AxisGains, FilterSpec, GainSchedule, TimeSlice, Vehicle
@@ -157,7 +158,7 @@ class DesignOptions:
 
     method: Literal["pd", "convex"] = "pd"
     objective: Literal["bandwidth", "margin"] = "bandwidth"
-    axes: tuple[str, ...] = ("pitch", "yaw")
+    axes: tuple[PlanarAxis, ...] = PLANAR_AXES
     targets: DesignTargets = field(default_factory=DesignTargets)
     filters: str | tuple[FilterSpec, ...] = "auto"
     tune_filters: bool = True
@@ -192,7 +193,7 @@ class DesignOptions:
             raise ModelError(
                 f"DesignOptions.filters: 'auto', 'keep' or a tuple of FilterSpec; got {self.filters!r}"
             )
-        bad = [a for a in self.axes if a not in ("pitch", "yaw")]
+        bad = [a for a in self.axes if a not in PLANAR_AXES]
         if bad or not self.axes:
             raise ModelError(f"DesignOptions.axes: 'pitch' and/or 'yaw'; got {self.axes}")
 

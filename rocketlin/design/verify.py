@@ -20,6 +20,7 @@ from typing import Literal
 import numpy as np
 
 from ..analysis.vehicle import SliceMargins, slice_margins
+from ..axes import PLANAR_AXES, PlanarAxis
 from ..loops import LoopOptions
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from ._results import ToDict
@@ -155,7 +156,7 @@ def _num(x, default):
 def check_design(
     vehicle: Vehicle,
     *,
-    axes: Sequence[str] = ("pitch", "yaw"),
+    axes: Sequence[PlanarAxis] = PLANAR_AXES,
     per_interval: int = 1,
     drift_frequency: float = 0.0,
     options: LoopOptions | None = None,

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..axes import PLANAR_AXES
 from ..errors import RocketlinError
 from ..loops import LoopOptions
 from ..vehicle.model import TimeSlice, Vehicle
@@ -42,7 +43,7 @@ from .store import RunStore, entry_key
 
 __all__ = ["run_dispersions", "load_results", "vehicle_fingerprint", "resolve_slices"]
 
-_AXES = ("pitch", "yaw")
+_AXES = PLANAR_AXES
 _MAX_BATCH = 50
 
 

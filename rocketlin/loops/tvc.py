@@ -53,10 +53,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from typing import Literal
 
 import numpy as np
 
 from .._frozen import value_object
+from ..axes import AXES, PLANAR_AXES, Axis
 from ..blocks import (
     ExactDelay,
     actuator,
@@ -83,8 +85,8 @@ from .connect import connect
 
 __all__ = ["LoopOptions", "TVCLoop", "tvc_loop", "sampling_model", "drop_unread_states"]
 
-_PLANAR_AXES = ("pitch", "yaw")
-_AXES = ("pitch", "yaw", "roll")
+_PLANAR_AXES = PLANAR_AXES
+_AXES = AXES
 _CLOSED_CHANNEL_PADE_ORDER = 6
 """Padé order of the delays of the pitch and yaw loops closed while the roll loop is broken."""
 _SAMPLING_MODELS = ("half_period", "exact", "continuous")
@@ -166,7 +168,7 @@ def tvc_loop(
     vehicle: Vehicle,
     time_slice: TimeSlice,
     *,
-    axis: str = "pitch",
+    axis: Axis | Literal["all"] = "pitch",
     options: LoopOptions | None = None,
     sampling: bool | str | None = None,
     at: Sequence[str] | None = None,

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..axes import PLANAR_AXES
 from ..errors import ModelError
 from ..vehicle.model import TimeSlice, Vehicle
 from .kinematics import LATERAL, ROTATION_AXIS, ShapeSampler, plane_mask, point_jacobians
@@ -159,7 +160,7 @@ def make_layout(vehicle: Vehicle, ts: TimeSlice, options: PlantOptions) -> Layou
 
     gimballed = steering_engines(vehicle, ts)
     mixing = engine_mixing(vehicle, ts)
-    rows = tuple(f"{e.name}.{p}" for e in gimballed for p in ("pitch", "yaw"))
+    rows = tuple(f"{e.name}.{p}" for e in gimballed for p in PLANAR_AXES)
     engine_cols, engine_dirs = [], []
     if gimballed:
         if options.plane == "three_axis":

@@ -27,13 +27,14 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..axes import AXES
 from ..errors import ModelError
 from ..vehicle.model import Engine, TimeSlice, Vehicle
 from .model import PlantModel
 
 __all__ = ["MIXING_AXES", "steering_engines", "engine_mixing", "with_axis_inputs"]
 
-MIXING_AXES = ("pitch", "yaw", "roll")
+MIXING_AXES = AXES
 """Column order of every mixing matrix."""
 
 _X = np.array([1.0, 0.0, 0.0])

@@ -18,16 +18,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from ..axes import AXES, PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 
 __all__ = ["PlantOptions", "Plane", "EngineFormulation", "SloshFormulation"]
 
-Plane = Literal["pitch", "yaw", "three_axis"]
+Plane = Literal[PlanarAxis, "three_axis"]
 EngineFormulation = Literal["prescribed", "torque"]
 SloshFormulation = Literal["declared", "spring", "pendulum"]
 
 _CHOICES = {
-    "plane": ("pitch", "yaw", "three_axis"),
+    "plane": (*PLANAR_AXES, "three_axis"),
     "engine": ("prescribed", "torque"),
     "slosh": ("declared", "spring", "pendulum"),
     "mass_matrix_check": ("error", "warn"),
@@ -95,7 +96,7 @@ class PlantOptions:
     def axes(self) -> tuple[str, ...]:
         """Control axes of the model: ``('pitch',)``, ``('yaw',)`` or all three."""
         if self.plane == "three_axis":
-            return ("pitch", "yaw", "roll")
+            return AXES
         return (self.plane,)
 
     @property

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..axes import AXES
 from ..vehicle.model import Criteria
 from ._mpl import BENDING_COLOUR, SLOSH_COLOUR, ZONE_COLOUR, axes_or_new, colour_cycle
 from .marks import frequency_ticks, mode_marks, place_labels
@@ -25,7 +26,7 @@ __all__ = ["nichols_plot", "exclusion_zone", "nichols_offset", "short_mode_name"
 def short_mode_name(name: str) -> str:
     """``bend1.pitch`` → ``bend1`` (the axis is the chart's); other names unchanged."""
     head, _, tail = name.rpartition(".")
-    return head if head and tail in ("pitch", "yaw", "roll") else name
+    return head if head and tail in AXES else name
 
 
 def nichols_offset(responses, reports=None, *, window: float = 720.0) -> float:

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..axes import AXES
 from ._mpl import AXIS_COLOURS, axes_or_new, plain_log_ticks
 
 __all__ = ["singular_value_plot", "multiloop_history_plot"]
@@ -110,7 +111,7 @@ def multiloop_history_plot(results: Sequence, *, ax=None) -> dict:
                            label="simultaneous, actuator inputs")[0]  # fmt: skip
     out["output"] = ax.plot(t, series(lambda r: r.output_disk.gain_margin_db), "k--s", ms=4,
                             label="simultaneous, sensor outputs")[0]  # fmt: skip
-    for k, axis in enumerate(("pitch", "yaw", "roll")):
+    for k, axis in enumerate(AXES):
         out[axis] = ax.plot(
             t,
             series(lambda r, k=k: r.input_disk.channel_gain_margin_db[k]),

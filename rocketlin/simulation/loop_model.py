@@ -27,6 +27,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
+from ..axes import PLANAR_AXES
 from ..blocks import actuator as actuator_block
 from ..blocks import control_law, gains_at, sensor_dynamics
 from ..errors import AssemblyError, ModelError
@@ -38,7 +39,7 @@ from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 
 __all__ = ["LoopModel", "loop_model"]
 
-_AXES = ("pitch", "yaw")
+_AXES = PLANAR_AXES
 
 
 @dataclass(frozen=True)

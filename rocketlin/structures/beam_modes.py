@@ -37,12 +37,12 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 import scipy.linalg
 
 from .._frozen import frozen_array
+from ..axes import PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 from ..vehicle.model import FEMBody, ModeSet, Station
 from ._hermite import element_mass, element_stiffness, shape_functions
@@ -50,10 +50,10 @@ from .beam import BeamModel
 
 __all__ = ["Plane", "BeamModes", "plane_matrices", "free_free_modes", "sample_modes"]
 
-Plane = Literal["pitch", "yaw"]
+Plane = PlanarAxis
 """Bending plane: ``'pitch'`` = x–z plane (tz, ry), ``'yaw'`` = x–y plane (ty, rz)."""
 
-_PLANES: tuple[Plane, ...] = ("pitch", "yaw")
+_PLANES: tuple[Plane, ...] = PLANAR_AXES
 _TRANSLATION = {"pitch": 2, "yaw": 1}  # index of tz / ty in (tx, ty, tz, rx, ry, rz)
 _ROTATION = {"pitch": 4, "yaw": 5}  # index of ry / rz
 _SLOPE_SIGN = {"pitch": -1.0, "yaw": 1.0}  # ry = −dtz/dx, rz = +dty/dx

@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from .._frozen import frozen_array, frozen_mapping
+from ..axes import AXES, PLANAR_AXES
 from ..errors import ModeDataError, VehicleDataError
 from ..frames import Frame
 from ..units import unit_system
@@ -73,7 +74,6 @@ from .schema import GAIN_DIMENSIONS as _GAIN_DIMS
 
 __all__ = ["load_vehicle", "vehicle_from_dict"]
 
-AXES = ("pitch", "yaw", "roll")
 
 _HYDRAULIC_DIMS = {
     "servo_bandwidth": "frequency",
@@ -788,7 +788,7 @@ class _Loader:
         self, tabs: list[TableReader], needed: list[str], thrust: dict, where: str
     ) -> ModeSet:
         """Planar modes in coefficient form → mass-normalised 6-DOF shapes, pitch and yaw."""
-        sign = float(self.frame.rotation[0, 0])
+        sign = self.frame.axial_sign
         freqs, damps, labels, columns = [], [], [], []
         stations = sorted({name for t in tabs for name in (t.data.get("stations") or {})})
         missing = [s for s in needed if s not in stations]
@@ -806,7 +806,7 @@ class _Loader:
             if tab.has("omega"):
                 omega = tab.number("omega", "frequency", positive=True)
             else:
-                omega = 2 * np.pi * tab.number("frequency_hz", "dimensionless", positive=True)
+                omega = 2 * np.pi * tab.number("frequency_hz", "frequency_hz", positive=True)
             zeta = tab.number(
                 "damping",
                 "dimensionless",
@@ -842,7 +842,7 @@ class _Loader:
                     )
             tab.finish()
             root = np.sqrt(gen)
-            for plane in ("pitch", "yaw"):
+            for plane in PLANAR_AXES:
                 col = np.zeros((len(stations), 6))
                 for i, name in enumerate(stations):
                     phi, sigma = shapes.get(name, (0.0, 0.0))
@@ -866,8 +866,7 @@ class _Loader:
         )
 
     def _aero(self, tab: TableReader, qbar: float) -> Aero:
-        sign = self.frame.rotation[0, 0]
-        x_cp = sign * tab.number("x_cp", "length")
+        x_cp = self.frame.axial_to_body(tab.number("x_cp", "length"))
         if tab.has("n_alpha"):
             if tab.has("cn_alpha") or tab.has("ref_area"):
                 raise tab.error(
@@ -900,7 +899,7 @@ class _Loader:
             )
         mass = tab.number("mass", "mass", positive=True)
         if tab.has("x"):
-            x = self.frame.rotation[0, 0] * tab.number("x", "length")
+            x = self.frame.axial_to_body(tab.number("x", "length"))
             position = np.array([x, tank.position[1], tank.position[2]])
         else:
             position = np.array(tank.position)
@@ -911,7 +910,7 @@ class _Loader:
                 f"give exactly one of frequency_hz (Hz), omega (rad/s) or pendulum_length (length); got {given}",
             )
         if given[0] == "frequency_hz":
-            omega = 2 * np.pi * tab.number("frequency_hz", "dimensionless", positive=True)
+            omega = 2 * np.pi * tab.number("frequency_hz", "frequency_hz", positive=True)
             length = accel / omega**2
         elif given[0] == "omega":
             omega = tab.number("omega", "frequency", positive=True)

@@ -224,7 +224,6 @@ def _plain(value: Any) -> Any:
 def _slice_table(
     s: TimeSlice, modes: dict[str, Any], c: Callable, pos: Callable, frame: Frame
 ) -> dict[str, Any]:
-    sign = frame.rotation[0, 0]
     table: dict[str, Any] = {"t": s.t}
     if s.label:
         table["label"] = s.label
@@ -244,7 +243,7 @@ def _slice_table(
         table["mass"]["inertia_yaw"] = c(s.mass.inertia[2, 2], "inertia")
     else:
         table["mass"]["inertia"] = [[c(v, "inertia") for v in row] for row in np.asarray(inertia)]
-    aero = {"x_cp": c(sign * s.aero.x_cp, "length")}
+    aero = {"x_cp": c(frame.axial_from_body(s.aero.x_cp), "length")}
     if s.aero.cn_alpha is not None and s.aero.ref_area is not None:
         aero.update({"cn_alpha": s.aero.cn_alpha, "ref_area": c(s.aero.ref_area, "area")})
         if s.aero.n_beta != s.aero.n_alpha and s.qbar > 0:
@@ -261,7 +260,7 @@ def _slice_table(
         table["slosh"] = {
             st.tank: {
                 "mass": c(st.mass, "mass"),
-                "x": c(sign * st.position[0], "length"),
+                "x": c(frame.axial_from_body(st.position[0]), "length"),
                 "omega": st.frequency,
                 "damping": st.damping,
             }

@@ -6,9 +6,9 @@ import pytest
 from rocketlin import LinearSystem, ModelError
 from rocketlin.blocks import (
     control_law,
-    engine_mixing,
     gains_at,
     lowpass2,
+    mixing_block,
     mixing_from_spec,
     notch,
     sensor_dynamics,
@@ -143,12 +143,12 @@ def test_scheduled_gains_linear_and_pchip():
 
 def test_engine_mixing():
     mat = np.array([[1.0, 0.0, 0.5], [0.0, 1.0, 0.0], [1.0, 0.0, -0.5], [0.0, 1.0, 0.0]])
-    mix = engine_mixing(mat, engines=["e1", "e2"], axes=["pitch", "yaw", "roll"])
+    mix = mixing_block(mat, engines=["e1", "e2"], axes=["pitch", "yaw", "roll"])
     assert mix.inputs == ("cmd.pitch", "cmd.yaw", "cmd.roll")
     assert mix.outputs == ("cmd.e1.pitch", "cmd.e1.yaw", "cmd.e2.pitch", "cmd.e2.yaw")
     assert np.array_equal(mix.D, mat)
     with pytest.raises(ModelError, match="shape"):
-        engine_mixing(mat[:3], engines=["e1", "e2"], axes=["pitch", "yaw", "roll"])
+        mixing_block(mat[:3], engines=["e1", "e2"], axes=["pitch", "yaw", "roll"])
     spec = ControllerSpec(
         axes={"pitch": AxisGains(), "yaw": AxisGains(), "roll": AxisGains()}, mixing=mat
     )

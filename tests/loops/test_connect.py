@@ -8,8 +8,8 @@ from rocketlin import AssemblyError, LinearSystem
 from rocketlin.blocks import (
     ExactDelay,
     control_law,
-    engine_mixing,
     lowpass2,
+    mixing_block,
     second_order_actuator,
 )
 from rocketlin.loops import break_loop, closed_loop, connect
@@ -189,7 +189,7 @@ def test_default_break_points_with_engine_mixing():
         ("tvc.e1.pitch.delta", "tvc.e2.pitch.delta"),
         ("gyro.pitch.rate", "imu.pitch.attitude"),
     )
-    mix = engine_mixing([[1.0], [0.0], [1.0], [0.0]], engines=["e1", "e2"], axes=["pitch"])
+    mix = mixing_block([[1.0], [0.0], [1.0], [0.0]], engines=["e1", "e2"], axes=["pitch"])
     acts = [gain(1.0, f"cmd.{e}.pitch", f"tvc.{e}.pitch.delta", f"act.{e}") for e in ("e1", "e2")]
     spec = ControllerSpec(
         axes={"pitch": AxisGains(kp=kp, kd=kd)}, rate_blend={"gyro": 1.0}, attitude_sensor="imu"

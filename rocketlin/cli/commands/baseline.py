@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ...axes import PLANAR_AXES
 from .._common import (
     EXIT_CRITERIA,
     EXIT_OK,
@@ -101,7 +102,7 @@ def run_check(args: argparse.Namespace) -> int:
     slices = (
         vehicle.slices if base.all_slices else tuple(s for s in vehicle.slices if s.name in names)
     )
-    axes = base.axes or ("pitch", "yaw")
+    axes = base.axes or PLANAR_AXES
     results = margins_with_progress(vehicle, slices, axes, quiet=args.quiet, description="baseline")
     diff = compare_baseline(base, results)
     sys.stdout.write(diff_table_text(diff, all_rows=args.all))

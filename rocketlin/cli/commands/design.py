@@ -16,6 +16,7 @@ import argparse
 import json
 import sys
 
+from ...axes import PLANAR_AXES
 from .._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
 
 
@@ -71,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     from ...vehicle import load_vehicle
 
     axes = tuple(dict.fromkeys(a.strip() for a in args.axes.split(",") if a.strip()))
-    if not axes or any(a not in ("pitch", "yaw") for a in axes):
+    if not axes or any(a not in PLANAR_AXES for a in axes):
         sys.stderr.write(
             f"rocketlin design: --axes: pitch and/or yaw expected; got {args.axes!r}\n"
         )

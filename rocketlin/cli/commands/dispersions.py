@@ -18,6 +18,7 @@ import json
 import math
 import sys
 
+from ...axes import PLANAR_AXES
 from .._common import EXIT_CRITERIA, EXIT_OK
 
 _EXIT_INTERRUPTED = 130
@@ -130,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
             a.strip() for x in (args.axes or ["pitch"]) for a in x.split(",") if a.strip()
         )
     )
-    if not axes or any(a not in ("pitch", "yaw") for a in axes):
+    if not axes or any(a not in PLANAR_AXES for a in axes):
         from ...errors import SelectionError
 
         raise SelectionError(f"--axes: pitch and/or yaw expected; got {' '.join(args.axes)!r}")

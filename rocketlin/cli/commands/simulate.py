@@ -16,6 +16,7 @@ import argparse
 import sys
 import warnings
 
+from ...axes import PLANAR_AXES
 from .._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
 
 _DEG = 57.29577951308232
@@ -39,7 +40,7 @@ def register(sub) -> None:
         help="end time, s (default: last slice of the same configuration)",
     )
     p.add_argument("--wind", help="wind file (TOML, SI): [profile] times/speed, [[gusts]]")
-    p.add_argument("--axis", default="pitch", choices=("pitch", "yaw"), help="loop (default pitch)")
+    p.add_argument("--axis", default="pitch", choices=PLANAR_AXES, help="loop (default pitch)")
     p.add_argument(
         "-o", "--out", help="output folder (default reports/<vehicle>/simulation-<axis>)"
     )
