@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterator, Mapping
+import html
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -117,12 +118,57 @@ def short_repr(value: Any, *, limit: int = 6) -> str:
     return text if len(text) <= 120 else text[:100] + "…"
 
 
+def html_table(
+    caption: str, rows: Sequence[Sequence[Any]], *, header: Sequence[str] | None = None
+) -> str:
+    """An HTML ``<table>`` (for notebooks' ``_repr_html_``), every cell escaped.
+
+    Parameters
+    ----------
+    caption : str
+        Table caption (the object's type and name).
+    rows : sequence of sequence
+        Cells of each row; the first cell of a row is a header cell (``<th>``) unless ``header``
+        is given, in which case every row is data. Non-strings are shown with :func:`short_repr`.
+    header : sequence of str, optional
+        Column headings.
+
+    Returns
+    -------
+    str
+        ``<table>…</table>``.
+    """
+
+    def cell(value: Any) -> str:
+        return html.escape(value if isinstance(value, str) else short_repr(value))
+
+    left = ' style="text-align:left"'
+    out = [f"<table><caption{left}><b>{html.escape(caption)}</b></caption>"]
+    if header is not None:
+        out.append("<tr>" + "".join(f"<th{left}>{cell(h)}</th>" for h in header) + "</tr>")
+    for row in rows:
+        cells = [cell(v) for v in row]
+        if header is None and cells:
+            out.append(
+                f"<tr><th{left}>{cells[0]}</th>"
+                + "".join(f"<td{left}>{c}</td>" for c in cells[1:])
+                + "</tr>"
+            )
+        else:
+            out.append("<tr>" + "".join(f"<td{left}>{c}</td>" for c in cells) + "</tr>")
+    out.append("</table>")
+    return "".join(out)
+
+
 def value_object(cls):
-    """Class decorator (over ``@dataclass``): array-aware ``==`` and a compact ``repr``.
+    """Class decorator (over ``@dataclass``): array-aware ``==``, compact ``repr`` and HTML.
 
     ``==`` is :func:`values_equal` over the fields (two equal copies compare True, an array
     differing in one element False, never "truth value of an array is ambiguous"); ``repr``
     shows the fields with :func:`short_repr`. Instances stay unhashable when a field is an array.
+    ``_repr_html_`` (what a Jupyter notebook displays) is a table of the fields, or of the rows
+    the class's own ``_html_rows()`` returns (caption suffix, rows, header); a class keeps its own ``__repr__`` and
+    ``_repr_html_``.
     """
 
     def __eq__(self, other):
@@ -138,8 +184,24 @@ def value_object(cls):
         )
         return f"{type(self).__name__}({', '.join(shown)})"
 
+    def _repr_html_(self):
+        caption = type(self).__name__
+        name = getattr(self, "name", None)
+        if isinstance(name, str) and name:
+            caption += f" {name!r}"
+        rows_of = getattr(self, "_html_rows", None)
+        if rows_of is not None:
+            extra, rows, header = rows_of()
+            caption += extra
+        else:
+            shown = (f for f in dataclasses.fields(self) if f.repr)
+            rows, header = [(f.name, getattr(self, f.name)) for f in shown], None
+        return html_table(caption, rows, header=header)
+
     cls.__eq__ = __eq__
     own = cls.__dict__.get("__repr__")
     if own is None or hasattr(own, "__wrapped__"):  # none, or the one @dataclass generated
         cls.__repr__ = __repr__
+    if "_repr_html_" not in cls.__dict__:
+        cls._repr_html_ = _repr_html_
     return cls

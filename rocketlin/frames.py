@@ -18,11 +18,13 @@ from typing import Literal
 
 import numpy as np
 
+from ._frozen import value_object
 from .errors import VehicleDataError
 
 __all__ = ["Frame", "BODY_FRAME"]
 
 
+@value_object
 @dataclass(frozen=True)
 class Frame:
     """The axis convention of a data file.

@@ -58,6 +58,16 @@ class LinearSystem:
             f" {_names(self.inputs)}, {len(self.outputs)} outputs {_names(self.outputs)}, {kind})"
         )
 
+    def _html_rows(self):
+        kind = "continuous" if self.dt is None else f"discrete, dt = {self.dt:g} s"
+        rows = [
+            ("states", f"{self.nstates}: {_names(self.states)}"),
+            ("inputs", f"{len(self.inputs)}: {_names(self.inputs)}"),
+            ("outputs", f"{len(self.outputs)}: {_names(self.outputs)}"),
+            ("time", kind),
+        ]
+        return "", rows, None
+
     def __post_init__(self) -> None:
         n, m, p = len(self.states), len(self.inputs), len(self.outputs)
         for attr, shape in (("A", (n, n)), ("B", (n, m)), ("C", (p, n)), ("D", (p, m))):

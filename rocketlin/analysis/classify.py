@@ -62,6 +62,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import brentq, minimize_scalar
 
+from .._frozen import value_object
 from ..errors import AnalysisError
 from ..vehicle.model import Criteria, ModeSet
 from ._results import ToDict
@@ -87,6 +88,7 @@ _LOBE_SPAN = 1.5  # a lobe reaches at most this factor from its peak
 _N_LOBE = 600  # samples per lobe (then refined)
 
 
+@value_object
 @dataclass(frozen=True)
 class LoopMode(ToDict):
     """A structural or slosh mode seen by the loop.
@@ -121,6 +123,7 @@ class LoopMode(ToDict):
             raise AnalysisError(f"mode {self.name!r}: damping must be ≥ 0; got {self.damping}")
 
 
+@value_object
 @dataclass(frozen=True)
 class LoopModes(ToDict):
     """Mode information for classification.
@@ -173,6 +176,7 @@ class LoopModes(ToDict):
         return cls(bend + tuple(slosh), drift_frequency=drift_frequency, band=band)
 
 
+@value_object
 @dataclass(frozen=True)
 class ModeMargin(ToDict):
     """Margin of one bending or slosh mode, judged at its own lobe (module docstring).
@@ -230,6 +234,7 @@ class ModeMargin(ToDict):
     note: str = ""
 
 
+@value_object
 @dataclass(frozen=True)
 class ItemMargin(ToDict):
     """High-frequency flex crossings outside every mode lobe.
@@ -253,6 +258,7 @@ class ItemMargin(ToDict):
     count: int
 
 
+@value_object
 @dataclass(frozen=True)
 class UnstablePole(ToDict):
     """One unstable closed-loop pole (upper half plane) and the item that causes it.
@@ -274,6 +280,7 @@ class UnstablePole(ToDict):
     explanation: str
 
 
+@value_object
 @dataclass(frozen=True)
 class ClassifiedMargins(ToDict):
     """Engineer margins of one loop (module docstring). None where the item does not exist.
@@ -327,6 +334,7 @@ class ClassifiedMargins(ToDict):
         return _Partition.from_classified(self).item(frequency)
 
 
+@value_object
 @dataclass(frozen=True)
 class CriterionVerdict(ToDict):
     """One criterion checked.

@@ -50,6 +50,7 @@ __all__ = ["Crossing", "Crossings", "find_crossings", "wrap_phase_deg"]
 Method = Literal["auto", "certified", "pencil", "sampled"]
 
 
+@value_object
 @dataclass(frozen=True)
 class Crossing(ToDict):
     """One crossing of the open-loop frequency response.

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from .._frozen import value_object
 from ..errors import AnalysisError
 from ._bounds import interval_bounds, markov_data
 from ._results import ToDict
@@ -39,6 +40,7 @@ _MAX_LEVELS = 60
 _MAX_INTERVALS = 20_000
 
 
+@value_object
 @dataclass(frozen=True)
 class DiskMargin(ToDict):
     """Disk margin of a SISO loop.

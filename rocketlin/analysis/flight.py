@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._frozen import value_object
 from ..axes import PLANAR_AXES, Axis
 from ..errors import AnalysisError, RocketlinError
 from ..loops import LoopOptions
@@ -48,6 +49,7 @@ __all__ = ["FlightPoint", "FlightGap", "WorstMargin", "FlightMargins", "flight_m
 _TIME_ATOL = 1e-9
 
 
+@value_object
 @dataclass(frozen=True)
 class FlightPoint(ToDict):
     """One (time, axis) analysis of the flight.
@@ -77,6 +79,7 @@ class FlightPoint(ToDict):
     notes: tuple[str, ...] = ()
 
 
+@value_object
 @dataclass(frozen=True)
 class FlightGap(ToDict):
     """A flight interval with no plant: the slices on either side differ in configuration.
@@ -97,6 +100,7 @@ class FlightGap(ToDict):
     reason: str
 
 
+@value_object
 @dataclass(frozen=True)
 class WorstMargin(ToDict):
     """The least relative margin of one criterion over the flight.
@@ -132,6 +136,7 @@ class WorstMargin(ToDict):
     passed: bool
 
 
+@value_object
 @dataclass(frozen=True)
 class FlightMargins(ToDict):
     """Margins of a vehicle's loops over the whole flight (module docstring).

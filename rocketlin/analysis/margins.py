@@ -78,6 +78,30 @@ class MarginReport(ToDict):
         """True when the loop is stable and no verdict fails ('n/a' verdicts do not fail)."""
         return self.stable and not any(v.failed for v in self.verdicts)
 
+    def __repr__(self) -> str:
+        gm = ", ".join(f"{m:.3g}" for m in self.gain_margins_db)
+        pm = ", ".join(f"{m:.3g}" for m in self.phase_margins_deg)
+        return (
+            f"MarginReport({self.name!r}: {'stable' if self.stable else 'UNSTABLE'}, "
+            f"{'passes' if self.passed else 'FAILS'}, GM [{gm}] dB, PM [{pm}] deg, "
+            f"delay margin {self.delay_margin:.3g} s, {len(self.verdicts)} verdicts)"
+        )
+
+    def _html_rows(self):
+        verdict = "passes" if self.passed else "FAILS"
+        stable = "stable" if self.stable else "UNSTABLE"
+        suffix = f" — {stable}, {verdict}"
+        if self.verdicts:
+            rows = [
+                (v.name, f"{v.value:.4g}", f"{v.required:.4g}", v.unit, v.status, v.note)
+                for v in self.verdicts
+            ]
+            return suffix, rows, ("criterion", "value", "required", "unit", "status", "note")
+        rows = [("GM [dB]", f"{c.margin:.4g}", f"{c.frequency:.4g}") for c in self.crossings.phase]
+        rows += [("PM [deg]", f"{c.margin:.4g}", f"{c.frequency:.4g}") for c in self.crossings.gain]
+        rows.append(("delay margin [s]", f"{self.delay_margin:.4g}", ""))
+        return suffix, rows, ("margin", "value", "frequency [rad/s]")
+
     @property
     def gain_margins_db(self) -> np.ndarray:
         """GM (dB) at each phase crossover, shape (k,)."""

@@ -44,6 +44,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import minimize, minimize_scalar
 
+from .._frozen import value_object
 from ..errors import AnalysisError, ModelError
 from ..linsys import LinearSystem
 from ._results import ToDict
@@ -68,6 +69,7 @@ _INV_COND = 1e12
 _SIDES = ("input", "output", "points")
 
 
+@value_object
 @dataclass(frozen=True)
 class MultiloopDiskMargin(ToDict):
     """Simultaneous disk margin of a p × p loop and the loop-at-a-time margins beside it.
@@ -121,6 +123,7 @@ class MultiloopDiskMargin(ToDict):
     pade_order: int
 
 
+@value_object
 @dataclass(frozen=True)
 class SingularValueData(ToDict):
     """Singular values of I + L and I + L⁻¹ over frequency (for σ plots).

@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._frozen import value_object
 from ..axes import AXES
 from ..blocks import control_law, gains_at
 from ..errors import RocketlinError
@@ -41,6 +42,7 @@ __all__ = ["ThreeAxisMargins", "three_axis_margins", "vehicle_three_axis_margins
 THREE_AXES = AXES
 
 
+@value_object
 @dataclass(frozen=True)
 class ThreeAxisMargins(ToDict):
     """Coupled three-axis margins of one slice.

@@ -121,6 +121,19 @@ class SliceMargins(ToDict):
             d.pop(name, None)
         return d
 
+    def __repr__(self) -> str:
+        where = f"{self.vehicle!r}, {self.slice_name!r} (t = {self.t:g} s), {self.axis}"
+        if self.report is None:
+            return f"SliceMargins({where}: not analysed: {self.error})"
+        return f"SliceMargins({where}: {repr(self.report)[len('MarginReport(') : -1]})"
+
+    def _html_rows(self):
+        where = f" — {self.vehicle}, {self.slice_name} (t = {self.t:g} s), {self.axis}"
+        if self.report is None:
+            return where + ": not analysed", [("error", self.error or "")], None
+        suffix, rows, header = self.report._html_rows()
+        return where + suffix, rows, header
+
     @property
     def passed(self) -> bool:
         """True when the loop was analysed, is stable and meets every criterion."""

@@ -38,7 +38,7 @@ import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 from scipy.stats import qmc
 
-from .._frozen import frozen_mapping
+from .._frozen import frozen_mapping, value_object
 from ..errors import AnalysisError
 from ._results import ToDict
 
@@ -47,6 +47,7 @@ __all__ = ["ParameterBox", "BoxWorstCase", "worst_case"]
 Metric = Callable[[Mapping[str, float]], float]
 
 
+@value_object
 @dataclass(frozen=True)
 class ParameterBox(ToDict):
     """A box of continuous intervals and discrete choices.
@@ -128,6 +129,7 @@ class ParameterBox(ToDict):
         return tuple(out)
 
 
+@value_object
 @dataclass(frozen=True)
 class BoxWorstCase(ToDict):
     """The worst value of a metric over a box.

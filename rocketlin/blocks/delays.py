@@ -42,6 +42,7 @@ from math import factorial
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ._realize import ABCD, cascade, check_nonnegative, check_positive, empty_abcd
@@ -58,6 +59,7 @@ __all__ = [
 MAX_PADE_ORDER = 12
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class FrequencyElement:
     """A SISO block known by its exact frequency response (base of delays and holds).
@@ -92,6 +94,7 @@ class FrequencyElement:
         raise NotImplementedError
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class ExactDelay(FrequencyElement):
     """The transport delay e^(−sτ) on a signal, applied exactly in frequency responses.

@@ -35,7 +35,7 @@ from typing import Literal
 import numpy as np
 import scipy.interpolate
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ..vehicle.model import FilterSpec
@@ -57,6 +57,7 @@ __all__ = [
 ]
 
 
+@value_object
 @dataclass(frozen=True)
 class Scheduled:
     """A parameter tabulated against flight time.

@@ -44,6 +44,7 @@ from typing import Literal
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ._realize import check_nonnegative, check_positive
@@ -51,6 +52,7 @@ from ._realize import check_nonnegative, check_positive
 __all__ = ["HydraulicParameters", "hydraulic_actuator"]
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class HydraulicParameters:
     """Parameters of the hydraulic actuator, SI, referred to the gimbal axis.

@@ -54,6 +54,7 @@ from typing import Literal
 import numpy as np
 import scipy.linalg
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ._realize import check_nonnegative, check_positive, series, siso_system, zpk_abcd
@@ -68,6 +69,7 @@ __all__ = [
 ]
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class ZeroOrderHold(FrequencyElement):
     """Sampler + zero-order hold of period T and computation delay τ_c, for continuous analysis.

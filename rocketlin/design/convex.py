@@ -51,6 +51,7 @@ from typing import Literal
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..vehicle.model import Criteria, FilterSpec
 from ._bands import mode_bands
@@ -74,6 +75,7 @@ def disk_exclusion(phase_margin_deg: float = 30.0, gain_margin_db: float = 6.0):
     return ((-1.0, r1), (-(1.0 + g) / 2.0, (g - 1.0) / 2.0))
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class ConvexOptions:
     """Options of :func:`convex_refine`.

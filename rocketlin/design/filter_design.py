@@ -36,6 +36,7 @@ from typing import Literal
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..vehicle.model import Criteria, FilterSpec
 from ._bands import mode_bands
@@ -54,6 +55,7 @@ __all__ = [
 ]
 
 
+@value_object
 @dataclass(frozen=True)
 class FilterSliceEffect(ToDict):
     """What a designed filter does at one slice.
@@ -79,6 +81,7 @@ class FilterSliceEffect(ToDict):
     worst_margin: float
 
 
+@value_object
 @dataclass(frozen=True)
 class FilterDesign(ToDict):
     """A filter designed over several slices.

@@ -20,6 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .._frozen import value_object
 from ..blocks import filter_at, filter_from_spec
 from ..errors import ModelError
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec, Vehicle
@@ -38,6 +39,7 @@ __all__ = [
 _PATH_OF = {"attitude": "attitude", "rate": "rate", "accel": "accel"}
 
 
+@value_object
 @dataclass(frozen=True)
 class DesignLaw(ToDict):
     """Gains of one axis and the controller's filters (shared by the axes, as in the file).

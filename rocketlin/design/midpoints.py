@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError, VehicleDataError
 from ..vehicle.interpolation import SliceInterpolator, slice_interpolator
 from ..vehicle.model import TimeSlice, Vehicle
@@ -28,6 +29,7 @@ from ._results import ToDict
 __all__ = ["Midpoint", "interpolate_slice", "midpoints", "same_configuration"]
 
 
+@value_object
 @dataclass(frozen=True)
 class Midpoint(ToDict):
     """A verification point between slices ``left`` and ``right`` (indices into the vehicle).

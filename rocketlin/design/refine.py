@@ -41,6 +41,7 @@ from typing import Literal
 import numpy as np
 from scipy.optimize import linprog, minimize
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..vehicle.model import AxisGains, Criteria, FilterSpec
 from ._results import ToDict
@@ -86,6 +87,7 @@ class DesignPoint:
         )
 
 
+@value_object
 @dataclass(frozen=True)
 class RefineResult(ToDict):
     """Outcome of :func:`refine`.

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
@@ -62,6 +63,7 @@ __all__ = [
 _INERTIA_AXIS = {"pitch": 1, "yaw": 2}
 
 
+@value_object
 @dataclass(frozen=True)
 class RigidPlant(ToDict):
     """Rigid-body parameters of one axis at one slice (SI).
@@ -117,6 +119,7 @@ class RigidPlant(ToDict):
             raise ModelError(f"rigid plant: μ_α must be finite (1/s²); got {self.mu_alpha!r}")
 
 
+@value_object
 @dataclass(frozen=True)
 class RigidMargins(ToDict):
     """Closed-form margins of the rigid PD loop (module docstring).

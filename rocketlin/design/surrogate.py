@@ -38,6 +38,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .._frozen import value_object
 from ..analysis import disk_from_alpha
 from ..blocks import pade, pade_valid_frequency
 from ..vehicle.model import Criteria
@@ -62,6 +63,7 @@ def slack_scale(unit: str, required: float) -> float:
     return max(float(required), 0.01)
 
 
+@value_object
 @dataclass(frozen=True)
 class GridVerdict(ToDict):
     """One criterion on the grid: value, requirement (``unit``), pass flag, normalised slack."""
@@ -74,6 +76,7 @@ class GridVerdict(ToDict):
     slack: float
 
 
+@value_object
 @dataclass(frozen=True)
 class GridMargins(ToDict):
     """Surrogate margins of one law on one slice (module docstring).

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._frozen import value_object
 from ..axes import PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 from ..vehicle.model import GainSchedule, Vehicle
@@ -54,6 +55,7 @@ _SIGNALS = {
 }
 
 
+@value_object
 @dataclass(frozen=True)
 class TimeDomainCheck(ToDict):
     """Peaks of one simulation run and their verdicts.
@@ -163,6 +165,7 @@ def variant_vehicles(
     return out
 
 
+@value_object
 @dataclass(frozen=True)
 class VariantRow(ToDict):
     """One design through the wind: time-domain peaks and engine margins."""

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import ModelError
 from ..vehicle.model import AxisGains, FilterSpec
 from .rigid import RigidPlant
@@ -35,6 +35,7 @@ _ZETA_RANGE = {
 }
 
 
+@value_object
 @dataclass(frozen=True)
 class FilterParameters:
     """Which filter parameters are free, and their bounds (module docstring).
@@ -118,6 +119,7 @@ class FilterParameters:
         )
 
 
+@value_object
 @dataclass(frozen=True)
 class GainStructure:
     """Free gains of one axis and how the full gain set follows from them.

@@ -45,6 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..vehicle.model import AxisGains
 from ._results import ToDict
@@ -94,6 +95,7 @@ def load_relief_ka(plant: RigidPlant, kp: float, *, ratio: float) -> float:
     return float((kp * (1.0 / ratio - 1.0) + plant.mu_alpha / plant.mu_c) / a_alpha)
 
 
+@value_object
 @dataclass(frozen=True)
 class SteadyWind(ToDict):
     """Quasi-steady response to a wind angle α_w (module docstring), per radian of α_w.
@@ -131,6 +133,7 @@ def steady_wind_response(plant: RigidPlant, gains: AxisGains) -> SteadyWind:
     return SteadyWind(alpha, theta, delta, a_x * theta + a_alpha * alpha)
 
 
+@value_object
 @dataclass(frozen=True)
 class DriftMinimum:
     """ka rule of the drift-minimum law, for :class:`~rocketlin.design.tuning.GainStructure`."""
@@ -139,6 +142,7 @@ class DriftMinimum:
         return drift_minimum_ka(plant, gains.kp)
 
 
+@value_object
 @dataclass(frozen=True)
 class LoadRelief:
     """ka rule of the load-relief law with α/α_w = ``ratio``."""

@@ -61,6 +61,7 @@ from typing import Literal
 import numpy as np
 import scipy.interpolate
 
+from .._frozen import value_object
 from ..axes import PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 from ..loops import LoopOptions
@@ -82,6 +83,7 @@ from .verify import PointCheck, check_design
 __all__ = ["DesignTargets", "DesignOptions", "SliceDesign", "VehicleDesign", "design_vehicle"]
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class DesignTargets:
     """Rigid-body targets of the placement and bounds kept by the refinement.
@@ -107,6 +109,7 @@ class DesignTargets:
     zeta_range: tuple[float, float] = (0.3, 2.0)
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class DesignOptions:
     """Options of :func:`design_vehicle`.
@@ -198,6 +201,7 @@ class DesignOptions:
             raise ModelError(f"DesignOptions.axes: 'pitch' and/or 'yaw'; got {self.axes}")
 
 
+@value_object
 @dataclass(frozen=True)
 class SliceDesign(ToDict):
     """Design of one axis at one slice.
@@ -221,6 +225,7 @@ class SliceDesign(ToDict):
     gains: AxisGains
 
 
+@value_object
 @dataclass(frozen=True)
 class VehicleDesign(ToDict):
     """Result of :func:`design_vehicle`.

@@ -19,6 +19,7 @@ from typing import Literal
 
 import numpy as np
 
+from .._frozen import value_object
 from ..analysis.vehicle import SliceMargins, slice_margins
 from ..axes import PLANAR_AXES, PlanarAxis
 from ..loops import LoopOptions
@@ -30,6 +31,7 @@ from .surrogate import slack_scale
 __all__ = ["PointCheck", "check_point", "check_design"]
 
 
+@value_object
 @dataclass(frozen=True)
 class PointCheck(ToDict):
     """Engine verdict at one point of the flight.

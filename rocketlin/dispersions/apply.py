@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..vehicle.model import Aero, MassProperties, SloshState, TimeSlice, Vehicle
 from ._errors import DispersionSpecError
@@ -27,6 +28,7 @@ __all__ = ["Column", "CaseBuilder", "case_columns", "dispersed_case", "nominal_q
 _ROT, _TRA = slice(3, 6), slice(0, 3)
 
 
+@value_object
 @dataclass(frozen=True)
 class Column:
     """One drawn value of a case.

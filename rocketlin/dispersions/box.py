@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._frozen import value_object
 from ..analysis._results import ToDict
 from ..analysis.vehicle import slice_margins
 from ..analysis.worst_case import BoxWorstCase, ParameterBox, worst_case
@@ -34,6 +35,7 @@ from .distributions import Discrete, Normal
 __all__ = ["dispersion_box", "margin_metric", "slice_worst_case", "SliceWorstCase"]
 
 
+@value_object
 @dataclass(frozen=True)
 class SliceWorstCase(ToDict):
     """The worst value of one margin of one loop over a dispersion box.

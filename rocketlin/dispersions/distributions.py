@@ -26,7 +26,7 @@ from typing import Literal
 import numpy as np
 from scipy import special
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ._errors import DispersionSpecError
 
 __all__ = [
@@ -56,6 +56,7 @@ def _unit(u) -> np.ndarray:
     return np.asarray(u, dtype=float)
 
 
+@value_object
 @dataclass(frozen=True)
 class Uniform:
     """Uniform on [low, high] (``low < high``)."""
@@ -91,6 +92,7 @@ class Uniform:
         return {"distribution": self.kind, "low": self.low, "high": self.high}
 
 
+@value_object
 @dataclass(frozen=True)
 class Normal:
     """Normal with ``mean`` and standard deviation ``std`` (> 0)."""
@@ -130,6 +132,7 @@ class Normal:
         return {"distribution": self.kind, "mean": self.mean, "std": self.std}
 
 
+@value_object
 @dataclass(frozen=True)
 class TruncatedNormal:
     """Normal(``mean``, ``std``) conditioned on [``low``, ``high``]."""
@@ -186,6 +189,7 @@ class TruncatedNormal:
         }
 
 
+@value_object
 @dataclass(frozen=True)
 class Discrete:
     """Finitely many ``values`` with probabilities ``weights`` (default equal; they sum to 1)."""

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._frozen import value_object
 from ..analysis import frequency_grid, prepare_loop, stability_margins
 from ..analysis.vehicle import loop_modes
 from ..errors import RocketlinError
@@ -65,6 +66,7 @@ _CRITERION_OF = {
 }
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class NicholsGrid:
     """Frequencies at which each case's open loop is stored for Nichols clouds.
@@ -88,6 +90,7 @@ class NicholsGrid:
     enabled: bool = True
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class SliceTask:
     """Everything the cases of one (slice, axis) share.
@@ -117,6 +120,7 @@ class SliceTask:
         return self.vehicle.slices[self.slice_index]
 
 
+@value_object
 @dataclass(frozen=True)
 class BatchResult:
     """Results of a batch of cases.

@@ -34,6 +34,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
+from .._frozen import value_object
 from ..errors import RocketlinError
 from ._errors import DispersionRunError
 
@@ -90,6 +91,7 @@ class Executor:
         raise NotImplementedError
 
 
+@value_object
 @dataclass(frozen=True)
 class SerialExecutor(Executor):
     """Run every batch in this process, in order."""
@@ -104,6 +106,7 @@ def _keyed(fn, key, payload, *args):
     return key, fn(payload, *args)
 
 
+@value_object
 @dataclass(frozen=True)
 class ProcessExecutor(Executor):
     """A local process pool.
@@ -151,6 +154,7 @@ class ProcessExecutor(Executor):
             pool.shutdown(wait=True, cancel_futures=True)
 
 
+@value_object
 @dataclass(frozen=True)
 class DaskExecutor(Executor):
     """Dask distributed: a scheduler ``address`` or an existing ``client``.

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._frozen import frozen_array, frozen_mapping
+from .._frozen import frozen_array, frozen_mapping, value_object
 from ..errors import RocketlinError
 from .engine import METRIC_UNITS
 
@@ -87,6 +87,7 @@ def metric_criterion(metric: str) -> str | None:
     return metric.rsplit(".", 1)[0]
 
 
+@value_object
 @dataclass(frozen=True)
 class WorstCase(ToDict):
     """A case and its value of one metric; ``draws`` rebuild it (column → drawn value)."""
@@ -99,6 +100,7 @@ class WorstCase(ToDict):
         object.__setattr__(self, "draws", frozen_mapping(self.draws))
 
 
+@value_object
 @dataclass(frozen=True)
 class MarginStatistics(ToDict):
     """Statistics of one margin over the cases of a slice (module docstring).
@@ -138,6 +140,7 @@ class MarginStatistics(ToDict):
         object.__setattr__(self, "worst", tuple(self.worst))
 
 
+@value_object
 @dataclass(frozen=True)
 class NicholsCloud:
     """Open-loop responses of the cases: ``responses[case] = (omega rad/s, L(jω))``."""
@@ -157,7 +160,8 @@ class NicholsCloud:
         )
 
 
-@dataclass(frozen=True, eq=False)
+@value_object
+@dataclass(frozen=True)
 class SliceDispersion:
     """Every case of one (slice, axis).
 
@@ -394,7 +398,8 @@ class SliceDispersion:
         }
 
 
-@dataclass(frozen=True, eq=False)
+@value_object
+@dataclass(frozen=True)
 class DispersionResults:
     """All (slice, axis) results of a run.
 

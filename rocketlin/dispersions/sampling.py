@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..vehicle.model import TimeSlice, Vehicle
 from ._errors import DispersionSpecError
 from .apply import Column, case_columns
@@ -37,6 +37,7 @@ __all__ = ["CaseDesign", "case_design", "unit_design"]
 _HALF_ULP = 2.0**-54  # centres numpy's [0, 1) doubles in (0, 1): no infinite normal quantiles
 
 
+@value_object
 @dataclass(frozen=True)
 class CaseDesign:
     """The cases of one slice.

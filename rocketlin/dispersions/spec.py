@@ -69,7 +69,7 @@ from fnmatch import fnmatchcase
 from pathlib import Path
 from typing import Any, Literal
 
-from .._frozen import frozen_mapping
+from .._frozen import frozen_mapping, value_object
 from ..units import DIMENSIONS, UNIT_SYSTEMS
 from ..vehicle import vehicle_from_dict
 from ..vehicle.model import TimeSlice, Vehicle
@@ -110,6 +110,7 @@ _MAX_CORNER_PARAMETERS = 16
 _SI_UNIT = {"frequency": "rad/s", "time": "s", "dimensionless": "1"}
 
 
+@value_object
 @dataclass(frozen=True)
 class Parameter:
     """One dispersed quantity.
@@ -153,6 +154,7 @@ class Parameter:
         return out
 
 
+@value_object
 @dataclass(frozen=True)
 class DispersionSpec:
     """A validated dispersion specification (module docstring).

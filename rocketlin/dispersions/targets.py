@@ -23,11 +23,13 @@ from fnmatch import fnmatchcase
 
 import numpy as np
 
+from .._frozen import value_object
 from ..vehicle.model import TimeSlice, Vehicle
 
 __all__ = ["Target", "TARGETS", "target_items", "selector_universe"]
 
 
+@value_object
 @dataclass(frozen=True)
 class Target:
     """Description of a dispersion target.

@@ -92,6 +92,7 @@ _CLOSED_CHANNEL_PADE_ORDER = 6
 _SAMPLING_MODELS = ("half_period", "exact", "continuous")
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class LoopOptions:
     """Options of :func:`tvc_loop`.

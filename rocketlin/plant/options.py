@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from .._frozen import value_object
 from ..axes import AXES, PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 
@@ -35,6 +36,7 @@ _CHOICES = {
 }
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class PlantOptions:
     """Keyword-only options of :func:`rocketlin.plant.build_plant`.

@@ -28,13 +28,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import ModelError
 from .model import PlantModel
 
 __all__ = ["Reduction", "truncate_modes", "residualize_modes"]
 
 
+@value_object
 @dataclass(frozen=True)
 class Reduction:
     """A reduced plant and the map back to the states of the original one.

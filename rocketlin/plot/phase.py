@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import AnalysisError
 
 __all__ = ["WrappedPhase", "anchor_frequency", "anchor_phase", "choose_phase_offset", "wrap_phase"]
@@ -29,6 +29,7 @@ __all__ = ["WrappedPhase", "anchor_frequency", "anchor_phase", "choose_phase_off
 _PREFERRED_OFFSET = -540.0
 
 
+@value_object
 @dataclass(frozen=True)
 class WrappedPhase:
     """A curve wrapped into [offset, offset + window), ready to draw.

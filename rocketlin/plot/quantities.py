@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from .._frozen import value_object
 from ..analysis import CriterionVerdict
 
 __all__ = ["MarginQuantity", "MARGIN_QUANTITIES", "quantity", "worst_mode_verdict"]
@@ -77,6 +78,7 @@ def _unstable(result):
     return None if rep is None else float(rep.certificate.eigen_unstable)
 
 
+@value_object
 @dataclass(frozen=True)
 class MarginQuantity:
     """One tabulated margin.

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from .._frozen import value_object
 from .errors import BaselineError
 from .export import from_json_safe, json_safe
 
@@ -60,6 +61,7 @@ _ROUNDOFF_FREQUENCY = 1e-6
 appeared or disappeared margins."""
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class Tolerances:
     """How far a margin may move before the check fails.
@@ -107,6 +109,7 @@ class Tolerances:
         return 0.0
 
 
+@value_object
 @dataclass(frozen=True)
 class BaselineMargin:
     """One stored margin: ``value`` in ``unit`` ('dB', 'deg', 's', 'rad/s'); None: not present."""
@@ -116,6 +119,7 @@ class BaselineMargin:
     value: float | None
 
 
+@value_object
 @dataclass(frozen=True)
 class BaselineCrossing:
     """One stored crossing: kind 'gain'/'phase', ω rad/s, |L| dB, margin (deg / dB)."""
@@ -126,6 +130,7 @@ class BaselineCrossing:
     margin: float
 
 
+@value_object
 @dataclass(frozen=True)
 class BaselineLoop:
     """The stored results of one (slice, axis)."""
@@ -145,6 +150,7 @@ class BaselineLoop:
         return (self.slice_name, self.axis)
 
 
+@value_object
 @dataclass(frozen=True)
 class Baseline:
     """A margin baseline of one vehicle."""
@@ -225,6 +231,7 @@ def baseline_from_results(
 
 
 # ----------------------------------------------------------------------------- comparison
+@value_object
 @dataclass(frozen=True)
 class DiffRow:
     """One compared item. ``status``: 'ok', 'MOVED', 'APPEARED', 'DISAPPEARED', 'STABILITY',
@@ -245,6 +252,7 @@ class DiffRow:
         return self.status not in ("ok", "NOTE")
 
 
+@value_object
 @dataclass(frozen=True)
 class BaselineDiff:
     """The result of :func:`compare_baseline`."""

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .._frozen import value_object
 from .errors import ReportError
 
 __all__ = ["ReportSection"]
 
 
+@value_object
 @dataclass(frozen=True)
 class ReportSection:
     """An extra section of a margin report.

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._frozen import value_object
 from ..plot.quantities import quantity, worst_mode_verdict
 
 __all__ = [
@@ -45,6 +46,7 @@ SUMMARY_COLUMNS: tuple[str, ...] = (
 )
 
 
+@value_object
 @dataclass(frozen=True)
 class Cell:
     """One table cell: ``text``, ``passed`` (None: not judged) and a tooltip ``note``."""
@@ -54,6 +56,7 @@ class Cell:
     note: str = ""
 
 
+@value_object
 @dataclass(frozen=True)
 class MarginRow:
     """One line of the classified margin table.

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import RocketlinError
 from ..plot.response import FrequencyResponse, frequency_response
 from ..vehicle import slice_summary
@@ -22,6 +23,7 @@ from ..vehicle.model import Vehicle
 __all__ = ["LoopView", "loop_view", "slice_facts"]
 
 
+@value_object
 @dataclass(frozen=True)
 class LoopView:
     """One (slice, axis) as the report shows it.

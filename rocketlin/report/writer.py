@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import __version__
+from .._frozen import value_object
 from ..vehicle.model import Vehicle
 from . import figures as F
 from .errors import ReportError
@@ -39,6 +40,7 @@ FORMATS: tuple[str, ...] = ("html", "pdf", "json", "csv")
 MARKER = ".rocketlin-report"
 
 
+@value_object
 @dataclass(frozen=True)
 class ReportFiles:
     """What :func:`write_report` wrote.

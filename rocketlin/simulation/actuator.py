@@ -25,12 +25,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..vehicle.model import ActuatorSpec
 
 __all__ = ["LimitedActuator"]
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class LimitedActuator:
     """A prescribed-motion TVC actuator with optional rate and position limits.

@@ -52,6 +52,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._frozen import value_object
 from ..analysis import stability_margins
 from ..errors import ModelError
 from ..loops import LoopOptions, tvc_loop
@@ -80,6 +81,7 @@ _BLOCK = 64  # samples advanced per matrix product (at most)
 _BLOCK_ENTRIES = 100_000  # entries of the stacked powers (large delay buffers: fewer samples)
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class InjectionOptions:
     """Options of :func:`injection_margins`.
@@ -145,6 +147,7 @@ class InjectionOptions:
             raise ModelError("InjectionOptions: sample_every must be ≥ 1 and refine ≥ 0")
 
 
+@value_object
 @dataclass(frozen=True)
 class MarginBracket:
     """One margin by injection and its frequency-domain counterpart.
@@ -219,6 +222,7 @@ class MarginBracket:
         }
 
 
+@value_object
 @dataclass(frozen=True)
 class InjectionMargins:
     """Time-domain margins at one slice and the frequency-domain ones of the same loop.

@@ -27,6 +27,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
+from .._frozen import value_object
 from ..axes import PLANAR_AXES
 from ..blocks import actuator as actuator_block
 from ..blocks import control_law, gains_at, sensor_dynamics
@@ -42,6 +43,7 @@ __all__ = ["LoopModel", "loop_model"]
 _AXES = PLANAR_AXES
 
 
+@value_object
 @dataclass(frozen=True)
 class LoopModel:
     """The open TVC loop of one axis at one time (module docstring).

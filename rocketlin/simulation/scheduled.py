@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import ModelError
 from ..loops import LoopOptions
 from ..vehicle.interpolation import SliceInterpolator
@@ -32,6 +32,7 @@ from .loop_model import loop_model
 __all__ = ["ScheduledLoop", "scheduled_loop"]
 
 
+@value_object
 @dataclass(frozen=True)
 class ScheduledLoop:
     """Open-loop matrices at knots over a window (module docstring).

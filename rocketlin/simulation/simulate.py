@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._frozen import frozen_array, frozen_mapping
+from .._frozen import frozen_array, frozen_mapping, value_object
 from ..errors import ModelError
 from ..loops import LoopOptions
 from ..plant import steering_engines
@@ -46,6 +46,7 @@ from .wind import WindProfile
 __all__ = ["SimulationOptions", "SimulationResult", "simulate"]
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class SimulationOptions:
     """Options of :func:`simulate`.
@@ -127,6 +128,7 @@ _UNITS = {
 }
 
 
+@value_object
 @dataclass(frozen=True)
 class SimulationResult:
     """Time histories of one simulation run.

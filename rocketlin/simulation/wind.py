@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import VehicleDataError
 
 __all__ = ["Gust", "WindProfile", "load_wind"]
@@ -41,6 +41,7 @@ __all__ = ["Gust", "WindProfile", "load_wind"]
 _MIN_AIRSPEED = 1.0  # m/s: floor of V in α_w = arctan(w/V)
 
 
+@value_object
 @dataclass(frozen=True)
 class Gust:
     """A 1-cosine gust: start t₀ (s), duration T (s), peak amplitude A (m/s)."""
@@ -64,6 +65,7 @@ class Gust:
         return np.where(inside, 0.5 * self.amplitude * (1.0 - np.cos(2.0 * np.pi * phase)), 0.0)
 
 
+@value_object
 @dataclass(frozen=True)
 class WindProfile:
     """Steady wind against flight time plus gusts (module docstring).

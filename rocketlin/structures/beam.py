@@ -37,7 +37,7 @@ from dataclasses import KW_ONLY, dataclass, field
 
 import numpy as np
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import ModelError
 from ..vehicle.model import MassProperties
 
@@ -47,6 +47,7 @@ _NODE_RTOL = 1e-9
 """Point-mass stations must match a node to within this fraction of the beam length."""
 
 
+@value_object
 @dataclass(frozen=True)
 class PointMass:
     """A lumped mass on the beam axis at a node.
@@ -86,6 +87,7 @@ class PointMass:
         object.__setattr__(self, "inertia", frozen_array(inertia))
 
 
+@value_object
 @dataclass(frozen=True)
 class BeamModel:
     """A free-free Euler–Bernoulli beam along body x, from station-wise distributions (SI).

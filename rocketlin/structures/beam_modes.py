@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..axes import PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 from ..vehicle.model import FEMBody, ModeSet, Station
@@ -60,6 +60,7 @@ _SLOPE_SIGN = {"pitch": -1.0, "yaw": 1.0}  # ry = −dtz/dx, rz = +dty/dx
 _STATION_RTOL = 1e-9
 
 
+@value_object
 @dataclass(frozen=True)
 class BeamModes:
     """Elastic free-free modes of a beam at its nodes (body frame, SI, mass-normalised).

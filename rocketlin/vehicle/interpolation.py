@@ -62,6 +62,7 @@ from typing import Literal
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from .._frozen import value_object
 from ..errors import VehicleDataError
 from .model import Aero, MassProperties, ModeSet, SloshState, TimeSlice, Vehicle
 from .summary import slice_summary
@@ -91,6 +92,7 @@ _EVENTS: tuple[EventName, ...] = ("max_qbar", "max_mu_alpha", "mach_1")
 _TIME_ATOL = 1e-9
 
 
+@value_object
 @dataclass(frozen=True)
 class SliceInterpolator:
     """Slices of ``vehicle`` at any flight time inside its slice span (module docstring).
@@ -300,6 +302,7 @@ def interpolate_slice(
 
 
 # ------------------------------------------------------------------------------------ events
+@value_object
 @dataclass(frozen=True)
 class FlightEvent:
     """A flight event found from the slice data.

@@ -67,6 +67,7 @@ FilterKind = Literal["lowpass2", "butterworth", "notch", "leadlag", "tf", "discr
 SamplingModel = Literal["half_period", "exact", "continuous"]
 
 
+@value_object
 @dataclass(frozen=True)
 class FEMBody:
     """Which masses the structural model (and so its modes) contains.
@@ -192,6 +193,7 @@ class Sensor:
         object.__setattr__(self, "position", frozen_array(self.position))
 
 
+@value_object
 @dataclass(frozen=True)
 class ActuatorSpec:
     """TVC actuator description (all engines alike).
@@ -226,6 +228,7 @@ class ActuatorSpec:
         object.__setattr__(self, "hydraulic", frozen_mapping(self.hydraulic))
 
 
+@value_object
 @dataclass(frozen=True)
 class FilterSpec:
     """A filter in a controller path.
@@ -247,6 +250,7 @@ class FilterSpec:
         object.__setattr__(self, "params", frozen_mapping(self.params))
 
 
+@value_object
 @dataclass(frozen=True)
 class AntiAliasFilter:
     """An analog anti-aliasing filter on sensor signals, before the flight computer's sampler.
@@ -266,6 +270,7 @@ class AntiAliasFilter:
         object.__setattr__(self, "sensors", tuple(self.sensors))
 
 
+@value_object
 @dataclass(frozen=True)
 class AxisGains:
     """Gains of one control axis (law in :mod:`rocketlin.blocks.control_law`), SI.
@@ -390,6 +395,7 @@ class ControllerSpec:
             object.__setattr__(self, "mixing", frozen_array(self.mixing))
 
 
+@value_object
 @dataclass(frozen=True)
 class CrossoverFloor:
     """Minimum rigid gain-crossover frequency over one flight phase.
@@ -410,6 +416,7 @@ class CrossoverFloor:
     label: str = ""
 
 
+@value_object
 @dataclass(frozen=True)
 class TimeDomainLimits:
     """Optional limits judged in the wind/gust simulation (:mod:`rocketlin.simulation`).
@@ -440,6 +447,7 @@ class TimeDomainLimits:
         return {k: float(v) for k, v in self.__dict__.items() if v is not None}
 
 
+@value_object
 @dataclass(frozen=True)
 class Criteria:
     """Stability-margin requirements (nominal by default; dispersed values separately).
@@ -501,6 +509,7 @@ class MassProperties:
         object.__setattr__(self, "inertia", frozen_array(self.inertia))
 
 
+@value_object
 @dataclass(frozen=True)
 class Aero:
     """Linear aerodynamics at a slice.

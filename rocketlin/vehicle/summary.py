@@ -12,11 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._frozen import value_object
 from .model import TimeSlice, Vehicle
 
 __all__ = ["SliceSummary", "slice_summary"]
 
 
+@value_object
 @dataclass(frozen=True)
 class SliceSummary:
     """Summary of one slice. Units: s, kg, m, 1/s², N, Hz.

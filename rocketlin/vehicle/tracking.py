@@ -60,7 +60,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ..errors import VehicleDataError
 from .model import ModeSet
 
@@ -85,6 +85,7 @@ class ModeTrackingWarning(UserWarning):
     """A mode match between two deliveries is poor or ambiguous (message names modes and times)."""
 
 
+@value_object
 @dataclass(frozen=True)
 class ModeDelivery:
     """Modes of one FEM delivery at one flight time.
@@ -223,6 +224,7 @@ class ModeDelivery:
         )
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class TrackingOptions:
     """Options of :func:`track_modes`.
@@ -302,6 +304,7 @@ class AmbiguousMatch:
         return {k: getattr(self, k) for k in self.__dataclass_fields__} | {"message": self.message}
 
 
+@value_object
 @dataclass(frozen=True)
 class ModeGroup:
     """Modes of two consecutive deliveries matched as one subspace (module docstring).
@@ -348,6 +351,7 @@ class ModeGroup:
         }
 
 
+@value_object
 @dataclass(frozen=True)
 class ModeTracks:
     """Physical modes followed across deliveries.

@@ -104,3 +104,104 @@ def test_values_equal_treats_nan_as_equal_and_shapes_strictly():
     assert values_equal(np.array([1.0, np.nan]), np.array([1.0, np.nan]))
     assert not values_equal(np.zeros(2), np.zeros((2, 1)))
     assert not values_equal((1.0, np.zeros(2)), (1.0, np.ones(2)))
+
+
+# ------------------------------------------------------------------ every public dataclass
+PACKAGES = ("rocketlin", "rocketlin.analysis", "rocketlin.loops", "rocketlin.plant",
+            "rocketlin.vehicle", "rocketlin.blocks", "rocketlin.report", "rocketlin.plot",
+            "rocketlin.design", "rocketlin.dispersions", "rocketlin.simulation",
+            "rocketlin.structures", "rocketlin.linsys", "rocketlin.frames")  # fmt: skip
+
+# Work objects compared by identity (``eq=False``) on purpose: caches of factorisations and
+# design-loop state, never results a user compares.
+IDENTITY_OBJECTS = {"PreparedLoop", "LoopChannels", "DesignPoint"}
+
+
+def _public_dataclasses():
+    import importlib
+
+    out = {}
+    for name in PACKAGES:
+        mod = importlib.import_module(name)
+        for attr in getattr(mod, "__all__", ()):
+            obj = getattr(mod, attr, None)
+            if isinstance(obj, type) and dataclasses.is_dataclass(obj):
+                out.setdefault(f"{obj.__module__}.{obj.__qualname__}", obj)
+    return out
+
+
+def _is_value_object(cls) -> bool:
+    return cls.__eq__.__qualname__.startswith("value_object")
+
+
+def test_every_public_dataclass_is_a_value_object():
+    classes = _public_dataclasses()
+    assert len(classes) > 100
+    plain = sorted(k for k, c in classes.items() if not _is_value_object(c))
+    assert sorted(k.rsplit(".", 1)[-1] for k in plain) == sorted(IDENTITY_OBJECTS)
+
+
+def test_defaulted_public_dataclasses_compare_by_value():
+    """Options and other classes constructible from defaults: a copy is equal, a copy with one
+    field changed is not."""
+    built = 0
+    for key, cls in _public_dataclasses().items():
+        if key.rsplit(".", 1)[-1] in IDENTITY_OBJECTS:
+            continue
+        try:
+            obj = cls()
+        except Exception:  # required fields: covered by the graph test
+            continue
+        built += 1
+        assert copy.deepcopy(obj) == obj, key
+        assert not (copy.deepcopy(obj) != obj), key
+        for f in dataclasses.fields(obj):
+            val = getattr(obj, f.name)
+            if f.compare and f.init and type(val) in (int, float) and not isinstance(val, bool):
+                try:
+                    other = dataclasses.replace(obj, **{f.name: val + 1})
+                except Exception:
+                    continue
+                assert (other == obj) is False, (key, f.name)
+                break
+    assert built >= 10
+
+
+def test_html_reprs_are_tables_without_matrices(graph):
+    for t, obj in graph.items():
+        text = obj._repr_html_()
+        assert text.startswith("<table>") and text.endswith("</table>"), t.__name__
+        assert "\n" not in text and len(text) < 20_000, (t.__name__, len(text))
+
+
+def test_linear_system_repr_and_html_name_the_signals_not_the_numbers():
+    from rocketlin import LinearSystem
+
+    a = np.full((30, 30), 0.123456789) - 50 * np.eye(30)
+    sys_ = LinearSystem(a, np.ones((30, 1)), np.ones((2, 30)), np.zeros((2, 1)),
+                        tuple(f"x{i}" for i in range(30)), ("u",), ("y1", "y2"), name="G")  # fmt: skip
+    for text in (repr(sys_), sys_._repr_html_()):
+        assert "0.1234" not in text and "30" in text and "y2" in text
+        assert len(text) < 600
+    assert "<th" in sys_._repr_html_() and "continuous" in sys_._repr_html_()
+
+
+def test_margin_results_show_verdicts_in_html_and_a_one_line_repr(graph):
+    from rocketlin.analysis import MarginReport, SliceMargins
+
+    res = graph[SliceMargins]
+    html = res._repr_html_()
+    for v in res.report.verdicts:
+        assert f'<td style="text-align:left">{v.name}</td>' in html
+    assert "passes" in html or "FAILS" in html
+    for obj in (res, graph[MarginReport]):
+        text = repr(obj)
+        assert "\n" not in text and len(text) < 300
+        assert "GM [" in text and "PM [" in text
+
+
+def test_html_table_escapes_cells():
+    from rocketlin._frozen import html_table
+
+    text = html_table("a<b", [("x", "<script>")], header=("k", "v"))
+    assert "<script>" not in text and "&lt;script&gt;" in text and "a&lt;b" in text
