@@ -102,7 +102,7 @@ class LoopMode(ToDict):
     frequency : float
         Data (uncoupled) ω_i in rad/s.
     damping : float
-        ζ_i.
+        Damping ratio ζ_i, dimensionless.
     """
 
     name: str
@@ -288,13 +288,18 @@ class ClassifiedMargins(ToDict):
     Attributes
     ----------
     rigid_crossover : Crossing or None
+        The rigid-body gain crossover (the one the phase margin is read at).
     rigid_phase_margin_deg : float or None
+        Phase margin at the rigid crossover, deg.
     aero_gain_margin_db : float or None
         Gain reduction available, dB (positive when the loop tolerates a reduction; inf for an
         integrator at DC).
     aero_frequency : float or None
+        Frequency of the aero (low-frequency) phase crossover, rad/s.
     rigid_gain_margin_db : float or None
+        Gain increase available at the rigid phase crossover above the crossover, dB.
     rigid_gm_frequency : float or None
+        Frequency of that phase crossover, rad/s.
     modes : tuple of ModeMargin
     drift_crossings : tuple of Crossing
     categories : tuple of str
@@ -343,6 +348,23 @@ class CriterionVerdict(ToDict):
     criterion cannot apply to this loop; ``note`` names the rule) or 'descriptive' (the closed
     loop is unstable: the number describes the loop but is no margin; ``closed_loop_stable``
     fails). ``passed`` is True only for 'pass'.
+
+    Attributes
+    ----------
+    name : str
+        Criterion name, e.g. ``rigid_phase_margin`` or ``bend1.pitch.gain_stabilised``.
+    value : float
+        The loop's value, in ``unit`` (nan when absent).
+    required : float
+        The required value, in ``unit``.
+    unit : str
+        Unit of ``value`` and ``required`` ('dB', 'deg', 's', 'rad/s' or '-').
+    passed : bool
+        True when the criterion is met.
+    note : str
+        Why the verdict is what it is (the rule for 'n/a', the reason of a fail).
+    status : {'pass', 'fail', 'n/a', 'descriptive'}
+        Default ('') from ``passed``.
     """
 
     name: str
@@ -961,6 +983,27 @@ def evaluate_criteria(
     No false pass: a required margin that is absent or not finite fails with its reason; 'n/a'
     only where the criterion cannot apply, with the rule in the note. When the closed loop is
     unstable, ``closed_loop_stable`` fails and every other verdict is 'descriptive'.
+
+    Parameters
+    ----------
+    classified : ClassifiedMargins or None
+        The loop's classified margins (None: every margin criterion fails as absent).
+    criteria : Criteria
+        Required margins (dB, deg, s, rad/s).
+    stable : bool
+        Closed-loop stability from the certificate.
+    delay_margin : float or None
+        Delay margin of the loop, s.
+    disk_gain_margin_db : float or None
+        Disk gain margin of the loop, dB.
+    dispersed : bool
+        Check against the dispersed requirements (``Criteria.dispersed_*``) instead of the
+        nominal ones.
+
+    Returns
+    -------
+    tuple of CriterionVerdict
+        One verdict per criterion that has a requirement.
     """
     if not isinstance(criteria, Criteria):
         raise AnalysisError(f"criteria must be a rocketlin Criteria; got {type(criteria).__name__}")

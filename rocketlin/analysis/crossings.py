@@ -101,7 +101,7 @@ class Crossings(ToDict):
         Upper end of the phase-crossover search in rad/s (gain crossovers beyond it are
         excluded by a tail bound on the certified path).
     phase_floor : float
-        |L| below which phase crossovers are not listed.
+        |L| (absolute magnitude, dimensionless) below which phase crossovers are not listed.
     notes : tuple of str
     """
 
@@ -131,7 +131,18 @@ class Crossings(ToDict):
 
 
 def wrap_phase_deg(phase_deg: np.ndarray) -> np.ndarray:
-    """Wrap degrees to [−180°, 180°)."""
+    """Wrap degrees to [−180°, 180°).
+
+    Parameters
+    ----------
+    phase_deg : ndarray
+        Phase, deg, any shape.
+
+    Returns
+    -------
+    ndarray
+        The phase in [−180, 180) deg, same shape.
+    """
     return (np.asarray(phase_deg, dtype=float) + 180.0) % 360.0 - 180.0
 
 
@@ -161,7 +172,8 @@ def find_crossings(
         Upper end of the search in rad/s (default 10 × the largest pole magnitude, extended
         until a tail bound holds; π/Δt for discrete loops).
     phase_floor : float
-        Phase crossovers with |L| below this are not listed.
+        Phase crossovers with |L| (absolute magnitude, dimensionless) below this are not
+        listed.
 
     Returns
     -------

@@ -48,7 +48,7 @@ class DiskMargin(ToDict):
     Attributes
     ----------
     alpha : float
-        α_max, the size of the largest tolerated disk.
+        α_max, the size of the largest tolerated disk (dimensionless).
     skew : float
         σ (0: balanced; 1: S-based; −1: T-based).
     gain_margin_db : float
@@ -73,7 +73,15 @@ class DiskMargin(ToDict):
 
 
 def disk_from_alpha(alpha: float, skew: float = 0.0) -> tuple[float, tuple[float, float], float]:
-    """(gain margin dB, (γ_min, γ_max), phase margin deg) of the disk D(α, σ)."""
+    """(gain margin dB, (γ_min, γ_max), phase margin deg) of the disk D(α, σ).
+
+    Parameters
+    ----------
+    alpha : float
+        Disk size α ≥ 0, dimensionless.
+    skew : float
+        Skew σ, dimensionless (0: balanced; 1: S-based; −1: T-based).
+    """
     a, s = float(alpha), float(skew)
     gmin = (1 - 0.5 * a * (1 - s)) / (1 + 0.5 * a * (1 + s))
     den = 1 - 0.5 * a * (1 + s)
@@ -94,10 +102,11 @@ def disk_margin(loop, *, delay: float = 0.0, skew: float = 0.0, method: str = "a
     Parameters
     ----------
     loop : PreparedLoop or any form :func:`prepare_loop` accepts
+        The open loop L.
     delay : float
         Exact delay τ in s.
     skew : float
-        σ; 0 gives the balanced disk margin.
+        Skew σ, dimensionless; 0 gives the balanced disk margin.
     method : str
         Scan method (see :func:`find_crossings`).
     """

@@ -42,11 +42,11 @@ def frequency_grid(
         Range in rad/s. Defaults: 1e-3 × the smallest non-zero pole magnitude (at most 1e-3) and
         10 × the largest (at least 10), capped at the Nyquist frequency π/Δt for discrete loops.
     points_per_decade : float
-        Density of the logarithmic part.
+        Density of the logarithmic part, number of points per decade.
     cluster_offsets : sequence of float
         The multiples k ≥ 0 of ζ (module docstring).
     damping_threshold : float
-        Poles with ζ below this get a cluster.
+        Poles with damping ratio ζ (dimensionless) below this get a cluster.
     dt : float, optional
         Sample time in s: the grid stops at π/Δt.
     extra : sequence of float, optional

@@ -114,7 +114,19 @@ class MarginReport(ToDict):
 
 
 def delay_margin(crossings: Crossings) -> tuple[float, float]:
-    """(delay margin s, frequency rad/s) from the gain crossovers (module docstring)."""
+    """(delay margin s, frequency rad/s) from the gain crossovers (module docstring).
+
+    Parameters
+    ----------
+    crossings : Crossings
+        The loop's crossings; the gain crossovers' phase margins and frequencies are used.
+
+    Returns
+    -------
+    tuple of float
+        (delay margin, s; its crossover frequency, rad/s); (inf, nan) without a gain
+        crossover.
+    """
     best, best_w = np.inf, np.nan
     for c in crossings.gain:
         if c.frequency <= 0:

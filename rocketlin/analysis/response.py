@@ -72,7 +72,7 @@ class PreparedLoop:
     A, b, c : ndarray
         The balanced real realisation, shapes (n, n), (n,), (n,).
     d : float
-        Feedthrough.
+        Feedthrough (dimensionless loop gain at infinite frequency).
     path : {'modal', 'schur'}
         Which evaluation the loop uses (module docstring).
     poles : ndarray of complex, shape (n,)
@@ -80,7 +80,7 @@ class PreparedLoop:
     residues : ndarray of complex, shape (n,) or (0,)
         Residues rᵢ of the modal path (empty on the Schur path).
     eigvec_condition : float
-        LAPACK 1-norm estimate of κ(V) (inf when A is numerically defective).
+        LAPACK 1-norm estimate of κ(V), dimensionless (inf when A is numerically defective).
     representation_error : float
         Largest relative mismatch of the modal residue sum against dense solves (0 on the Schur
         path, which is backward stable).

@@ -107,8 +107,9 @@ def second_order_actuator(
     bandwidth : float
         Natural frequency ω_a, rad/s.
     damping : float
-        ζ_a (> 0).
+        ζ_a (> 0), dimensionless.
     channel : str
+        Channel name used in the signal and state names.
     """
     w = check_positive(bandwidth, "actuator bandwidth", "rad/s")
     z = check_positive(damping, "actuator damping", "1 (damping ratio)")
@@ -162,6 +163,20 @@ def actuator(spec: ActuatorSpec, *, channel: str = "pitch") -> LinearSystem:
     ``'hydraulic'`` gives the torque-driven block of :func:`rocketlin.blocks.hydraulic_actuator`
     (parameters from :attr:`ActuatorSpec.hydraulic`, loop gain defaulting to
     :attr:`ActuatorSpec.bandwidth`).
+
+    Parameters
+    ----------
+    spec : ActuatorSpec
+        The vehicle's actuator: its ``model`` ('first_order', 'second_order', 'hydraulic'),
+        bandwidth ω_a in rad/s, damping and limits.
+    channel : {'pitch', 'yaw', 'roll'} or str
+        Channel name used in the signal and state names (``tvc.{channel}.…``).
+
+    Returns
+    -------
+    LinearSystem
+        The actuator block of the channel (outputs δ and its derivatives, or the hydraulic
+        block's outputs).
     """
     if spec.model == "ideal":
         return ideal_actuator(channel=channel)

@@ -135,7 +135,13 @@ class ExactDelay(FrequencyElement):
 
 
 def pade_coefficients(order: int) -> np.ndarray:
-    """Coefficients c_k, k = 0…n, of P_n(p) = Σ c_k p^k (ascending powers); shape (n + 1,)."""
+    """Coefficients c_k, k = 0…n, of P_n(p) = Σ c_k p^k (ascending powers); shape (n + 1,).
+
+    Parameters
+    ----------
+    order : int
+        Padé order n ≥ 0 (numerator and denominator degree).
+    """
     n = _check_order(order)
     return np.array(
         [
@@ -208,6 +214,15 @@ def pade_phase_error_bound(omega: np.ndarray, tau: float, order: int) -> np.ndar
 
     ``2·arcsin(B_n(ωτ)/2)`` with ``B_n(x) = (n!)² x^(2n+1)/((2n)!(2n+1)!)`` (module docstring);
     π where B_n ≥ 2 (no useful bound).
+
+    Parameters
+    ----------
+    omega : ndarray
+        Frequencies, rad/s, any shape.
+    tau : float
+        Delay τ, s (≥ 0).
+    order : int
+        Padé order n ≥ 1.
     """
     n = _check_order(order)
     x = np.abs(np.asarray(omega, dtype=float)) * check_nonnegative(tau, "delay tau", "s")
@@ -219,6 +234,15 @@ def pade_valid_frequency(tau: float, order: int, *, phase_tolerance: float) -> f
     """Frequency (rad/s) below which the Padé phase error is ≤ ``phase_tolerance`` (rad).
 
     Solves ``2·arcsin(B_n(ωτ)/2) = tol`` for ω; infinite for τ = 0.
+
+    Parameters
+    ----------
+    tau : float
+        Delay τ, s (≥ 0).
+    order : int
+        Padé order n ≥ 1.
+    phase_tolerance : float
+        Largest accepted phase error, rad (> 0).
     """
     n = _check_order(order)
     tau = check_nonnegative(tau, "delay tau", "s")

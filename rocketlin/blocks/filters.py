@@ -104,6 +104,26 @@ def interpolate_schedule(
 
     ``interpolation='pchip'`` uses the monotone piecewise cubic Hermite interpolant
     (Fritsch & Carlson 1980, SIAM J. Numer. Anal. 17(2)); a single point is a constant.
+
+    Parameters
+    ----------
+    times : ndarray, shape (n,)
+        Breakpoint times, s, strictly increasing.
+    values : ndarray, shape (n,)
+        Value at each breakpoint, in the unit of the scheduled quantity.
+    t : float
+        Flight time to interpolate at, s.
+    interpolation : {'linear', 'pchip'}
+        Linear interpolation, or the monotone cubic PCHIP.
+    outside : {'error', 'hold'}
+        Outside [times[0], times[-1]]: raise, or hold the end value.
+    what : str
+        What is interpolated, named in the error message.
+
+    Returns
+    -------
+    float
+        The interpolated value, unit of ``values``.
     """
     times = np.asarray(times, dtype=float)
     values = np.asarray(values, dtype=float)
@@ -141,7 +161,21 @@ def _check_table(times: np.ndarray, values: np.ndarray, what: str) -> None:
 def lowpass2(
     omega: float, zeta: float, *, input: str = "u", output: str = "y", name: str = "lowpass2"
 ) -> LinearSystem:
-    """Second-order low-pass ω²/(s² + 2ζωs + ω²); omega rad/s, zeta ≥ 0."""
+    """Second-order low-pass ω²/(s² + 2ζωs + ω²); omega rad/s, zeta ≥ 0.
+
+    Parameters
+    ----------
+    omega : float
+        Natural frequency ω, rad/s (> 0).
+    zeta : float
+        Damping ratio ζ ≥ 0, dimensionless.
+    input : str
+        Name of the input signal.
+    output : str
+        Name of the output signal.
+    name : str
+        Name of the system (for messages).
+    """
     w = check_positive(omega, "low-pass omega", "rad/s")
     z = _zeta(zeta, "low-pass zeta")
     return siso_system(
@@ -156,7 +190,21 @@ def lowpass2(
 def butterworth(
     omega: float, order: int, *, input: str = "u", output: str = "y", name: str = "butterworth"
 ) -> LinearSystem:
-    """Butterworth low-pass of ``order`` n (1…20) with −3.01 dB cut-off ``omega`` (rad/s)."""
+    """Butterworth low-pass of ``order`` n (1…20) with −3.01 dB cut-off ``omega`` (rad/s).
+
+    Parameters
+    ----------
+    omega : float
+        −3.01 dB cut-off frequency, rad/s (> 0).
+    order : int
+        Filter order n, 1 … 20.
+    input : str
+        Name of the input signal.
+    output : str
+        Name of the output signal.
+    name : str
+        Name of the system (for messages).
+    """
     w = check_positive(omega, "Butterworth cut-off omega", "rad/s")
     if isinstance(order, bool) or int(order) != order or not 1 <= int(order) <= 20:
         raise ModelError(f"Butterworth order must be an integer from 1 to 20; got {order!r}")
@@ -178,7 +226,23 @@ def notch(
     output: str = "y",
     name: str = "notch",
 ) -> LinearSystem:
-    """Notch (s² + 2ζ_N ω s + ω²)/(s² + 2ζ_D ω s + ω²); depth 20·log10(ζ_N/ζ_D) dB at ω."""
+    """Notch (s² + 2ζ_N ω s + ω²)/(s² + 2ζ_D ω s + ω²); depth 20·log10(ζ_N/ζ_D) dB at ω.
+
+    Parameters
+    ----------
+    omega : float
+        Notch centre frequency ω, rad/s (> 0).
+    zeta_num : float
+        Numerator damping ratio ζ_N ≥ 0, dimensionless (sets the depth).
+    zeta_den : float
+        Denominator damping ratio ζ_D > 0, dimensionless (sets the width).
+    input : str
+        Name of the input signal.
+    output : str
+        Name of the output signal.
+    name : str
+        Name of the system (for messages).
+    """
     w = check_positive(omega, "notch omega", "rad/s")
     zn = _zeta(zeta_num, "notch zeta_num")
     zd = check_positive(zeta_den, "notch zeta_den", "1 (damping ratio)")
@@ -199,7 +263,21 @@ def lead_lag(
     output: str = "y",
     name: str = "leadlag",
 ) -> LinearSystem:
-    """Lead-lag (s/ω_z + 1)/(s/ω_p + 1), unit DC gain; frequencies rad/s."""
+    """Lead-lag (s/ω_z + 1)/(s/ω_p + 1), unit DC gain; frequencies rad/s.
+
+    Parameters
+    ----------
+    omega_zero : float
+        Zero frequency ω_z, rad/s (> 0).
+    omega_pole : float
+        Pole frequency ω_p, rad/s (> 0); ω_p > ω_z gives phase lead.
+    input : str
+        Name of the input signal.
+    output : str
+        Name of the output signal.
+    name : str
+        Name of the system (for messages).
+    """
     wz = check_positive(omega_zero, "lead-lag omega_zero", "rad/s")
     wp = check_positive(omega_pole, "lead-lag omega_pole", "rad/s")
     return siso_system(
@@ -215,7 +293,21 @@ def transfer_function(
     output: str = "y",
     name: str = "tf",
 ) -> LinearSystem:
-    """General proper filter num(s)/den(s); coefficients highest power first."""
+    """General proper filter num(s)/den(s); coefficients highest power first.
+
+    Parameters
+    ----------
+    num : sequence of float
+        Numerator coefficients in powers of s (s in rad/s), highest power first.
+    den : sequence of float
+        Denominator coefficients, highest power first; degree ≥ that of ``num``.
+    input : str
+        Name of the input signal.
+    output : str
+        Name of the output signal.
+    name : str
+        Name of the system (for messages).
+    """
     return siso_system(tf_abcd(num, den), input=input, output=output, state_prefix=name, name=name)
 
 
@@ -228,7 +320,24 @@ def zpk(
     output: str = "y",
     name: str = "zpk",
 ) -> LinearSystem:
-    """General proper filter gain·Π(s − z_i)/Π(s − p_i); zeros and poles rad/s, conjugate pairs."""
+    """General proper filter gain·Π(s − z_i)/Π(s − p_i); zeros and poles rad/s, conjugate pairs.
+
+    Parameters
+    ----------
+    zeros : sequence of complex
+        Zeros, rad/s; complex ones in conjugate pairs.
+    poles : sequence of complex
+        Poles, rad/s, at least as many as zeros; complex ones in conjugate pairs.
+    gain : float
+        Gain factor of the product form (not the DC gain), in the unit of rad/s to the power
+        (n_poles − n_zeros).
+    input : str
+        Name of the input signal.
+    output : str
+        Name of the output signal.
+    name : str
+        Name of the system (for messages).
+    """
     return siso_system(
         zpk_abcd(zeros, poles, gain), input=input, output=output, state_prefix=name, name=name
     )
@@ -237,7 +346,25 @@ def zpk(
 def state_space_filter(
     A, B, C, D, *, input: str = "u", output: str = "y", name: str = "ss"
 ) -> LinearSystem:
-    """A SISO filter from explicit matrices of shapes (n, n), (n, 1), (1, n), (1, 1)."""
+    """A SISO filter from explicit matrices of shapes (n, n), (n, 1), (1, n), (1, 1).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix, 1/s.
+    B : array_like, shape (n, 1)
+        Input matrix.
+    C : array_like, shape (1, n)
+        Output matrix.
+    D : array_like, shape (1, 1)
+        Feedthrough.
+    input : str
+        Name of the input signal.
+    output : str
+        Name of the output signal.
+    name : str
+        Name of the system (for messages).
+    """
     A = np.atleast_2d(np.asarray(A, dtype=float)) if np.size(A) else np.zeros((0, 0))
     n = A.shape[0]
     B = np.asarray(B, dtype=float).reshape(n, 1)
@@ -299,6 +426,23 @@ def filter_from_spec(
 
     ``sample_period`` (s) is needed by the ``discrete`` kind (its coefficients are at that rate;
     the result is its continuous bilinear prototype, module docstring).
+
+    Parameters
+    ----------
+    spec : FilterSpec
+        Kind and parameters of the filter (frequencies in rad/s, or time-scheduled tables).
+    t : float or None
+        Flight time, s, at which scheduled parameters are interpolated; None is allowed only
+        for a filter without schedules.
+    input : str
+        Name of the input signal.
+    output : str
+        Name of the output signal.
+    name : str or None
+        Name of the system; default the spec's name or kind.
+    sample_period : float or None
+        Sample period of the ``discrete`` kind's coefficients, s; None for continuous
+        filters.
 
     Raises
     ------

@@ -30,7 +30,20 @@ SENSOR_QUANTITY = {"rate_gyro": "rate", "attitude": "attitude", "accelerometer":
 
 
 def sensor_signal(sensor: Sensor, axis: str) -> str:
-    """Plant output name of ``sensor`` in ``axis``: ``'{name}.{axis}.{rate|attitude|accel}'``."""
+    """Plant output name of ``sensor`` in ``axis``: ``'{name}.{axis}.{rate|attitude|accel}'``.
+
+    Parameters
+    ----------
+    sensor : Sensor
+        The instrument.
+    axis : {'pitch', 'yaw', 'roll'}
+        Axis of the signal.
+
+    Returns
+    -------
+    str
+        The plant output name.
+    """
     try:
         quantity = SENSOR_QUANTITY[sensor.kind]
     except KeyError:
@@ -43,6 +56,14 @@ def sensor_signal(sensor: Sensor, axis: str) -> str:
 
 def sensor_dynamics(sensor: Sensor, *, axis: str) -> LinearSystem:
     """The instrument dynamics of ``sensor`` in ``axis`` (``'pitch'``, ``'yaw'``, ``'roll'``).
+
+    Parameters
+    ----------
+    sensor : Sensor
+        The instrument: kind ('gyro', 'imu', 'accelerometer', …), bandwidth in rad/s and
+        damping.
+    axis : {'pitch', 'yaw', 'roll'}
+        Axis whose signal the block filters.
 
     Returns
     -------

@@ -157,7 +157,7 @@ def loop_channels(
         rad/s; crossings below it belong to the drift (translation) loop and are not rigid
         margins (passed to the margins engine's classification).
     points_per_decade : float
-        Density of the logarithmic part of the grid.
+        Density of the logarithmic part of the grid, number of points per decade.
 
     Raises
     ------

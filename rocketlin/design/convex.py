@@ -69,7 +69,20 @@ _GAIN_NAMES = ("kp", "kd", "ki", "ka")
 
 def disk_exclusion(phase_margin_deg: float = 30.0, gain_margin_db: float = 6.0):
     """The two disks (centre, radius) covering the classical exclusion region (module docstring)
-    for a phase margin (deg, at |L| = 1) and a gain-reduction margin (dB)."""
+    for a phase margin (deg, at |L| = 1) and a gain-reduction margin (dB).
+
+    Parameters
+    ----------
+    phase_margin_deg : float
+        Required phase margin at |L| = 1, deg.
+    gain_margin_db : float
+        Required gain-reduction margin, dB.
+
+    Returns
+    -------
+    tuple of (complex, float)
+        The two disks (centre in the L-plane, radius), dimensionless.
+    """
     r1 = 2.0 * np.sin(np.radians(phase_margin_deg) / 2.0)
     g = 10 ** (gain_margin_db / 20.0)
     return ((-1.0, r1), (-(1.0 + g) / 2.0, (g - 1.0) / 2.0))
@@ -91,9 +104,9 @@ class ConvexOptions:
     numerator : bool
         Alternate gain steps with steps on a free command-filter numerator.
     points_per_decade : float
-        Density of the constraint grid.
+        Density of the constraint grid, number of points per decade.
     penalty : float
-        Weight of the constraint slacks in the objective.
+        Weight of the constraint slacks in the objective (dimensionless factor).
     """
 
     iterations: int = 20
@@ -353,7 +366,41 @@ def convex_refine(
 ) -> RefineResult:
     """Convex-concave refinement of the gain table (module docstring); same interface and result
     as :func:`rocketlin.design.refine.refine` (``filters`` are kept at their base values, or
-    replaced by a free-numerator command filter with ``options.numerator``)."""
+    replaced by a free-numerator command filter with ``options.numerator``).
+
+    Parameters
+    ----------
+    points : sequence of DesignPoint
+        The design points (slice, axis and channels) the table is refined over.
+    filters : FilterParameters
+        The filters and their free parameters (kept at their base values unless
+        ``options.numerator``).
+    structure : GainStructure
+        Which gains are free (kp, kd, ki, ka) and how the table rows map to points.
+    table0 : ndarray, shape (n_rows, n_free)
+        Starting free gains, linear values in their units (kp rad/rad, kd s, ki 1/s, ka rad
+        per m/s²).
+    criteria : Criteria
+        Required margins (dB, deg, s).
+    objective : {'bandwidth', 'margin'}
+        Maximise the rigid crossover subject to the criteria, or the worst normalised
+        margin.
+    reserve : float
+        Normalised slack (dimensionless) kept at every point.
+    point_reserves : sequence of float, optional
+        A normalised reserve per point (dimensionless) overriding ``reserve``.
+    min_frequency : float
+        Floor on the rigid closed-loop natural frequency, rad/s.
+    zeta_range : (float, float)
+        Bounds on the rigid closed-loop damping ratio (dimensionless).
+    options : ConvexOptions, optional
+        Iterations, trust region and grid density.
+
+    Returns
+    -------
+    RefineResult
+        The refined table and its surrogate margins.
+    """
     opts = options or ConvexOptions()
     table = np.asarray(table0, dtype=float)
     if table.ndim != 2 or table.shape[1] != structure.size or np.any(table <= 0):

@@ -93,7 +93,7 @@ class FilterDesign(ToDict):
         Every targeted mode meets its requirement at every slice and the rigid PM loss stays
         within the bound.
     max_phase_loss_deg : float
-        Largest rigid PM loss over the slices.
+        Largest rigid PM loss over the slices, deg.
     effects : tuple of FilterSliceEffect
     note : str
     """
@@ -161,6 +161,39 @@ def design_lowpass(
 
     With ``limit_loss`` a corner costing more than ``max_phase_loss_deg`` of rigid PM is raised
     until it costs exactly that (the modes are then not all met: ``feasible`` is False).
+
+    Parameters
+    ----------
+    channels : sequence of LoopChannels
+        The unit-gain channels of the loop at each design slice (:func:`loop_channels`).
+    laws : sequence of DesignLaw
+        The current law at each slice, same order (their filters stay in the loop).
+    criteria : Criteria
+        Required margins (dB, deg, s).
+    above : float
+        Modes above this frequency are gain-stabilised, rad/s.
+    kind : {'lowpass2', 'butterworth'}
+        Filter family.
+    order : int
+        Butterworth order (ignored for ``lowpass2``).
+    zeta : float
+        Damping ratio of ``lowpass2``, dimensionless.
+    reserve_db : float
+        Margin kept beyond each gain-stabilisation requirement, dB.
+    max_phase_loss_deg : float
+        Largest rigid phase-margin loss the filter may cost at any slice, deg.
+    path : {'command', 'rate', 'attitude', 'accel'}
+        Signal path the filter sits on.
+    name : str
+        Name of the filter.
+    limit_loss : bool
+        Cap the corner so the loss is at most ``max_phase_loss_deg`` instead of meeting
+        every mode.
+
+    Returns
+    -------
+    FilterDesign
+        The low-pass and its effect at each slice.
     """
     _check(channels, laws)
     if not above > 0:
@@ -247,7 +280,20 @@ def _result(spec, channels, laws, criteria, select, max_loss, modes_ok, note="")
 def coupled_frequency(channels: LoopChannels, mode: str) -> float:
     """Frequency (rad/s) of the loop's open-loop pole belonging to ``mode``: the lightly damped
     pole nearest the mode's nominal frequency (slosh and bending couple with the rigid body, so the
-    loop's resonance sits off the in-tank or FEM value)."""
+    loop's resonance sits off the in-tank or FEM value).
+
+    Parameters
+    ----------
+    channels : LoopChannels
+        The loop's channels at one slice.
+    mode : str
+        Mode name, e.g. ``'bend1.pitch'`` or ``'slosh.lox'``.
+
+    Returns
+    -------
+    float
+        The coupled frequency, rad/s.
+    """
     m = next((x for x in channels.modes.modes if x.name == mode), None)
     if m is None:
         raise ModelError(
@@ -277,7 +323,36 @@ def design_notch(
     name: str = "notch",
 ) -> FilterDesign:
     """Notch attenuating ``mode`` (by name, at its coupled frequency averaged over the slices)
-    or the band around ``frequency`` rad/s (module docstring)."""
+    or the band around ``frequency`` rad/s (module docstring).
+
+    Parameters
+    ----------
+    channels : sequence of LoopChannels
+        The unit-gain channels of the loop at each design slice (:func:`loop_channels`).
+    laws : sequence of DesignLaw
+        The current law at each slice, same order (their filters stay in the loop).
+    criteria : Criteria
+        Required margins (dB, deg, s).
+    mode : str or None
+        Mode to notch, by name (give this or ``frequency``).
+    frequency : float or None
+        Centre frequency of the notch, rad/s, when no mode is named.
+    zeta_den : float
+        Denominator damping ratio ζ_D of the notch (width), dimensionless.
+    reserve_db : float
+        Margin kept beyond each gain-stabilisation requirement, dB.
+    max_phase_loss_deg : float
+        Largest rigid phase-margin loss the filter may cost at any slice, deg.
+    path : {'command', 'rate', 'attitude', 'accel'}
+        Signal path the filter sits on.
+    name : str
+        Name of the filter.
+
+    Returns
+    -------
+    FilterDesign
+        The notch and its effect at each slice.
+    """
     _check(channels, laws)
     if (mode is None) == (frequency is None):
         raise ModelError("design_notch: give exactly one of mode (a name) or frequency (rad/s)")
@@ -329,7 +404,34 @@ def design_lead_lag(
 ) -> FilterDesign:
     """Lead-lag turning ``mode``'s lobe toward ``target_phase_deg`` at every slice (module
     docstring); the shift is the circular mean of the slices' needs, limited to
-    ±``max_shift_deg``."""
+    ±``max_shift_deg``.
+
+    Parameters
+    ----------
+    channels : sequence of LoopChannels
+        The unit-gain channels of the loop at each design slice (:func:`loop_channels`).
+    laws : sequence of DesignLaw
+        The current law at each slice, same order (their filters stay in the loop).
+    criteria : Criteria
+        Required margins (dB, deg, s).
+    mode : str
+        The mode whose lobe is turned (phase-stabilised).
+    target_phase_deg : float
+        Phase the lobe's peak is turned toward, deg (0: the lobe points away from −180°).
+    max_shift_deg : float
+        Largest phase shift the lead-lag may give at the mode, deg.
+    max_phase_loss_deg : float
+        Largest rigid phase-margin loss the filter may cost at any slice, deg.
+    path : {'command', 'rate', 'attitude', 'accel'}
+        Signal path the filter sits on.
+    name : str
+        Name of the filter.
+
+    Returns
+    -------
+    FilterDesign
+        The lead-lag and its effect at each slice.
+    """
     _check(channels, laws)
     shifts, freqs = [], []
     for ch, law in zip(channels, laws, strict=True):

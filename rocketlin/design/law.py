@@ -96,6 +96,15 @@ def filter_response(spec: FilterSpec, omega: np.ndarray, *, t: float | None = No
 
     The second-order families are evaluated from their transfer functions (the formulas of
     :mod:`rocketlin.blocks.filters`), the others from their state space.
+
+    Parameters
+    ----------
+    spec : FilterSpec
+        The filter.
+    omega : ndarray, shape (m,)
+        Frequencies, rad/s.
+    t : float or None
+        Flight time, s, for scheduled parameters.
     """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     s = 1j * w
@@ -117,7 +126,17 @@ def path_responses(
     filters: Sequence[FilterSpec], omega: np.ndarray, *, t: float | None = None
 ) -> dict[str, np.ndarray]:
     """Product of the filters of each path at ``omega``: keys 'attitude', 'rate', 'accel',
-    'command', values shape (m,)."""
+    'command', values shape (m,).
+
+    Parameters
+    ----------
+    filters : sequence of FilterSpec
+        The law's filters, each on its ``path``.
+    omega : ndarray, shape (m,)
+        Frequencies, rad/s.
+    t : float or None
+        Flight time, s, for scheduled parameters.
+    """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     out = {p: np.ones(w.size, dtype=complex) for p in ("attitude", "rate", "accel", "command")}
     for f in filters:
@@ -207,6 +226,13 @@ def loop_state_space(channels: LoopChannels, law: DesignLaw):
 
     States: the channels', then each path's filter states (attitude, rate, accel), the
     integrator (when ki ≠ 0) and the command filter's.
+
+    Parameters
+    ----------
+    channels : LoopChannels
+        The loop's unit-gain channels at one slice.
+    law : DesignLaw
+        Gains and filters of the law.
     """
     _check_gains(channels, law.gains)
     g = law.gains

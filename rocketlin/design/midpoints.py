@@ -41,7 +41,7 @@ class Midpoint(ToDict):
     left, right : int
         Neighbouring slice indices.
     fraction : float
-        λ = (t − t_left)/(t_right − t_left).
+        λ = (t − t_left)/(t_right − t_left), dimensionless fraction in (0, 1).
     time_slice : TimeSlice or None
         The interpolated slice; None when the interval is skipped.
     skipped : str or None
@@ -68,7 +68,20 @@ class Midpoint(ToDict):
 
 
 def same_configuration(s0: TimeSlice, s1: TimeSlice) -> str | None:
-    """None when s0 and s1 share thrusting engines and slosh tanks; otherwise the reason."""
+    """None when s0 and s1 share thrusting engines and slosh tanks; otherwise the reason.
+
+    Parameters
+    ----------
+    s0 : TimeSlice
+        First slice.
+    s1 : TimeSlice
+        Second slice.
+
+    Returns
+    -------
+    str or None
+        None, or the configuration difference (engines or tanks) in words.
+    """
     if set(s0.thrust) != set(s1.thrust):
         return (
             f"thrusting engines change between {s0.name!r} and {s1.name!r}"
@@ -116,6 +129,20 @@ def interpolate_slice(vehicle: Vehicle, t: float, *, label: str | None = None) -
 
     At a slice time the slice itself is returned.
 
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle whose slices bracket ``t``.
+    t : float
+        Flight time, s.
+    label : str or None
+        Label of the new slice (default ``t=…s``).
+
+    Returns
+    -------
+    TimeSlice
+        The interpolated slice.
+
     Raises
     ------
     ModelError
@@ -128,7 +155,20 @@ def interpolate_slice(vehicle: Vehicle, t: float, *, label: str | None = None) -
 def midpoints(vehicle: Vehicle, *, per_interval: int = 1) -> tuple[Midpoint, ...]:
     """Verification points between consecutive slices: ``per_interval`` evenly spaced ones
     (λ = i/(per_interval + 1)); intervals across a configuration change are skipped (their
-    points come back with ``time_slice=None`` and the reason)."""
+    points come back with ``time_slice=None`` and the reason).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle whose slice intervals are sampled.
+    per_interval : int
+        Number of points inside each interval (≥ 0).
+
+    Returns
+    -------
+    tuple of Midpoint
+        In flight order.
+    """
     if int(per_interval) != per_interval or per_interval < 1:
         raise ModelError(
             f"midpoints: per_interval must be a positive integer; got {per_interval!r}"

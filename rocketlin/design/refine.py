@@ -102,9 +102,10 @@ class RefineResult(ToDict):
     margins : tuple of GridMargins
         Surrogate margins of each point.
     worst_slack : float
-        Smallest normalised slack over all points (≥ 0: every criterion met on the surrogate).
+        Smallest normalised slack (dimensionless) over all points (≥ 0: every criterion met
+        on the surrogate).
     stage1_slack : float
-        t* of the margin stage.
+        t*, the normalised slack (dimensionless) reached by the margin stage.
     evaluations : int
         Surrogate evaluations used.
     message : str
@@ -244,7 +245,19 @@ def placement_slacks(
     rigid, gains: AxisGains, min_frequency: float, zeta_range: tuple[float, float]
 ) -> np.ndarray:
     """Normalised slacks of the rigid placement bounds, shape (3,): ω_n ≥ ω_min as
-    log(ω_n/ω_min)/log 2, and ζ ≥ ζ_min, ζ ≤ ζ_max relative to the bound."""
+    log(ω_n/ω_min)/log 2, and ζ ≥ ζ_min, ζ ≤ ζ_max relative to the bound.
+
+    Parameters
+    ----------
+    rigid : RigidPlant
+        Rigid-body parameters of the slice (μ_α 1/s², μ_c 1/s²).
+    gains : AxisGains
+        The law's gains.
+    min_frequency : float
+        Floor on the rigid closed-loop natural frequency, rad/s.
+    zeta_range : (float, float)
+        Bounds on the rigid closed-loop damping ratio (dimensionless).
+    """
     w2 = rigid.mu_c * gains.kp - rigid.mu_alpha
     if w2 <= 0.0:
         return np.full(3, -1.0 + w2 / max(abs(rigid.mu_alpha), rigid.mu_c * gains.kp, 1e-12))
@@ -455,6 +468,27 @@ def initial_gains(
     surrogate margins).
 
     The score is the surrogate merit, capped by the placement slacks of :func:`refine`.
+
+    Parameters
+    ----------
+    channels : LoopChannels
+        The loop's unit-gain channels at one slice.
+    filters : sequence of FilterSpec
+        The filters, fixed.
+    structure : GainStructure
+        Which gains are free.
+    criteria : Criteria
+        Required margins (dB, deg, s).
+    candidates : sequence of AxisGains
+        Starting gains (e.g. rigid placements).
+    min_frequency : float
+        Floor on the rigid closed-loop natural frequency, rad/s.
+    zeta_range : (float, float)
+        Bounds on the rigid closed-loop damping ratio (dimensionless).
+    max_evaluations : int
+        Surrogate evaluations allowed to each Nelder–Mead polish.
+    starts : int
+        Number of best candidates polished.
     """
     filters = tuple(filters)
 

@@ -145,6 +145,15 @@ class RigidMargins(ToDict):
 def rigid_plant(vehicle: Vehicle, time_slice: TimeSlice, *, axis: str = "pitch") -> RigidPlant:
     """Rigid-body parameters of ``axis`` at ``time_slice`` (module docstring).
 
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    time_slice : TimeSlice
+        The slice.
+    axis : {'pitch', 'yaw'}
+        The axis.
+
     Raises
     ------
     ModelError
@@ -195,7 +204,17 @@ def _check_target(omega_c: float, zeta: float) -> None:
 
 
 def place_pd(plant: RigidPlant, *, omega_c: float, zeta: float) -> AxisGains:
-    """PD gains placing the rigid closed loop at (ω_c rad/s, ζ): module docstring."""
+    """PD gains placing the rigid closed loop at (ω_c rad/s, ζ): module docstring.
+
+    Parameters
+    ----------
+    plant : RigidPlant
+        Rigid-body parameters μ_α (1/s²) and μ_c (1/s²) of the slice and axis.
+    omega_c : float
+        Rigid closed-loop natural frequency, rad/s.
+    zeta : float
+        Rigid closed-loop damping ratio, dimensionless.
+    """
     _check_target(omega_c, zeta)
     return AxisGains(
         kp=(omega_c**2 + plant.mu_alpha) / plant.mu_c, kd=2.0 * zeta * omega_c / plant.mu_c
@@ -203,7 +222,19 @@ def place_pd(plant: RigidPlant, *, omega_c: float, zeta: float) -> AxisGains:
 
 
 def place_pid(plant: RigidPlant, *, omega_c: float, zeta: float, omega_i: float) -> AxisGains:
-    """PID gains placing the rigid closed loop at (ω_c, ζ) plus a real pole at −ω_i (rad/s)."""
+    """PID gains placing the rigid closed loop at (ω_c, ζ) plus a real pole at −ω_i (rad/s).
+
+    Parameters
+    ----------
+    plant : RigidPlant
+        Rigid-body parameters μ_α (1/s²) and μ_c (1/s²) of the slice and axis.
+    omega_c : float
+        Rigid closed-loop natural frequency, rad/s.
+    zeta : float
+        Rigid closed-loop damping ratio, dimensionless.
+    omega_i : float
+        Integral pole frequency, rad/s (the closed loop gets a real pole at −ω_i).
+    """
     _check_target(omega_c, zeta)
     if not (np.isfinite(omega_i) and omega_i > 0.0):
         raise ModelError(f"place_pid: omega_i must be > 0 rad/s; got {omega_i!r}")
@@ -217,6 +248,13 @@ def place_pid(plant: RigidPlant, *, omega_c: float, zeta: float, omega_i: float)
 
 def placement_of(plant: RigidPlant, gains: AxisGains) -> tuple[float, float]:
     """(ω_c rad/s, ζ) of the rigid PD closed loop with ``gains`` (inverse of :func:`place_pd`).
+
+    Parameters
+    ----------
+    plant : RigidPlant
+        Rigid-body parameters μ_α (1/s²) and μ_c (1/s²) of the slice and axis.
+    gains : AxisGains
+        PD gains (kp rad/rad, kd s).
 
     Raises
     ------
@@ -236,7 +274,15 @@ def placement_of(plant: RigidPlant, gains: AxisGains) -> tuple[float, float]:
 
 
 def rigid_margins(plant: RigidPlant, gains: AxisGains) -> RigidMargins:
-    """Closed-form margins of the rigid PD loop L = μ_c(K_D s + K_P)/(s² − μ_α)."""
+    """Closed-form margins of the rigid PD loop L = μ_c(K_D s + K_P)/(s² − μ_α).
+
+    Parameters
+    ----------
+    plant : RigidPlant
+        Rigid-body parameters μ_α (1/s²) and μ_c (1/s²) of the slice and axis.
+    gains : AxisGains
+        PD gains (kp rad/rad, kd s).
+    """
     if gains.ki or gains.ka:
         raise ModelError("rigid_margins: the closed form covers PD gains only (ki = ka = 0)")
     mu_a, mu_c, kp, kd = plant.mu_alpha, plant.mu_c, gains.kp, gains.kd
@@ -261,6 +307,15 @@ def rigid_loop(plant: RigidPlant, gains: AxisGains, *, name: str = "L.rigid") ->
     """The rigid loop L(s) = μ_c(K_D s² + K_P s + K_I)/(s(s² − μ_α)) as a LinearSystem.
 
     States θ, θ̇ (and ∫θ when K_I ≠ 0); input and output ``cmd`` (1 + L = 0 convention).
+
+    Parameters
+    ----------
+    plant : RigidPlant
+        Rigid-body parameters μ_α (1/s²) and μ_c (1/s²) of the slice and axis.
+    gains : AxisGains
+        Gains kp (rad/rad), kd (s), ki (1/s).
+    name : str
+        Name of the system.
     """
     mu_a, mu_c = plant.mu_alpha, plant.mu_c
     if gains.ki:

@@ -54,6 +54,15 @@ def build_schedule(
     """A schedule from per-slice gains: ``gains[axis][k]`` at ``times[k]`` (s).
 
     Gains that are zero at every slice are left out (they keep their fixed value, 0).
+
+    Parameters
+    ----------
+    times : sequence of float
+        Breakpoint times, s, increasing.
+    gains : mapping of str to sequence of AxisGains
+        Per axis, the gains at each of ``times``.
+    interpolation : {'linear', 'pchip'}
+        Interpolation between breakpoints.
     """
     t = np.asarray(times, dtype=float)
     table = {}
@@ -75,7 +84,17 @@ def with_schedule(
     vehicle: Vehicle, schedule: GainSchedule, filters: Sequence[FilterSpec]
 ) -> Vehicle:
     """The vehicle flying ``schedule`` with ``filters``; designed axes get fixed gains equal to the
-    first breakpoint's (gains the schedule leaves out are 0), other axes keep theirs."""
+    first breakpoint's (gains the schedule leaves out are 0), other axes keep theirs.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    schedule : GainSchedule
+        The designed gain schedule.
+    filters : sequence of FilterSpec
+        The designed filters (replace the controller's).
+    """
     ctl: ControllerSpec = vehicle.controller
     axes = dict(ctl.axes)
     for axis, row in schedule.gains.items():
@@ -159,7 +178,13 @@ def smooth_schedule(
 
 
 def configuration_breaks(vehicle: Vehicle) -> tuple[int, ...]:
-    """Indices k where slices k and k + 1 differ in configuration (staging)."""
+    """Indices k where slices k and k + 1 differ in configuration (staging).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle whose consecutive slices are compared.
+    """
     return tuple(
         k
         for k in range(len(vehicle.slices) - 1)
@@ -169,7 +194,15 @@ def configuration_breaks(vehicle: Vehicle) -> tuple[int, ...]:
 
 def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
     """The ``[controller]`` TOML table of ``vehicle.controller`` (gains in the file's units:
-    ka per (L/s²) with L = ``length_m`` metres; everything else unit-free or in s, rad/s)."""
+    ka per (L/s²) with L = ``length_m`` metres; everything else unit-free or in s, rad/s).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle whose controller is written.
+    length_m : float
+        The file's length unit L, in m (ka is written per L/s²).
+    """
     ctl = vehicle.controller
     table: dict = {}
     if ctl.attitude_sensor:
@@ -235,6 +268,22 @@ def write_design(
 ) -> Path:
     """Write ``source`` (a vehicle TOML file) to ``out`` with ``vehicle.controller`` in place of its
     ``[controller]`` table and mode-file paths made valid relative to ``out``'s folder.
+
+    Parameters
+    ----------
+    source : str or path-like
+        The vehicle TOML file the design started from.
+    vehicle : Vehicle
+        The designed vehicle (its ``controller`` is written).
+    out : str or path-like
+        The TOML file to write.
+    note : str
+        Comment written above the ``[controller]`` table.
+
+    Returns
+    -------
+    Path
+        The file written.
 
     Raises
     ------

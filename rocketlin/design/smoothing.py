@@ -33,6 +33,24 @@ def smooth_design(
     finds a point failing, the band of the slices next to it is halved (and dropped to 0 below
     0.1 %) and the QP solved again, up to ``rounds`` times. Gains that are zero somewhere are
     left as designed; jumps at configuration changes are not smoothed.
+
+    Parameters
+    ----------
+    design : VehicleDesign
+        The design to smooth.
+    smoothness : float
+        Weight of the second-difference penalty of the QP (dimensionless factor).
+    band : float
+        Relative band each gain may move within (fraction of its designed value).
+    monotone : {'increasing', 'decreasing'} or None
+        Constrain each gain's schedule to be monotone.
+    rounds : int
+        Re-verification rounds.
+
+    Returns
+    -------
+    VehicleDesign
+        The smoothed, re-verified design.
     """
     if not 0.0 <= band < 1.0:
         raise ModelError(f"smooth_design: band must be in [0, 1); got {band!r}")

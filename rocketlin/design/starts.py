@@ -31,7 +31,20 @@ __all__ = ["placement_candidates", "auto_filters", "global_filters"]
 
 def placement_candidates(rigid: RigidPlant, targets) -> list[AxisGains]:
     """Placements to start from: the target (ω_c, ζ), or a grid of ω_c from
-    max(ω_min, 1.1√μ_α) to 4 rad/s and ζ ∈ {0.5, 0.8, 1.1} when no ω_c is given."""
+    max(ω_min, 1.1√μ_α) to 4 rad/s and ζ ∈ {0.5, 0.8, 1.1} when no ω_c is given.
+
+    Parameters
+    ----------
+    rigid : RigidPlant
+        Rigid-body parameters μ_α (1/s²) and μ_c (1/s²) of the slice and axis.
+    targets : DesignTargets
+        The rigid targets (ω_c rad/s, ζ, ω_i rad/s).
+
+    Returns
+    -------
+    list of AxisGains
+        PD or PID gains of each placement.
+    """
     if targets.omega_c is not None:
         pairs = [(targets.omega_c, targets.zeta)]
     else:
@@ -62,6 +75,22 @@ def auto_filters(
     A low-pass gain-stabilises the bending modes above the ``keep_phase_stabilised`` lowest
     distinct ones (0: all), costing at most ``max_loss`` degrees of rigid PM at the placements'
     crossovers (no low-pass otherwise); a notch is added on the slosh mode that fails worst.
+
+    Parameters
+    ----------
+    channels : sequence of LoopChannels
+        The unit-gain channels of the loop at each design slice (:func:`loop_channels`).
+    placements : sequence of AxisGains
+        Rigid placement at each slice, same order.
+    criteria : Criteria
+        Required margins (dB, deg, s).
+    structure : GainStructure
+        Which gains are free.
+    keep_phase_stabilised : int
+        Number of lowest distinct bending modes left phase-stabilised (0: gain-stabilise
+        all).
+    max_loss : float
+        Largest rigid phase-margin loss of the low-pass, deg.
     """
     notes = []
     laws = [
@@ -124,7 +153,36 @@ def global_filters(
 ) -> tuple[FilterSpec, ...]:
     """Filter parameters maximising one loop's surrogate merit (capped by the placement slacks)
     over the free filter parameters and the loop's gains, by differential evolution (Storn &
-    Price 1997; scipy), deterministic for a given ``seed``."""
+    Price 1997; scipy), deterministic for a given ``seed``.
+
+    Parameters
+    ----------
+    channels : LoopChannels
+        The loop's unit-gain channels at one slice.
+    fparams : FilterParameters
+        The filters and their free parameters (with bounds).
+    structure : GainStructure
+        Which gains are free.
+    criteria : Criteria
+        Required margins (dB, deg, s).
+    gains0 : ndarray, shape (n_free,)
+        Starting free gains, linear values.
+    min_frequency : float
+        Floor on the rigid closed-loop natural frequency, rad/s.
+    zeta_range : (float, float)
+        Bounds on the rigid closed-loop damping ratio (dimensionless).
+    seed : int
+        Seed of the differential evolution.
+    maxiter : int
+        Generations of the differential evolution.
+    popsize : int
+        Population size multiplier of the differential evolution.
+
+    Returns
+    -------
+    tuple of FilterSpec
+        The filters at the best parameters.
+    """
     from scipy.optimize import differential_evolution
 
     from .refine import placement_slacks

@@ -8,7 +8,19 @@ __all__ = ["design_summary", "filter_text"]
 
 
 def filter_text(f) -> str:
-    """One-line description of a FilterSpec."""
+    """One-line description of a FilterSpec.
+
+    Parameters
+    ----------
+    f : FilterSpec
+        The filter.
+
+    Returns
+    -------
+    str
+        Kind, parameters (frequencies in rad/s) and path, e.g.
+        ``lowpass2(omega=30, zeta=0.7) on command``.
+    """
 
     def one(k, v):
         if isinstance(v, float):
@@ -31,7 +43,18 @@ def _fmt(x: float, spec: str = ".2f") -> str:
 
 
 def design_summary(design) -> str:
-    """Filters, gains and margins per point, binding criteria and the overall verdict."""
+    """Filters, gains and margins per point, binding criteria and the overall verdict.
+
+    Parameters
+    ----------
+    design : VehicleDesign
+        The design to summarise.
+
+    Returns
+    -------
+    str
+        Multi-line text.
+    """
     opt = design.options
     v = design.vehicle
     lines = [

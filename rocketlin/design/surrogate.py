@@ -55,7 +55,20 @@ _PADE_TOL = np.radians(0.5)
 
 
 def slack_scale(unit: str, required: float) -> float:
-    """Scale of the normalised slack for a criterion in ``unit`` (module docstring)."""
+    """Scale of the normalised slack for a criterion in ``unit`` (module docstring).
+
+    Parameters
+    ----------
+    unit : str
+        Unit of the criterion: 'dB', 'deg' or 's'.
+    required : float
+        Required value, in ``unit``.
+
+    Returns
+    -------
+    float
+        The value difference, in ``unit``, that counts as a slack of 1.
+    """
     if unit == "dB":
         return 6.0
     if unit == "deg":
@@ -66,7 +79,23 @@ def slack_scale(unit: str, required: float) -> float:
 @value_object
 @dataclass(frozen=True)
 class GridVerdict(ToDict):
-    """One criterion on the grid: value, requirement (``unit``), pass flag, normalised slack."""
+    """One criterion on the grid: value, requirement (``unit``), pass flag, normalised slack.
+
+    Attributes
+    ----------
+    name : str
+        Criterion name.
+    value : float
+        The surrogate's value, in ``unit``.
+    required : float
+        Required value, in ``unit``.
+    unit : str
+        'dB', 'deg' or 's'.
+    passed : bool
+        True when met.
+    slack : float
+        Normalised slack, dimensionless (≥ 0 when met; :func:`slack_scale`).
+    """
 
     name: str
     value: float
@@ -85,11 +114,12 @@ class GridMargins(ToDict):
     ----------
     stable : bool
     growth : float
-        max Re λ/|λ| over unstable closed-loop poles (0 when stable).
+        max Re λ/|λ| over unstable closed-loop poles, dimensionless (0 when stable).
     rigid_crossover : float
         rad/s (nan if none).
     rigid_phase_margin_deg, aero_gain_margin_db, rigid_gain_margin_db : float
-        nan (PM) or inf (GMs) where the item does not exist.
+        Rigid phase margin (deg), aero and rigid gain margins (dB); nan (PM) or inf (GMs)
+        where the item does not exist.
     modes : tuple of (name, stabilisation, margin, peak_db)
     verdicts : tuple of GridVerdict
     """

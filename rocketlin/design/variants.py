@@ -79,14 +79,32 @@ def _axial(p: RigidPlant) -> float:
 
 
 def drift_minimum_ka(plant: RigidPlant, kp: float) -> float:
-    """K_A (rad per m/s²) of the drift-minimum law for attitude gain ``kp`` (module docstring)."""
+    """K_A (rad per m/s²) of the drift-minimum law for attitude gain ``kp`` (module docstring).
+
+    Parameters
+    ----------
+    plant : RigidPlant
+        Rigid-body parameters μ_α (1/s²) and μ_c (1/s²) of the slice and axis.
+    kp : float
+        Attitude gain kp, rad/rad.
+    """
     if abs(plant.n_alpha) <= _TINY * plant.thrust_gimballed:
         return 0.0
     return float(plant.mu_alpha / (plant.mu_c * _accel_slope(plant)) + kp / _axial(plant))
 
 
 def load_relief_ka(plant: RigidPlant, kp: float, *, ratio: float) -> float:
-    """K_A (rad per m/s²) giving α/α_w = ``ratio`` in a steady wind (module docstring)."""
+    """K_A (rad per m/s²) giving α/α_w = ``ratio`` in a steady wind (module docstring).
+
+    Parameters
+    ----------
+    plant : RigidPlant
+        Rigid-body parameters μ_α (1/s²) and μ_c (1/s²) of the slice and axis.
+    kp : float
+        Attitude gain kp, rad/rad.
+    ratio : float
+        Target α/α_w, dimensionless ratio.
+    """
     if not (np.isfinite(ratio) and 0.0 < ratio):
         raise ModelError(f"load_relief_ka: ratio α/α_w must be > 0; got {ratio!r}")
     a_alpha = _accel_slope(plant)
@@ -103,11 +121,11 @@ class SteadyWind(ToDict):
     Attributes
     ----------
     alpha : float
-        α/α_w.
+        α/α_w, rad per rad (dimensionless).
     theta : float
-        θ/α_w.
+        θ/α_w, rad per rad (dimensionless).
     delta : float
-        δ/α_w.
+        δ/α_w, rad per rad (dimensionless).
     lateral_acceleration : float
         z̈/α_w, m/s² per rad.
     """
@@ -119,7 +137,20 @@ class SteadyWind(ToDict):
 
 
 def steady_wind_response(plant: RigidPlant, gains: AxisGains) -> SteadyWind:
-    """Quasi-steady (ż = 0, θ̇ = θ̈ = 0) response of the rigid loop to a unit wind angle."""
+    """Quasi-steady (ż = 0, θ̇ = θ̈ = 0) response of the rigid loop to a unit wind angle.
+
+    Parameters
+    ----------
+    plant : RigidPlant
+        Rigid-body parameters μ_α (1/s²) and μ_c (1/s²) of the slice and axis.
+    gains : AxisGains
+        Gains kp (rad/rad) and ka (rad per m/s²).
+
+    Returns
+    -------
+    SteadyWind
+        Responses per radian of wind angle.
+    """
     if gains.ki:
         raise ModelError("steady_wind_response: integral action has no quasi-steady state here")
     a_alpha = _accel_slope(plant)
@@ -145,7 +176,13 @@ class DriftMinimum:
 @value_object
 @dataclass(frozen=True)
 class LoadRelief:
-    """ka rule of the load-relief law with α/α_w = ``ratio``."""
+    """ka rule of the load-relief law with α/α_w = ``ratio``.
+
+    Attributes
+    ----------
+    ratio : float
+        Target α/α_w in a steady wind, dimensionless ratio.
+    """
 
     ratio: float = 0.5
 

@@ -93,7 +93,7 @@ class DesignTargets:
     omega_c : float or None
         Rigid closed-loop frequency target, rad/s (None: candidates per slice, module docstring).
     zeta : float
-        Rigid closed-loop damping target.
+        Rigid closed-loop damping ratio target, dimensionless.
     omega_i : float or None
         Integral pole −ω_i of a PID placement, rad/s (None: PD).
     min_frequency : float
@@ -130,6 +130,7 @@ class DesignOptions:
         Accelerometer gain: none, the drift-minimum condition, or load relief to
         α/α_w = ``load_relief_ratio`` (:mod:`rocketlin.design.variants`).
     load_relief_ratio : float
+        Target α/α_w of the load-relief variant, dimensionless ratio.
     interpolation : {"linear", "pchip"}
         Schedule interpolation.
     per_interval : int
@@ -210,6 +211,7 @@ class SliceDesign(ToDict):
     ----------
     slice_name, axis : str
     t : float
+        Flight time, s.
     rigid : RigidPlant
     placement : AxisGains
         Best analytic placement (before refinement).

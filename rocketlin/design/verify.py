@@ -49,13 +49,14 @@ class PointCheck(ToDict):
     binding : str
         Name of the criterion with the least normalised slack ('' if none).
     binding_value, binding_required : float
+        Value and requirement of the binding criterion, in the unit ``binding_unit``.
     binding_unit : str
     slack : float
-        Its normalised slack (≥ 0 when met).
+        Its normalised slack, dimensionless (≥ 0 when met).
     rigid_crossover : float
         rad/s (nan if none).
     rigid_phase_margin_deg, aero_gain_margin_db, rigid_gain_margin_db : float
-        nan / inf where absent.
+        Rigid phase margin (deg), aero and rigid gain margins (dB); nan / inf where absent.
     gains : AxisGains or None
     error : str or None
         The loop could not be built or analysed.
@@ -109,7 +110,28 @@ def check_point(
     drift_frequency: float = 0.0,
     options: LoopOptions | None = None,
 ) -> PointCheck:
-    """Engine verdict of ``vehicle``'s own law (its schedule at ``time_slice.t``) at one point."""
+    """Engine verdict of ``vehicle``'s own law (its schedule at ``time_slice.t``) at one point.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle with its designed controller.
+    time_slice : TimeSlice
+        The point (a slice or an interpolated midpoint).
+    axis : {'pitch', 'yaw'}
+        The axis.
+    kind : {'slice', 'midpoint'}
+        What the point is.
+    drift_frequency : float
+        Crossings below it belong to the drift loop, rad/s.
+    options : LoopOptions or None
+        Plant and loop options.
+
+    Returns
+    -------
+    PointCheck
+        The engine's verdict.
+    """
     sm = slice_margins(
         vehicle, time_slice, axis=axis, options=options, drift_frequency=drift_frequency
     )
@@ -164,7 +186,26 @@ def check_design(
     options: LoopOptions | None = None,
 ) -> tuple[PointCheck, ...]:
     """Engine verdicts at every slice and ``per_interval`` points inside every interval
-    (0: slices only), for each axis, in flight order."""
+    (0: slices only), for each axis, in flight order.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle with its designed controller.
+    axes : sequence of {'pitch', 'yaw'}
+        Axes checked.
+    per_interval : int
+        Points inside each interval (0: slices only).
+    drift_frequency : float
+        Crossings below it belong to the drift loop, rad/s.
+    options : LoopOptions or None
+        Plant and loop options.
+
+    Returns
+    -------
+    tuple of PointCheck
+        One per point and axis, in flight order.
+    """
     out = []
     mids = _midpoints(vehicle, per_interval=per_interval) if per_interval else ()
     for k, s in enumerate(vehicle.slices):
