@@ -53,6 +53,20 @@ def case_columns(spec, vehicle: Vehicle, time_slice: TimeSlice) -> tuple[Column,
     """The columns of a case at ``time_slice``: parameters in order, items in vehicle order.
 
     A parameter that selects nothing at this slice (a tank drained, an engine off) has no column.
+
+    Parameters
+    ----------
+    spec : DispersionSpec
+        The dispersion specification.
+    vehicle : Vehicle
+        The nominal vehicle.
+    time_slice : TimeSlice
+        The slice the cases are drawn at.
+
+    Returns
+    -------
+    tuple of Column
+        One column per dispersed item.
     """
     cols: list[Column] = []
     for k, p in enumerate(spec.parameters):

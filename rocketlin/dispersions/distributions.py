@@ -59,7 +59,19 @@ def _unit(u) -> np.ndarray:
 @value_object
 @dataclass(frozen=True)
 class Uniform:
-    """Uniform on [low, high] (``low < high``)."""
+    """Uniform on [low, high] (``low < high``).
+
+    Parameters
+    ----------
+    low : float
+        Lower bound, in the dispersed parameter's unit (SI, or the scale factor).
+    high : float
+        Upper bound (> ``low``), same unit.
+    where : str
+        Where the distribution was given (file and key path), for messages.
+    kind : 'uniform'
+        The distribution's name in the specification file.
+    """
 
     low: float
     high: float
@@ -95,7 +107,19 @@ class Uniform:
 @value_object
 @dataclass(frozen=True)
 class Normal:
-    """Normal with ``mean`` and standard deviation ``std`` (> 0)."""
+    """Normal with ``mean`` and standard deviation ``std`` (> 0).
+
+    Parameters
+    ----------
+    mean : float
+        Mean, in the dispersed parameter's unit (SI, or the scale factor).
+    std : float
+        Standard deviation (> 0), same unit as ``mean``.
+    where : str
+        Where the distribution was given (file and key path), for messages.
+    kind : 'normal'
+        The distribution's name in the specification file.
+    """
 
     mean: float
     std: float
@@ -135,7 +159,24 @@ class Normal:
 @value_object
 @dataclass(frozen=True)
 class TruncatedNormal:
-    """Normal(``mean``, ``std``) conditioned on [``low``, ``high``]."""
+    """Normal(``mean``, ``std``) conditioned on [``low``, ``high``].
+
+    Parameters
+    ----------
+    mean : float
+        Mean of the untruncated normal, in the dispersed parameter's unit (SI, or the scale
+        factor).
+    std : float
+        Its standard deviation (> 0), same unit.
+    low : float
+        Lower truncation bound, same unit.
+    high : float
+        Upper truncation bound (> ``low``), same unit.
+    where : str
+        Where the distribution was given (file and key path), for messages.
+    kind : 'truncnormal'
+        The distribution's name in the specification file.
+    """
 
     mean: float
     std: float
@@ -192,7 +233,19 @@ class TruncatedNormal:
 @value_object
 @dataclass(frozen=True)
 class Discrete:
-    """Finitely many ``values`` with probabilities ``weights`` (default equal; they sum to 1)."""
+    """Finitely many ``values`` with probabilities ``weights`` (default equal; they sum to 1).
+
+    Parameters
+    ----------
+    values : ndarray, shape (n,)
+        The possible values, in the dispersed parameter's unit (SI, or the scale factor).
+    weights : ndarray, shape (n,), or None
+        Probability of each value (≥ 0, summing to 1); None: equal.
+    where : str
+        Where the distribution was given (file and key path), for messages.
+    kind : 'discrete'
+        The distribution's name in the specification file.
+    """
 
     values: np.ndarray
     weights: np.ndarray | None = None

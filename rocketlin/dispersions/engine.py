@@ -76,7 +76,7 @@ class NicholsGrid:
     omega_min, omega_max : float
         rad/s.
     points_per_decade : float
-        Density of the common logarithmic part.
+        Density of the common logarithmic part, number of points per decade.
     cluster_offsets : tuple of float
         Multiples k of ζ for the points ω_n(1 ± kζ) around the case's lightly damped poles.
     enabled : bool

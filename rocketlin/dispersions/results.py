@@ -90,7 +90,17 @@ def metric_criterion(metric: str) -> str | None:
 @value_object
 @dataclass(frozen=True)
 class WorstCase(ToDict):
-    """A case and its value of one metric; ``draws`` rebuild it (column → drawn value)."""
+    """A case and its value of one metric; ``draws`` rebuild it (column → drawn value).
+
+    Parameters
+    ----------
+    case : int
+        Case index (0 … n − 1; −1 the nominal vehicle).
+    value : float
+        The case's value of the metric, in the metric's unit.
+    draws : Mapping[str, float]
+        Drawn value of each column (scale factor, or offset in SI units).
+    """
 
     case: int
     value: float
@@ -116,9 +126,11 @@ class MarginStatistics(ToDict):
     n_cases, n_stable, n_values : int
         All cases, stable ones, stable ones where the metric is defined (not nan).
     minimum, mean : float
+        Smallest and mean value over the stable cases, in ``unit``.
     percentiles : Mapping[float, float]
     fraction_meeting : float
-        nan when no criterion judges the metric.
+        Fraction (0 … 1) of all cases meeting the criterion; nan when no criterion judges
+        the metric.
     worst : tuple of WorstCase
     """
 
@@ -143,7 +155,13 @@ class MarginStatistics(ToDict):
 @value_object
 @dataclass(frozen=True)
 class NicholsCloud:
-    """Open-loop responses of the cases: ``responses[case] = (omega rad/s, L(jω))``."""
+    """Open-loop responses of the cases: ``responses[case] = (omega rad/s, L(jω))``.
+
+    Parameters
+    ----------
+    responses : Mapping[int, tuple of ndarray]
+        Per case index, (ω in rad/s, shape (m,); L(jω), complex, shape (m,)).
+    """
 
     responses: Mapping[int, tuple[np.ndarray, np.ndarray]]
 

@@ -55,7 +55,21 @@ def vehicle_fingerprint(vehicle: Vehicle) -> str:
 def resolve_slices(
     vehicle: Vehicle, slices: Iterable[str | int | TimeSlice] | str | None
 ) -> tuple[int, ...]:
-    """Indices into ``vehicle.slices`` of slices given by label/name, index or object."""
+    """Indices into ``vehicle.slices`` of slices given by label/name, index or object.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    slices : iterable of (str, int or TimeSlice), str or None
+        Slices by label or ``t=…s`` name, index or object; a comma-separated string; None:
+        all.
+
+    Returns
+    -------
+    tuple of int
+        Indices into ``vehicle.slices``.
+    """
     if slices is None:
         return tuple(range(len(vehicle.slices)))
     if isinstance(slices, str | int | TimeSlice):
@@ -268,6 +282,18 @@ def _default_batch(total: int, executor: Executor) -> int:
 
 def load_results(out: str | Path, *, nichols: bool = True) -> DispersionResults:
     """The results stored in an output folder (the finished cases, also of an interrupted run).
+
+    Parameters
+    ----------
+    out : str or Path
+        The run's output folder.
+    nichols : bool
+        Also read the stored open-loop responses (Nichols clouds).
+
+    Returns
+    -------
+    DispersionResults
+        The finished cases of every (slice, axis).
 
     Raises
     ------

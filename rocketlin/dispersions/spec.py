@@ -172,7 +172,7 @@ class DispersionSpec:
     corners : tuple of str
         Parameter names combined at their extremes (``sampling = "corners"``).
     corner_sigma : float
-        Normal-distribution extremes for corners, in standard deviations.
+        Normal-distribution extremes for corners, a number of standard deviations.
     source : str
         Where the specification came from (for messages).
     """
@@ -495,7 +495,21 @@ def _read_toml(path: Path) -> dict[str, Any]:
 
 
 def load_dispersion_spec(path: str | Path, *, default_units: str | None = None) -> DispersionSpec:
-    """Read a specification file: a ``[dispersions]`` table (a vehicle file holding one works too)."""
+    """Read a specification file: a ``[dispersions]`` table (a vehicle file holding one works too).
+
+    Parameters
+    ----------
+    path : str or Path
+        The specification (or vehicle) TOML file.
+    default_units : str or None
+        Unit system of dimensional offsets when the file names none (a
+        :data:`rocketlin.units.UNIT_SYSTEMS` key).
+
+    Returns
+    -------
+    DispersionSpec
+        The validated specification.
+    """
     path = Path(path)
     doc = _read_toml(path)
     if "dispersions" not in doc:
@@ -506,7 +520,18 @@ def load_dispersion_spec(path: str | Path, *, default_units: str | None = None) 
 
 
 def find_dispersion_spec(vehicle_path: str | Path) -> Path | None:
-    """``<stem>.dispersions.toml`` beside the vehicle file, if it exists."""
+    """``<stem>.dispersions.toml`` beside the vehicle file, if it exists.
+
+    Parameters
+    ----------
+    vehicle_path : str or Path
+        The vehicle file.
+
+    Returns
+    -------
+    Path or None
+        The specification file, or None when there is none.
+    """
     p = Path(vehicle_path)
     candidate = p.with_name(f"{p.stem}.dispersions.toml")
     return candidate if candidate.is_file() else None
@@ -520,6 +545,18 @@ def load_vehicle_with_dispersions(
     The specification is, in order: ``spec_path`` when given, the vehicle file's own
     ``[dispersions]`` table, or ``<stem>.dispersions.toml`` beside the vehicle file; None when
     there is none. Offsets default to the vehicle file's unit system.
+
+    Parameters
+    ----------
+    path : str or Path
+        The vehicle TOML file.
+    spec_path : str or Path or None
+        An explicit specification file.
+
+    Returns
+    -------
+    tuple of (Vehicle, DispersionSpec or None)
+        The vehicle and its specification.
     """
     path = Path(path)
     doc = _read_toml(path)

@@ -45,7 +45,8 @@ class Target:
     dimension : str
         :data:`rocketlin.units.DIMENSIONS` name of an offset.
     lower : float or None
-        The dispersed quantity must exceed this (``strict``) or reach it; None: unbounded.
+        Lower bound of the dispersed quantity, in the unit of ``quantity`` (SI); it must
+        exceed this (``strict``) or reach it; None: unbounded.
     strict : bool
     quantity : str
         What is dispersed, with its SI unit (for messages and documentation).

@@ -106,6 +106,16 @@ def default_break_points(systems: Sequence[Item]) -> tuple[str, ...]:
     When there are none (no axis-level commands, e.g. engines commanded directly), every
     ``cmd.*`` loop signal is used. With engine mixing the engine commands
     ``cmd.{engine}.{plane}`` are therefore not broken by default.
+
+    Parameters
+    ----------
+    systems : sequence of LinearSystem or FrequencyElement
+        The blocks, wired by signal name; all with the same sample time.
+
+    Returns
+    -------
+    tuple of str
+        The loop signals to break.
     """
     produced, consumed = set(), []
     for it in systems:
@@ -188,7 +198,24 @@ def loop_at_a_time(
     connections: Connections | None = None,
     zero_inputs: Sequence[str] = (),
 ) -> Mapping[str, OpenLoop]:
-    """Break each point of ``at`` alone (the others closed); a read-only {point: OpenLoop}."""
+    """Break each point of ``at`` alone (the others closed); a read-only {point: OpenLoop}.
+
+    Parameters
+    ----------
+    systems : sequence of LinearSystem or FrequencyElement
+        The blocks, wired by signal name; all with the same sample time.
+    at : sequence of str or None
+        Signals to break, one at a time; None: :func:`default_break_points`.
+    connections : mapping, optional
+        Explicit sources of inputs: ``{input: output}`` or ``{input: {source: gain, ...}}``.
+    zero_inputs : sequence of str
+        Block inputs deliberately left at zero (e.g. an unused wind input).
+
+    Returns
+    -------
+    Mapping[str, OpenLoop]
+        The open loop at each point (1 + L = 0 convention).
+    """
     points = _points(systems, at)
     return MappingProxyType(
         {

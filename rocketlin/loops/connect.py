@@ -55,6 +55,7 @@ def connect(
     pade_order : int or None
         Order of the Padé models that replace frequency elements.
     name : str
+        Name of the result.
 
     Returns
     -------
@@ -93,6 +94,29 @@ def closed_loop(
 
     Its poles are the closed-loop eigenvalues; delays enter through their Padé models of
     ``pade_order``. Parameters as in :func:`connect`.
+
+    Parameters
+    ----------
+    systems : sequence of LinearSystem or FrequencyElement
+        The blocks, wired by signal name; all with the same sample time.
+    connections : mapping, optional
+        Explicit sources of inputs: ``{input: output}`` or ``{input: {source: gain, ...}}``.
+    inputs : sequence of str
+        External inputs of the result (unconnected block inputs, or sources used in
+        ``connections``).
+    outputs : sequence of str or None
+        Outputs of the result (block output names); None for all block outputs.
+    zero_inputs : sequence of str
+        Block inputs deliberately left at zero (e.g. an unused wind input).
+    pade_order : int or None
+        Order of the Padé models that replace frequency elements (delays).
+    name : str
+        Name of the result.
+
+    Returns
+    -------
+    LinearSystem
+        The closed loop.
     """
     items = []
     for it in systems:

@@ -190,5 +190,18 @@ def _outputs(layout, vehicle, ts, inputs):
 def build_plants(
     vehicle: Vehicle, *, options: PlantOptions | None = None
 ) -> tuple[PlantModel, ...]:
-    """:func:`build_plant` at every slice of ``vehicle``, in slice order."""
+    """:func:`build_plant` at every slice of ``vehicle``, in slice order.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    options : PlantOptions or None
+        Plant formulation (None: the defaults).
+
+    Returns
+    -------
+    tuple of PlantModel
+        One plant per slice.
+    """
     return tuple(build_plant(vehicle, ts, options=options) for ts in vehicle.slices)

@@ -57,6 +57,18 @@ def steering_engines(vehicle: Vehicle, time_slice: TimeSlice) -> list[Engine]:
 
     Fixed engines and engines that do not fire at the slice (an upper-stage engine before
     ignition) are structure: they neither deflect nor move relative to the body.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    time_slice : TimeSlice
+        The slice (its thrust table names the firing engines).
+
+    Returns
+    -------
+    list of Engine
+        In vehicle order.
     """
     return [e for e in vehicle.engines if e.gimballed and e.name in time_slice.thrust]
 
@@ -69,6 +81,19 @@ def engine_mixing(vehicle: Vehicle, time_slice: TimeSlice) -> np.ndarray:
     when given, with 2 rows per engine of the vehicle, per gimballed engine or per steering
     engine, and 2 or 3 columns; the rows of the steering engines are taken and a missing roll
     column is zero.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle: its engines (positions in m, body frame) and ``controller.mixing`` when
+        given.
+    time_slice : TimeSlice
+        The slice: which engines thrust, their thrust in N and the c.g. in m.
+
+    Returns
+    -------
+    ndarray, shape (2·n_steering, 3)
+        The mixing matrix, rad per rad.
     """
     steering = steering_engines(vehicle, time_slice)
     n = len(steering)
@@ -117,6 +142,16 @@ def with_axis_inputs(plant: PlantModel) -> PlantModel:
     mixing serves, ``u_engine = X u_axis``. With torque-driven engines the axis outputs
     ``tvc.{axis}.delta`` and ``.delta_dot`` (``X⁺`` applied to the engine angles) are added; the
     engine outputs stay. A plant that already has axis inputs is returned unchanged.
+
+    Parameters
+    ----------
+    plant : PlantModel
+        A plant with per-engine inputs and its mixing matrix.
+
+    Returns
+    -------
+    PlantModel
+        The plant with axis-level inputs.
     """
     if plant.axis_level:
         return plant

@@ -126,7 +126,22 @@ def _state_map(n: int, keep: np.ndarray, rem: np.ndarray, x_rk: np.ndarray) -> n
 def truncate_modes(
     plant: PlantModel, *, count: int | None = None, max_frequency: float | None = None
 ) -> Reduction:
-    """Keep the ``count`` lowest modes and/or those with ω ≤ ``max_frequency`` (rad/s)."""
+    """Keep the ``count`` lowest modes and/or those with ω ≤ ``max_frequency`` (rad/s).
+
+    Parameters
+    ----------
+    plant : PlantModel
+        The full plant.
+    count : int or None
+        Number of lowest-frequency modes kept dynamically.
+    max_frequency : float or None
+        Modes with ω ≤ this (rad/s) are kept dynamically.
+
+    Returns
+    -------
+    Reduction
+        The reduced plant and what was kept.
+    """
     keep, rem = _split(plant, count, max_frequency)
     ix = np.ix_(keep, keep)
     model = _reduced_plant(
@@ -156,7 +171,22 @@ def truncate_modes(
 def residualize_modes(
     plant: PlantModel, *, count: int | None = None, max_frequency: float | None = None
 ) -> Reduction:
-    """Keep the selected modes dynamically and the others by their static response."""
+    """Keep the selected modes dynamically and the others by their static response.
+
+    Parameters
+    ----------
+    plant : PlantModel
+        The full plant.
+    count : int or None
+        Number of lowest-frequency modes kept dynamically.
+    max_frequency : float or None
+        Modes with ω ≤ this (rad/s) are kept dynamically.
+
+    Returns
+    -------
+    Reduction
+        The reduced plant and what was kept.
+    """
     keep, rem = _split(plant, count, max_frequency)
     k_, r_ = keep, rem
     k_rr = plant.K[np.ix_(r_, r_)]

@@ -34,6 +34,21 @@ def nichols_offset(responses, reports=None, *, window: float = 720.0) -> float:
 
     One rule for every chart: pass the result as ``offset=`` to draw a slice's chart in the same
     window as the overlay of all slices.
+
+    Parameters
+    ----------
+    responses : sequence of FrequencyResponse
+        The loops drawn in the chart.
+    reports : sequence of MarginReport or None
+        Their margin reports (anchor each phase at the rigid crossover); None: anchor at the
+        first sample.
+    window : float
+        Width of the phase window, deg.
+
+    Returns
+    -------
+    float
+        The window's lower phase, deg.
     """
     responses = list(responses)
     reports = list(reports) if reports is not None else [None] * len(responses)
@@ -50,6 +65,14 @@ def exclusion_zone(criteria: Criteria, *, centre_deg: float = -180.0) -> np.ndar
     """Vertices (phase deg, gain dB) of the rhombus around one critical point, shape (5, 2).
 
     Up to +``aero_gain_margin_db``, down to −``rigid_gain_margin_db``, ±``phase_margin_deg``.
+
+    Parameters
+    ----------
+    criteria : Criteria
+        Required margins: ``aero_gain_margin_db`` and ``rigid_gain_margin_db`` (dB),
+        ``phase_margin_deg`` (deg).
+    centre_deg : float
+        Phase of the critical point the rhombus surrounds, deg (−180 + k·360).
     """
     up, down, half = (
         criteria.aero_gain_margin_db,

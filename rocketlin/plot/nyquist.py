@@ -25,7 +25,20 @@ __all__ = ["nyquist_plot", "pole_map_plot", "compress_radius"]
 
 
 def compress_radius(values: np.ndarray, radius: float) -> np.ndarray:
-    """Map complex points with |L| > R to radius R·(2 − R/|L|), keeping the angle."""
+    """Map complex points with |L| > R to radius R·(2 − R/|L|), keeping the angle.
+
+    Parameters
+    ----------
+    values : ndarray of complex
+        Points of L(jω), any shape (dimensionless).
+    radius : float
+        R, the radius (dimensionless, |L|) beyond which points are compressed; > 0.
+
+    Returns
+    -------
+    ndarray of complex
+        Same shape; every point within 2R.
+    """
     v = np.asarray(values, dtype=complex)
     if not radius > 0:
         raise AnalysisError(f"compression radius must be > 0; got {radius}")
@@ -50,14 +63,18 @@ def nyquist_plot(
     Parameters
     ----------
     response : FrequencyResponse
+        The sampled loop.
     report : MarginReport, optional
         Marks its crossings.
     ax : Axes, optional
+        Matplotlib axes to draw in (default a new figure).
     radius : float
-        R, the radius beyond which |L| is compressed (module docstring).
+        R, the radius (dimensionless, |L|) beyond which |L| is compressed (module
+        docstring).
     mirror : bool
         Also draw ω < 0.
     colour : str, optional
+        Matplotlib colour of the curve.
 
     Returns
     -------

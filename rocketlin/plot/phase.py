@@ -57,7 +57,18 @@ class WrappedPhase:
 
 
 def anchor_frequency(report) -> float | None:
-    """The anchor of a MarginReport: its rigid crossover, else its first gain crossover (rad/s)."""
+    """The anchor of a MarginReport: its rigid crossover, else its first gain crossover (rad/s).
+
+    Parameters
+    ----------
+    report : MarginReport or None
+        The loop's margins.
+
+    Returns
+    -------
+    float or None
+        The anchor frequency, rad/s; None without a report or a gain crossover.
+    """
     if report is None:
         return None
     cls = getattr(report, "classified", None)
@@ -73,6 +84,20 @@ def anchor_phase(
     """Shift an unwrapped phase (deg) by whole turns so φ(anchor) ∈ [−360°, 0°).
 
     The anchor is the sample nearest ``anchor_frequency`` (rad/s), or the first sample.
+
+    Parameters
+    ----------
+    omega : ndarray, shape (m,)
+        Frequencies, rad/s.
+    phase_deg : ndarray, shape (m,)
+        Unwrapped phase, deg.
+    anchor_frequency : float or None
+        Frequency whose phase is brought into [−360°, 0°), rad/s; None: the first sample.
+
+    Returns
+    -------
+    ndarray, shape (m,)
+        The shifted phase, deg.
     """
     ph = np.asarray(phase_deg, dtype=float)
     if not ph.size:

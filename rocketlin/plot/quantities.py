@@ -39,6 +39,16 @@ def worst_mode_verdict(result) -> CriterionVerdict | None:
 
     Ranked by (value − required)/|required| (failing ones first), over gain- and
     phase-stabilised modes together.
+
+    Parameters
+    ----------
+    result : SliceMargins
+        One loop's margins.
+
+    Returns
+    -------
+    CriterionVerdict or None
+        None when the loop has no mode verdict.
     """
     rep = result.report
     if rep is None:
@@ -99,7 +109,7 @@ class MarginQuantity:
         The :class:`~rocketlin.vehicle.model.Criteria` field giving the requirement ('' when
         none).
     fixed_requirement : float or None
-        A requirement that holds whatever the verdicts say (0 unstable poles).
+        A requirement in ``unit`` that holds whatever the verdicts say (0 unstable poles).
     """
 
     name: str
@@ -148,7 +158,18 @@ MARGIN_QUANTITIES: tuple[MarginQuantity, ...] = (
 
 
 def quantity(name: str) -> MarginQuantity:
-    """The :data:`MARGIN_QUANTITIES` entry called ``name``."""
+    """The :data:`MARGIN_QUANTITIES` entry called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Key of the quantity, e.g. ``'rigid_phase_margin'``.
+
+    Returns
+    -------
+    MarginQuantity
+        The entry.
+    """
     for q in MARGIN_QUANTITIES:
         if q.name == name:
             return q

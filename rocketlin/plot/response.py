@@ -118,8 +118,9 @@ def frequency_response(
     extra : sequence of float
         Further frequencies (rad/s) to include, e.g. the crossings.
     points_per_decade : float
-        Density of the logarithmic part of the grid.
+        Density of the logarithmic part of the grid, number of points per decade.
     label : str, optional
+        Legend label (default the loop's name).
 
     Returns
     -------

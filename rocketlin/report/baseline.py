@@ -133,7 +133,27 @@ class BaselineCrossing:
 @value_object
 @dataclass(frozen=True)
 class BaselineLoop:
-    """The stored results of one (slice, axis)."""
+    """The stored results of one (slice, axis).
+
+    Attributes
+    ----------
+    slice_name : str
+        Slice label or ``t=…s`` name.
+    t : float
+        Flight time, s.
+    axis : str
+        Axis.
+    status : str
+        'pass', 'fail', 'unstable' or 'error'.
+    stable : bool or None
+        Closed-loop stability (None on error).
+    error : str or None
+        The error of a loop that could not be analysed.
+    margins : tuple of BaselineMargin
+        Stored margins (dB, deg, s, rad/s).
+    crossings : tuple of BaselineCrossing
+        Stored crossings (ω rad/s, |L| dB).
+    """
 
     slice_name: str
     t: float
@@ -153,7 +173,23 @@ class BaselineLoop:
 @value_object
 @dataclass(frozen=True)
 class Baseline:
-    """A margin baseline of one vehicle."""
+    """A margin baseline of one vehicle.
+
+    Attributes
+    ----------
+    vehicle : str
+        Vehicle name.
+    axes : tuple of str
+        Axes stored.
+    all_slices : bool
+        Whether every slice was stored (otherwise a selection).
+    tolerances : Tolerances
+        How far each margin may move (dB, deg, s, relative).
+    loops : tuple of BaselineLoop
+        The stored results, one per (slice, axis).
+    rocketlin_version : str
+        Version that wrote the baseline.
+    """
 
     vehicle: str
     axes: tuple[str, ...]
@@ -235,7 +271,27 @@ def baseline_from_results(
 @dataclass(frozen=True)
 class DiffRow:
     """One compared item. ``status``: 'ok', 'MOVED', 'APPEARED', 'DISAPPEARED', 'STABILITY',
-    'ERROR' or 'NOTE' (reported, does not fail)."""
+    'ERROR' or 'NOTE' (reported, does not fail).
+
+    Attributes
+    ----------
+    slice_name : str
+        Slice label or name.
+    axis : str
+        Axis.
+    item : str
+        The compared item (a margin name or a crossing).
+    baseline : str
+        Baseline value, as text with its unit.
+    current : str
+        Current value, as text with its unit.
+    change : str
+        The difference, as text.
+    tolerance : str
+        The tolerance applied, as text.
+    status : str
+        'ok', 'MOVED', 'APPEARED', 'DISAPPEARED', 'STABILITY', 'ERROR' or 'NOTE'.
+    """
 
     slice_name: str
     axis: str
@@ -255,7 +311,15 @@ class DiffRow:
 @value_object
 @dataclass(frozen=True)
 class BaselineDiff:
-    """The result of :func:`compare_baseline`."""
+    """The result of :func:`compare_baseline`.
+
+    Attributes
+    ----------
+    vehicle : str
+        Vehicle name.
+    rows : tuple of DiffRow
+        Every compared item.
+    """
 
     vehicle: str
     rows: tuple[DiffRow, ...] = field(default=())
@@ -408,6 +472,18 @@ def compare_baseline(baseline: Baseline, results: Sequence) -> BaselineDiff:
 
     The current results are stored with the baseline's tolerances and compared loop by loop,
     matched by (slice name, axis).
+
+    Parameters
+    ----------
+    baseline : Baseline
+        The stored baseline.
+    results : sequence of SliceMargins
+        The recomputed margins.
+
+    Returns
+    -------
+    BaselineDiff
+        Every compared row.
     """
     current = baseline_from_results(baseline.vehicle, results, tolerances=baseline.tolerances)
     cur = {lp.key: lp for lp in current.loops}
@@ -429,7 +505,20 @@ def compare_baseline(baseline: Baseline, results: Sequence) -> BaselineDiff:
 
 
 def diff_table_text(diff: BaselineDiff, *, all_rows: bool = False) -> str:
-    """The diff as an aligned text table (only changed rows unless ``all_rows``) and a verdict."""
+    """The diff as an aligned text table (only changed rows unless ``all_rows``) and a verdict.
+
+    Parameters
+    ----------
+    diff : BaselineDiff
+        The comparison.
+    all_rows : bool
+        Show unchanged rows too.
+
+    Returns
+    -------
+    str
+        Multi-line text.
+    """
     rows = diff.rows if all_rows else diff.changes
     lines = []
     if rows:
@@ -497,7 +586,20 @@ def _kind(path: Path) -> str:
 
 
 def write_baseline(baseline: Baseline, path: str | os.PathLike) -> Path:
-    """Write ``baseline`` as TOML or JSON (by the file's suffix); returns the path."""
+    """Write ``baseline`` as TOML or JSON (by the file's suffix); returns the path.
+
+    Parameters
+    ----------
+    baseline : Baseline
+        The baseline to write.
+    path : str or path-like
+        Target file; ``.toml`` or ``.json`` picks the format.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     import tomli_w
 
     p = Path(path)
@@ -533,6 +635,16 @@ def _req(d, key: str, where: str, types):
 
 def read_baseline(path: str | os.PathLike) -> Baseline:
     """Read a baseline file written by :func:`write_baseline`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A ``.toml`` or ``.json`` baseline file.
+
+    Returns
+    -------
+    Baseline
+        The baseline.
 
     Raises
     ------

@@ -103,6 +103,18 @@ def margins_document(vehicle, results: Sequence) -> dict[str, Any]:
 
     Values are as ``margins.json`` writes them (module docstring): ``None`` for NaN, strings for
     ±inf, integers for counts.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle analysed.
+    results : sequence of SliceMargins
+        The margins of every (slice, axis).
+
+    Returns
+    -------
+    dict
+        JSON-ready data.
     """
     return _document_value(
         {
@@ -119,7 +131,20 @@ def margins_document(vehicle, results: Sequence) -> dict[str, Any]:
 
 
 def margins_json(vehicle, results: Sequence) -> str:
-    """``margins.json`` text (strict JSON, valid against :data:`MARGINS_SCHEMA`)."""
+    """``margins.json`` text (strict JSON, valid against :data:`MARGINS_SCHEMA`).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle analysed.
+    results : sequence of SliceMargins
+        The margins of every (slice, axis).
+
+    Returns
+    -------
+    str
+        JSON text.
+    """
     return json.dumps(margins_document(vehicle, results), indent=1, allow_nan=False) + "\n"
 
 
@@ -157,7 +182,18 @@ def _num(v) -> str:
 
 
 def margins_csv(results: Sequence) -> str:
-    """``margins.csv`` text: one row per (slice, axis), :data:`CSV_COLUMNS` (module docstring)."""
+    """``margins.csv`` text: one row per (slice, axis), :data:`CSV_COLUMNS` (module docstring).
+
+    Parameters
+    ----------
+    results : sequence of SliceMargins
+        The margins of every (slice, axis).
+
+    Returns
+    -------
+    str
+        CSV text.
+    """
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)

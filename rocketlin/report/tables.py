@@ -49,7 +49,17 @@ SUMMARY_COLUMNS: tuple[str, ...] = (
 @value_object
 @dataclass(frozen=True)
 class Cell:
-    """One table cell: ``text``, ``passed`` (None: not judged) and a tooltip ``note``."""
+    """One table cell: ``text``, ``passed`` (None: not judged) and a tooltip ``note``.
+
+    Attributes
+    ----------
+    text : str
+        The shown text (value with its unit).
+    passed : bool or None
+        Verdict colouring the cell (None: not judged).
+    note : str
+        Tooltip.
+    """
 
     text: str
     passed: bool | None = None
@@ -73,6 +83,7 @@ class MarginRow:
     frequency : float or None
         rad/s where the margin is attained.
     required : float or None
+        Required value, in ``unit``.
     passed : bool or None
         None where not judged (or 'n/a').
     note : str
@@ -122,7 +133,18 @@ def format_value(value: float | None, unit: str) -> str:
 
 
 def status_of(result) -> str:
-    """'error', 'unstable', 'fail' or 'pass' for one SliceMargins."""
+    """'error', 'unstable', 'fail' or 'pass' for one SliceMargins.
+
+    Parameters
+    ----------
+    result : SliceMargins
+        One loop's margins.
+
+    Returns
+    -------
+    str
+        The status.
+    """
     if result.report is None:
         return "error"
     if not result.report.stable:
@@ -154,7 +176,18 @@ def _cell(result, name: str) -> Cell:
 
 
 def summary_cells(result) -> tuple[Cell, ...]:
-    """The summary row of one SliceMargins, in :data:`SUMMARY_COLUMNS` order."""
+    """The summary row of one SliceMargins, in :data:`SUMMARY_COLUMNS` order.
+
+    Parameters
+    ----------
+    result : SliceMargins
+        One loop's margins.
+
+    Returns
+    -------
+    tuple of Cell
+        One cell per column.
+    """
     rep = result.report
     if rep is None:
         return tuple(Cell("—") for _ in SUMMARY_COLUMNS[:-1]) + (
@@ -187,7 +220,18 @@ def _verdict(rep, name):
 
 
 def margin_rows(result) -> tuple[MarginRow, ...]:
-    """The classified margin table of one SliceMargins (module docstring); empty on error."""
+    """The classified margin table of one SliceMargins (module docstring); empty on error.
+
+    Parameters
+    ----------
+    result : SliceMargins
+        One loop's margins.
+
+    Returns
+    -------
+    tuple of MarginRow
+        One row per item.
+    """
     rep = result.report
     if rep is None:
         return ()

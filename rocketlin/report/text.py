@@ -31,7 +31,18 @@ def loop_heading(result) -> str:
 
 
 def margin_table_text(result) -> str:
-    """The classified margin table of one SliceMargins as aligned text."""
+    """The classified margin table of one SliceMargins as aligned text.
+
+    Parameters
+    ----------
+    result : SliceMargins
+        One loop's margins.
+
+    Returns
+    -------
+    str
+        Multi-line text.
+    """
     lines = [loop_heading(result)]
     rows = margin_rows(result)
     if not rows:
@@ -61,7 +72,18 @@ def margin_table_text(result) -> str:
 
 
 def summary_table_text(results: Sequence) -> str:
-    """One line per (slice, axis): the summary cells, failed cells marked with '!'."""
+    """One line per (slice, axis): the summary cells, failed cells marked with '!'.
+
+    Parameters
+    ----------
+    results : sequence of SliceMargins
+        The margins of every (slice, axis).
+
+    Returns
+    -------
+    str
+        Multi-line text.
+    """
     head = ("slice", "t [s]", "axis", *SUMMARY_COLUMNS)
     table = [head]
     for r in results:

@@ -72,7 +72,20 @@ class ReportFiles:
 
 
 def default_report_folder(vehicle: Vehicle, root: str | os.PathLike = "reports") -> Path:
-    """``reports/<vehicle name>`` (relative to the working directory by default)."""
+    """``reports/<vehicle name>`` (relative to the working directory by default).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (its name names the folder).
+    root : str or path-like
+        Parent folder.
+
+    Returns
+    -------
+    Path
+        ``root/<vehicle name>``.
+    """
     return Path(root) / _safe(vehicle.name)
 
 
