@@ -35,7 +35,19 @@ _LBF = 4.4482216152605  # N, exact
 
 @dataclass(frozen=True)
 class Dimension:
-    """Physical dimension as exponents of length, mass and time, with a display name."""
+    """Physical dimension as exponents of length, mass and time, with a display name.
+
+    Parameters
+    ----------
+    name : str
+        Display name (a :data:`DIMENSIONS` key).
+    length : float
+        Exponent of length, a dimensionless number.
+    mass : float
+        Exponent of mass, a dimensionless number.
+    time : float
+        Exponent of time, a dimensionless number (time is s in every system).
+    """
 
     name: str
     length: float = 0.0
@@ -45,7 +57,23 @@ class Dimension:
 
 @dataclass(frozen=True)
 class UnitSystem:
-    """A consistent unit system: base factors to SI and names for messages."""
+    """A consistent unit system: base factors to SI and names for messages.
+
+    Parameters
+    ----------
+    name : str
+        Name of the system (``'SI'``, ``'in-slinch-s'``, ``'ft-slug-s'``).
+    length_m : float
+        Length of the system's length unit, m.
+    mass_kg : float
+        Mass of the system's mass unit, kg.
+    length_unit : str
+        Name of the length unit, for messages.
+    mass_unit : str
+        Name of the mass unit, for messages.
+    force_unit : str
+        Name of the force unit, for messages.
+    """
 
     name: str
     length_m: float
@@ -71,7 +99,20 @@ UNIT_SYSTEMS: dict[str, UnitSystem] = {
 
 
 def unit_system(name: str, *, where: str = "units.system") -> UnitSystem:
-    """Return the unit system called ``name`` or raise a :class:`VehicleDataError`."""
+    """Return the unit system called ``name`` or raise a :class:`VehicleDataError`.
+
+    Parameters
+    ----------
+    name : str
+        A :data:`UNIT_SYSTEMS` key.
+    where : str
+        Key path named in the error message.
+
+    Returns
+    -------
+    UnitSystem
+        The system.
+    """
     try:
         return UNIT_SYSTEMS[name]
     except (KeyError, TypeError):

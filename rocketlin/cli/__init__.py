@@ -67,6 +67,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     A rocketlin error (bad input) or an output that cannot be written prints one line and gives
     exit code 2; a closed output pipe (``rocketlin margins … | head``) ends quietly.
+
+    Parameters
+    ----------
+    argv : sequence of str or None
+        Command-line arguments without the program name (None: ``sys.argv[1:]``).
     """
     parser = build_parser()
     args = parser.parse_args(argv)

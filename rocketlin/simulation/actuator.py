@@ -43,7 +43,7 @@ class LimitedActuator:
     bandwidth : float
         ω_a, rad/s.
     damping : float
-        ζ_a.
+        ζ_a, dimensionless damping ratio (second and third order).
     pole : float or None
         Servo-valve pole p, rad/s (third order).
     rate_limit : float or None

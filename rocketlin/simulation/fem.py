@@ -25,7 +25,18 @@ _PLANE_MAP = {
 
 
 def beam_mass_weight(beam: BeamModel) -> np.ndarray:
-    """Mass weight of flattened node shapes, shape (6·n_nodes, 6·n_nodes), kg / kg·m / kg·m²."""
+    """Mass weight of flattened node shapes, shape (6·n_nodes, 6·n_nodes), kg / kg·m / kg·m².
+
+    Parameters
+    ----------
+    beam : BeamModel
+        The beam (lumped and distributed masses, kg; inertias, kg·m²).
+
+    Returns
+    -------
+    ndarray, shape (6·n_nodes, 6·n_nodes)
+        The mass weight, kg / kg·m / kg·m².
+    """
     n = beam.n_nodes
     w = np.zeros((6 * n, 6 * n))
     for plane, (it, ir, sign) in _PLANE_MAP.items():
@@ -45,6 +56,22 @@ def beam_delivery(
     """A mass-weighted :class:`~rocketlin.vehicle.tracking.ModeDelivery` of beam modes at ``t`` (s).
 
     Points are the node stations x (m); labels are the FEM's (``bend<k>.<plane>``).
+
+    Parameters
+    ----------
+    t : float
+        Flight time, s.
+    beam : BeamModel
+        The beam (node stations x in m, masses in kg).
+    modes : BeamModes
+        Its free-free modes (frequencies rad/s, mass-normalised shapes).
+    damping : float
+        Modal damping ratio ζ given to every mode, dimensionless.
+
+    Returns
+    -------
+    ModeDelivery
+        The modes as delivered at ``t``.
     """
     return ModeDelivery.from_node_shapes(
         t,

@@ -158,7 +158,8 @@ class MarginBracket:
     stable : float
         Largest injected change that stayed stable (dB, negative for a reduction; s).
     diverged : float
-        Smallest injected change that diverged; NaN when none did up to the largest tried.
+        Smallest injected change that diverged (dB or s, as ``stable``); NaN when none did
+        up to the largest tried.
     frequency_domain : float
         The frequency-domain margin: smallest positive GM (dB), largest negative GM (dB) or the
         delay margin (s); ±inf when there is none.
@@ -310,6 +311,23 @@ def injection_margins(
     options: InjectionOptions | None = None,
 ) -> InjectionMargins:
     """Gain and delay margins by injection at a frozen slice (module docstring).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    time_slice : TimeSlice
+        The frozen slice.
+    axis : {'pitch', 'yaw'}
+        The loop.
+    options : InjectionOptions or None
+        Injection ranges, resolution and simulation settings (None: defaults).
+
+    Returns
+    -------
+    InjectionMargins
+        Gain-increase, gain-reduction and delay brackets beside the frequency-domain
+        margins.
 
     Raises
     ------

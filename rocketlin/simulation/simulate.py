@@ -70,12 +70,14 @@ class SimulationOptions:
     deflection_stations : tuple of str
         Stations whose bending deflection is output (default: the vehicle's sensor stations).
     divergence_limit : float
-        Stop when the state norm exceeds this (states in SI units).
+        Stop when the state norm exceeds this (states in SI units: m, rad, m/s, rad/s, modal
+        coordinates √kg·m).
     attitude_limit : float
         Stop when the attitude error exceeds this, rad (the linear model no longer holds; with
         the actuator on its limits a loss of control stays finite but is a divergence).
     extra_gain : float
-        Loop gain multiplier (1: nominal), for time-domain what-if runs.
+        Loop gain multiplier, a dimensionless factor (1: nominal), for time-domain what-if
+        runs.
     extra_delay : float
         Delay added to the loop, s.
     """

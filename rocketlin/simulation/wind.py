@@ -44,7 +44,17 @@ _MIN_AIRSPEED = 1.0  # m/s: floor of V in α_w = arctan(w/V)
 @value_object
 @dataclass(frozen=True)
 class Gust:
-    """A 1-cosine gust: start t₀ (s), duration T (s), peak amplitude A (m/s)."""
+    """A 1-cosine gust: start t₀ (s), duration T (s), peak amplitude A (m/s).
+
+    Parameters
+    ----------
+    start : float
+        Start time t₀, s.
+    duration : float
+        Duration T (> 0), s.
+    amplitude : float
+        Peak amplitude A, m/s.
+    """
 
     start: float
     duration: float
@@ -122,7 +132,18 @@ class WindProfile:
 
 
 def load_wind(path: str | Path) -> WindProfile:
-    """Read a wind file (TOML, SI; format in the module docstring)."""
+    """Read a wind file (TOML, SI; format in the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        The wind TOML file.
+
+    Returns
+    -------
+    WindProfile
+        The wind profile (speeds m/s against altitude m or time s).
+    """
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))

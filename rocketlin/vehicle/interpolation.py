@@ -327,6 +327,18 @@ def flight_events(
     """Times of flight events from the slice data (module docstring), in time order.
 
     An event that the data do not contain (Mach never reaches 1) is left out.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (its slices' q̄, μ_α and Mach).
+    events : sequence of {'max_qbar', 'max_mu_alpha', 'mach_1'}
+        The events to locate.
+
+    Returns
+    -------
+    tuple of FlightEvent
+        Event names and times (s).
     """
     unknown = [e for e in events if e not in _EVENTS]
     if unknown:
@@ -356,7 +368,20 @@ def flight_events(
 def event_slices(
     interpolator: SliceInterpolator, *, events: Sequence[EventName] = _EVENTS
 ) -> tuple[TimeSlice, ...]:
-    """Interpolated slices at :func:`flight_events`, labelled with the event names."""
+    """Interpolated slices at :func:`flight_events`, labelled with the event names.
+
+    Parameters
+    ----------
+    interpolator : SliceInterpolator
+        Interpolator over the vehicle's slices.
+    events : sequence of {'max_qbar', 'max_mu_alpha', 'mach_1'}
+        The events.
+
+    Returns
+    -------
+    tuple of TimeSlice
+        In time order.
+    """
     return tuple(
         interpolator.at(e.t, label=e.name.replace("_", "-"))
         for e in flight_events(interpolator.vehicle, events=events)
@@ -374,6 +399,22 @@ def grid_slices(
     """Slices on the grid t_start + k·step (s) up to t_end (default: the slice span).
 
     Grid times that fall across a configuration change are skipped.
+
+    Parameters
+    ----------
+    interpolator : SliceInterpolator
+        Interpolator over the vehicle's slices.
+    step : float
+        Grid step, s (> 0).
+    t_start : float or None
+        First grid time, s (default the first slice's).
+    t_end : float or None
+        Last grid time, s (default the last slice's).
+
+    Returns
+    -------
+    tuple of TimeSlice
+        In time order.
     """
     if not step > 0:
         raise VehicleDataError(f"grid_slices: step must be a positive time in s, got {step!r}")

@@ -153,7 +153,22 @@ def load_vehicle(path: str | Path) -> Vehicle:
 def vehicle_from_dict(
     data: Any, *, source: str = "<vehicle>", base_dir: str | Path = "."
 ) -> Vehicle:
-    """Build a :class:`Vehicle` from an already parsed TOML document (see :func:`load_vehicle`)."""
+    """Build a :class:`Vehicle` from an already parsed TOML document (see :func:`load_vehicle`).
+
+    Parameters
+    ----------
+    data : Mapping
+        The parsed TOML document (values in the file's unit system and frame).
+    source : str
+        Name of the source, for messages.
+    base_dir : str or Path
+        Folder mode-file paths are relative to.
+
+    Returns
+    -------
+    Vehicle
+        In SI units and the body frame.
+    """
     return _Loader(data, source, Path(base_dir)).vehicle()
 
 

@@ -96,7 +96,15 @@ class FEMBody:
 @value_object
 @dataclass(frozen=True)
 class Station:
-    """A named point of the vehicle. ``position``: (3,) m, body frame."""
+    """A named point of the vehicle. ``position``: (3,) m, body frame.
+
+    Parameters
+    ----------
+    name : str
+        Station name.
+    position : ndarray, shape (3,)
+        Position, m, body frame.
+    """
 
     name: str
     position: np.ndarray
@@ -159,6 +167,19 @@ class SloshTank:
 
     ``model`` selects the spring-mass or the pendulum representation; ``position`` (3,) m is the
     tank station (default location of the slosh mass).
+
+    Parameters
+    ----------
+    name : str
+        Tank name (``slosh.<name>`` in state names).
+    station : str
+        Station of the tank.
+    position : ndarray, shape (3,)
+        Tank position, m, body frame.
+    model : {'spring', 'pendulum'}
+        Mechanical analogue of the slosh mode.
+    propellant : str
+        Propellant name (for reports).
     """
 
     name: str
@@ -180,6 +201,21 @@ class Sensor:
     ``'accelerometer'`` (lateral specific force) or ``'navigation'`` (the navigation solution's
     lateral position and velocity of the sensor point, for drift feedback). ``position`` (3,) m,
     body frame.
+
+    Parameters
+    ----------
+    name : str
+        Sensor name (prefix of its signals).
+    kind : {'rate_gyro', 'attitude', 'accelerometer', 'navigation'}
+        What it measures.
+    station : str
+        Station it is mounted at.
+    position : ndarray, shape (3,)
+        Its position, m, body frame.
+    bandwidth : float or None
+        Natural frequency of its second-order dynamics, rad/s (None: ideal).
+    damping : float
+        Damping ratio of those dynamics, dimensionless.
     """
 
     name: str
@@ -239,6 +275,18 @@ class FilterSpec:
     ``discrete`` (num, den: coefficients in z, highest power first, at the flight computer's
     ``sample_rate``, as flown). ``path`` says where it acts: ``'rate'``, ``'attitude'``, ``'command'`` (after summing) or
     ``'accel'``.
+
+    Parameters
+    ----------
+    kind : {'lowpass2', 'butterworth', 'notch', 'leadlag', 'tf', 'discrete'}
+        The filter family.
+    params : Mapping[str, object]
+        Its SI parameters (frequencies rad/s; damping ratios dimensionless), each a number
+        or a table scheduled against flight time.
+    path : {'rate', 'attitude', 'command', 'accel'}
+        Where the filter acts.
+    name : str
+        Name of the filter ('' : its kind).
     """
 
     kind: FilterKind
@@ -310,7 +358,18 @@ class AxisGains:
 @value_object
 @dataclass(frozen=True)
 class GainSchedule:
-    """Gains against flight time. ``times`` (n,) s; ``gains[axis][name]`` (n,) values."""
+    """Gains against flight time. ``times`` (n,) s; ``gains[axis][name]`` (n,) values.
+
+    Parameters
+    ----------
+    times : ndarray, shape (n,)
+        Breakpoint times, s, increasing.
+    gains : Mapping[str, Mapping[str, ndarray]]
+        Per axis, per gain name (kp rad/rad, kd s, ki 1/s, ka rad per m/s², kv rad per m/s,
+        kpos rad/m, kvel rad per m/s), values at ``times``, shape (n,).
+    interpolation : {'linear', 'pchip'}
+        Interpolation between breakpoints.
+    """
 
     times: np.ndarray
     gains: Mapping[str, Mapping[str, np.ndarray]]
@@ -458,6 +517,39 @@ class Criteria:
     for ±10 %): each mode's margin is then judged at its worst case over that frequency interval.
     ``min_crossover`` gives the lowest acceptable rigid crossover (rad/s) per flight phase
     (:meth:`min_crossover_at`), ``time_domain`` optional limits of the wind/gust simulation.
+
+    Parameters
+    ----------
+    rigid_gain_margin_db : float
+        Required gain increase at the rigid phase crossover above the crossover, dB.
+    aero_gain_margin_db : float
+        Required gain reduction at the aero (low-frequency) phase crossover, dB.
+    phase_margin_deg : float
+        Required rigid phase margin, deg.
+    flex_gain_margin_db : float
+        Gain-stabilised bending modes must peak at or below −this, dB.
+    flex_phase_margin_deg : float
+        Required phase margin of phase-stabilised bending modes, deg.
+    slosh_gain_margin_db : float
+        Gain-stabilised slosh modes must peak at or below −this, dB.
+    slosh_phase_margin_deg : float
+        Required phase margin of phase-stabilised slosh modes, deg.
+    delay_margin_s : float
+        Required delay margin, s (0: not judged).
+    disk_margin_db : float
+        Required disk gain margin, dB (0: not judged).
+    dispersed_gain_margin_db : float
+        Gain margins required of dispersed cases, dB.
+    dispersed_phase_margin_deg : float
+        Phase margins required of dispersed cases, deg.
+    bending_frequency_uncertainty : float
+        Relative bending-frequency uncertainty (fraction, e.g. 0.1 for ±10 %).
+    slosh_frequency_uncertainty : float
+        Relative slosh-frequency uncertainty (fraction).
+    min_crossover : tuple of CrossoverFloor
+        Lowest acceptable rigid crossover (rad/s) per flight phase.
+    time_domain : TimeDomainLimits
+        Limits of the wind/gust simulation.
     """
 
     rigid_gain_margin_db: float = 6.0
@@ -497,6 +589,17 @@ class MassProperties:
     the tensor is then ``diag(I_yy + I_zz, I_yy, I_zz)``, whose xx entry is a placeholder that
     keeps it the tensor of a possible body (no planar build reads it), and roll or three-axis
     models are refused (:func:`rocketlin.plant.build_plant`).
+
+    Parameters
+    ----------
+    mass : float
+        Mass, kg.
+    cg : ndarray, shape (3,)
+        Centre of gravity, m, body frame.
+    inertia : ndarray, shape (3, 3)
+        Inertia tensor about the c.g., kg·m², body axes.
+    planar : bool
+        Only I_yy and I_zz are given (see above).
     """
 
     mass: float
@@ -706,6 +809,7 @@ class TimeSlice:
     t : float
         Flight time, s.
     mach : float
+        Mach number, dimensionless.
     qbar : float
         Dynamic pressure, Pa.
     velocity : float
@@ -725,6 +829,8 @@ class TimeSlice:
     form : {"physical", "coefficients"}
         How the file gave the slice; ``coefficients`` holds the values given in coefficient form
         (SI: ``mass`` kg, ``mu_alpha``/``mu_c`` 1/s², ``z_alpha``/``z_c``/``a_x`` m/s², ``l_c`` m).
+    coefficients : Mapping[str, float]
+        Values given in coefficient form, SI (empty for the physical form).
     """
 
     t: float
@@ -770,6 +876,39 @@ class Vehicle:
     ``units`` and ``frame`` record how the source file was written (for writing it back);
     ``notes`` are the loader's remarks on defaults it applied and simplifications the data imply
     (printed by ``rocketlin validate``; not part of equality).
+
+    Parameters
+    ----------
+    name : str
+        Vehicle name.
+    description : str
+        Free text.
+    stations : Mapping[str, Station]
+        Named points (positions in m, body frame).
+    engines : tuple of Engine
+        The engines (positions m; gimbal limits rad).
+    tanks : tuple of SloshTank
+        Tanks with a slosh mode.
+    sensors : tuple of Sensor
+        Motion sensors.
+    actuator : ActuatorSpec
+        The TVC actuator (bandwidth rad/s, limits rad, rad/s).
+    controller : ControllerSpec
+        Gains, schedule, filters and sampling (Hz) of the flight control law.
+    criteria : Criteria
+        Margin requirements (dB, deg, s).
+    fem_body : FEMBody
+        Which masses the FEM modes include.
+    slices : tuple of TimeSlice
+        The vehicle frozen at each flight time, in time order.
+    source : str
+        The file it was read from (for messages).
+    units : str
+        Unit system of the source file (a :data:`rocketlin.units.UNIT_SYSTEMS` key).
+    frame : Frame
+        Axis convention of the source file.
+    notes : tuple of str
+        Loader remarks (not part of equality).
     """
 
     name: str

@@ -25,6 +25,35 @@ class SliceSummary:
 
     ``control_thrust`` T_c is the thrust of the gimballed engines firing at the slice,
     ``total_thrust`` F that of every engine; ``form`` how the file gave the slice.
+
+    Parameters
+    ----------
+    t : float
+        Flight time, s.
+    label : str
+        Slice label.
+    mass : float
+        Mass, kg.
+    x_cg : float
+        Axial c.g. station, m.
+    mu_alpha : float
+        Aerodynamic moment coefficient μ_α, 1/s².
+    mu_c : float
+        Control moment coefficient μ_c, 1/s².
+    axial_acceleration : float
+        a_x = (F − D)/m, m/s².
+    control_thrust : float
+        T_c, N.
+    total_thrust : float
+        F, N.
+    drag : float
+        Axial aerodynamic force D, N.
+    form : str
+        'physical' or 'coefficients'.
+    mode_frequencies_hz : tuple of float
+        Bending-mode frequencies, Hz.
+    slosh_frequencies_hz : tuple of (str, float)
+        Tank name and slosh frequency, Hz.
     """
 
     t: float
@@ -61,7 +90,20 @@ class SliceSummary:
 
 
 def slice_summary(vehicle: Vehicle, s: TimeSlice) -> SliceSummary:
-    """Rigid-body figures of ``s`` (pitch plane, whole-vehicle mass properties)."""
+    """Rigid-body figures of ``s`` (pitch plane, whole-vehicle mass properties).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    s : TimeSlice
+        The slice.
+
+    Returns
+    -------
+    SliceSummary
+        Its rigid-body figures.
+    """
     x_cg = float(s.mass.cg[0])
     i_yy = float(s.mass.inertia[1, 1])
     gimballed = [(vehicle.engine(n), f) for n, f in s.thrust.items() if vehicle.engine(n).gimballed]

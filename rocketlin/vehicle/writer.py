@@ -281,6 +281,22 @@ def write_vehicle(
     """Write ``vehicle`` as a TOML file plus one station-format mode file per slice.
 
     Mode files go to ``<stem>_modes/slice<k>.toml`` beside ``path``. Returns ``path``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (SI, body frame).
+    path : str or Path
+        The TOML file to write.
+    units : str
+        Unit system to write in (a :data:`rocketlin.units.UNIT_SYSTEMS` key).
+    frame : Frame or None
+        Axis convention to write in (None: the body frame).
+
+    Returns
+    -------
+    Path
+        ``path``.
     """
     path = Path(path)
     frame = frame or Frame()

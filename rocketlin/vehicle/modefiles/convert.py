@@ -130,7 +130,8 @@ def to_mode_set(
         False (default): every m_i must be 1 (relative tolerance 1e-9), i.e. the file is mass
         normalised in its units; True: shapes are divided by √m_i.
     default_damping : float
-        ζ used when neither ``damping`` nor the file gives one.
+        Damping ratio ζ (dimensionless) used when neither ``damping`` nor the file gives
+        one.
     damping : float or array of shape (n_modes,), optional
         ζ_i overriding the file's.
     labels : sequence of str, optional
