@@ -76,7 +76,18 @@ class Frame:
         return 1.0 if self.x == "forward" else -1.0
 
     def axial_to_body(self, x: float) -> float:
-        """An axial station ``x`` of the file (length unit of the file) as a body-frame station."""
+        """An axial station ``x`` of the file (length unit of the file) as a body-frame station.
+
+        Examples
+        --------
+        A FEM frame with x aft: a station 12.5 m aft of the reference is at x = −12.5 m in the
+        body frame (x forward), and back.
+
+        >>> from rocketlin.frames import Frame
+        >>> fem = Frame(x="aft", flip="z")
+        >>> fem.axial_to_body(12.5), fem.axial_from_body(-12.5)
+        (-12.5, 12.5)
+        """
         return self.axial_sign * x
 
     def axial_from_body(self, x: float) -> float:

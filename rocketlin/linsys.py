@@ -39,6 +39,24 @@ class LinearSystem:
         Sample time in s for a discrete system; None for continuous time.
     name : str
         Name of the system (for messages).
+
+    Examples
+    --------
+    The first-order lag G(s) = 2/(s + 2) (unit DC gain). Its repr names the signals, not the
+    matrices; an equal copy compares equal, element by element:
+
+    >>> import numpy as np
+    >>> from rocketlin import LinearSystem
+    >>> g = LinearSystem(np.array([[-2.0]]), np.array([[1.0]]), np.array([[2.0]]),
+    ...                  np.zeros((1, 1)), ("x",), ("u",), ("y",), name="G")
+    >>> g
+    LinearSystem('G': 1 states, 1 inputs [u], 1 outputs [y], continuous)
+    >>> float((g.D - g.C @ np.linalg.solve(g.A, g.B))[0, 0])  # DC gain
+    1.0
+    >>> g == LinearSystem(g.A.copy(), g.B, g.C, g.D, g.states, g.inputs, g.outputs, name="G")
+    True
+    >>> g._repr_html_().startswith("<table>")  # what a notebook shows
+    True
     """
 
     A: np.ndarray

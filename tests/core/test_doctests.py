@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import doctest
+import operator
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,8 @@ ENTRY_POINTS = (
     ("rocketlin.analysis.margins", "stability_margins"),
     ("rocketlin.analysis.vehicle", "vehicle_margins"),
     ("rocketlin.report.writer", "write_report"),
+    ("rocketlin.linsys", "LinearSystem"),
+    ("rocketlin.frames", "Frame.axial_to_body"),
 )
 
 
@@ -23,7 +26,7 @@ def test_examples(module, name, monkeypatch):
     import importlib
 
     monkeypatch.chdir(ROOT)
-    obj = getattr(importlib.import_module(module), name)
+    obj = operator.attrgetter(name)(importlib.import_module(module))
     tests = doctest.DocTestFinder(recurse=False).find(obj, name, globs={})
     examples = [t for t in tests if t.examples]
     assert examples, f"{name} has no Examples section"
