@@ -36,8 +36,9 @@ import numpy as np
 import tomli_w
 
 from ..errors import ModelError, VehicleDataError
-from ..units import unit_system
+from ..units import DIMENSIONS, unit_system
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec, GainSchedule, Vehicle
+from ..vehicle.schema import GAIN_DIMENSIONS
 from .midpoints import same_configuration
 
 __all__ = ["build_schedule", "with_schedule", "smooth_schedule", "write_design", "controller_table"]
@@ -248,7 +249,7 @@ def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
         if g.ki:
             row["ki"] = float(g.ki)
         if g.ka:
-            row["ka"] = float(g.ka) * length_m
+            row["ka"] = _file_gain("ka", g.ka, length_m)
         table[axis] = row
     if ctl.schedule is not None:
         sched = {
@@ -256,11 +257,15 @@ def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
             "interpolation": ctl.schedule.interpolation,
         }
         for axis, row in ctl.schedule.gains.items():
-            sched[axis] = {
-                k: [float(x) * (length_m if k == "ka" else 1.0) for x in v] for k, v in row.items()
-            }
+            sched[axis] = {k: [_file_gain(k, x, length_m) for x in v] for k, v in row.items()}
         table["schedule"] = sched
     return table
+
+
+def _file_gain(name: str, value: float, length_m: float) -> float:
+    """An SI gain in a file whose length unit is ``length_m`` metres, by the gain's dimension
+    (:data:`rocketlin.vehicle.schema.GAIN_DIMENSIONS`: ka rad/(L/s²), kpos rad/L, …)."""
+    return float(value) / length_m ** DIMENSIONS[GAIN_DIMENSIONS[name]].length
 
 
 def write_design(
