@@ -1,9 +1,9 @@
 """The control axes, named once.
 
-rocketlin's loops are broken per axis of the body frame (see ``docs/domain.md``): ``"pitch"``
-(rotation about body y, engine deflection δ_p), ``"yaw"`` (about body z, δ_y) and ``"roll"``
-(about the longitudinal body x axis, differential deflection of several engines). Every module
-that names an axis uses these literals and tuples.
+rocketlin's loops are broken per axis of the body frame (``docs/theory/conventions.md``):
+``"pitch"`` (rotation about body y, engine deflection δ_p), ``"yaw"`` (about body z, δ_y) and
+``"roll"`` (about the longitudinal body x axis, differential deflection of several engines).
+Every module that names an axis uses these literals and tuples.
 """
 
 from __future__ import annotations
