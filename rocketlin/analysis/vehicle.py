@@ -101,7 +101,7 @@ class SliceMargins(ToDict):
     vehicle: str
     slice_name: str
     t: float
-    axis: str
+    axis: Axis
     report: MarginReport | None
     error: str | None
     n_states: int = 0
@@ -142,7 +142,7 @@ class SliceMargins(ToDict):
 
 def loop_modes(
     time_slice: TimeSlice,
-    axis: str,
+    axis: Axis,
     *,
     drift_frequency: float = DRIFT_FREQUENCY,
     loop: TVCLoop | None = None,

@@ -42,7 +42,7 @@ from typing import Literal
 
 import numpy as np
 
-from ..axes import PLANAR_AXES
+from ..axes import PLANAR_AXES, Axis
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec
@@ -58,7 +58,7 @@ _PATHS = ("rate", "attitude", "accel", "command")
 
 def gains_at(
     spec: ControllerSpec,
-    axis: str,
+    axis: Axis,
     *,
     t: float | None = None,
     outside: Literal["error", "hold"] = "error",
@@ -108,7 +108,7 @@ def _path_filter(
     filters: Sequence[FilterSpec],
     path: str,
     t: float | None,
-    axis: str,
+    axis: Axis,
     period: float | None = None,
     prewarp: bool = False,
 ) -> ABCD:
@@ -128,7 +128,7 @@ def _path_filter(
 
 def control_law(
     spec: ControllerSpec,
-    axis: str,
+    axis: Axis,
     *,
     t: float | None = None,
     gains: AxisGains | None = None,

@@ -18,6 +18,7 @@ the plant output and the controller input.
 
 from __future__ import annotations
 
+from ..axes import Axis
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ..vehicle.model import Sensor
@@ -29,7 +30,7 @@ SENSOR_QUANTITY = {"rate_gyro": "rate", "attitude": "attitude", "accelerometer":
 """Signal suffix of each sensor kind."""
 
 
-def sensor_signal(sensor: Sensor, axis: str) -> str:
+def sensor_signal(sensor: Sensor, axis: Axis) -> str:
     """Plant output name of ``sensor`` in ``axis``: ``'{name}.{axis}.{rate|attitude|accel}'``.
 
     Parameters
@@ -54,7 +55,7 @@ def sensor_signal(sensor: Sensor, axis: str) -> str:
     return f"{sensor.name}.{axis}.{quantity}"
 
 
-def sensor_dynamics(sensor: Sensor, *, axis: str) -> LinearSystem:
+def sensor_dynamics(sensor: Sensor, *, axis: Axis) -> LinearSystem:
     """The instrument dynamics of ``sensor`` in ``axis`` (``'pitch'``, ``'yaw'``, ``'roll'``).
 
     Parameters

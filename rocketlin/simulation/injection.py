@@ -54,6 +54,7 @@ import numpy as np
 
 from .._frozen import value_object
 from ..analysis import stability_margins
+from ..axes import PlanarAxis
 from ..errors import ModelError
 from ..loops import LoopOptions, tvc_loop
 from ..vehicle.model import TimeSlice, Vehicle
@@ -254,7 +255,7 @@ class InjectionMargins:
     vehicle: str
     slice_name: str
     t: float
-    axis: str
+    axis: PlanarAxis
     delay: float
     dt: float
     nominal_stable: bool
@@ -307,7 +308,7 @@ def injection_margins(
     vehicle: Vehicle,
     time_slice: TimeSlice,
     *,
-    axis: str = "pitch",
+    axis: PlanarAxis = "pitch",
     options: InjectionOptions | None = None,
 ) -> InjectionMargins:
     """Gain and delay margins by injection at a frozen slice (module docstring).

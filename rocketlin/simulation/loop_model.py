@@ -28,7 +28,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 from .._frozen import value_object
-from ..axes import PLANAR_AXES
+from ..axes import PLANAR_AXES, PlanarAxis
 from ..blocks import actuator as actuator_block
 from ..blocks import control_law, gains_at, sensor_dynamics
 from ..errors import AssemblyError, ModelError
@@ -67,7 +67,7 @@ class LoopModel:
     """
 
     system: LinearSystem
-    axis: str
+    axis: PlanarAxis
     t: float
     delay: float
     gains: AxisGains
@@ -84,7 +84,7 @@ def loop_model(
     vehicle: Vehicle,
     time_slice: TimeSlice,
     *,
-    axis: str = "pitch",
+    axis: PlanarAxis = "pitch",
     options: LoopOptions | None = None,
     actuator: bool = False,
     deflection_stations: Sequence[str] = (),

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._frozen import frozen_array, value_object
+from ..axes import PlanarAxis
 from ..errors import ModelError
 from ..loops import LoopOptions
 from ..vehicle.interpolation import SliceInterpolator
@@ -64,7 +65,7 @@ class ScheduledLoop:
     qbar: np.ndarray
     velocity: np.ndarray
     delay: float
-    axis: str
+    axis: PlanarAxis
     gains: np.ndarray
 
     def __post_init__(self) -> None:
@@ -98,7 +99,7 @@ def scheduled_loop(
     *,
     t_start: float,
     t_end: float,
-    axis: str = "pitch",
+    axis: PlanarAxis = "pitch",
     options: LoopOptions | None = None,
     knot_spacing: float = 1.0,
     deflection_stations: Sequence[str] = (),

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._frozen import frozen_array, frozen_mapping, value_object
+from ..axes import PlanarAxis
 from ..errors import ModelError
 from ..loops import LoopOptions
 from ..plant import steering_engines
@@ -168,7 +169,7 @@ class SimulationResult:
     """
 
     vehicle: str
-    axis: str
+    axis: PlanarAxis
     t: np.ndarray
     signals: Mapping[str, np.ndarray]
     units: Mapping[str, str]
@@ -246,7 +247,7 @@ def simulate(
     *,
     t_start: float,
     t_end: float,
-    axis: str = "pitch",
+    axis: PlanarAxis = "pitch",
     wind: WindProfile | None = None,
     options: SimulationOptions | None = None,
     interpolator: SliceInterpolator | None = None,
