@@ -739,6 +739,24 @@ class ModeSet:
             )
         object.__setattr__(self, "kinds", kinds)
 
+    def __repr__(self) -> str:
+        shown = ", ".join(
+            f"{lab} {w:.4g} rad/s"
+            for lab, w in zip(self.labels[:4], self.frequencies[:4], strict=True)
+        )
+        more = ", …" if self.count > 4 else ""
+        return f"ModeSet({self.count} modes at {len(self.stations)} stations: {shown}{more})"
+
+    def _html_rows(self):
+        rows = [
+            (lab, kind, f"{w:.4g}", f"{w / (2 * np.pi):.4g}", f"{z:.3g}")
+            for lab, kind, w, z in zip(
+                self.labels, self.kinds, self.frequencies, self.damping, strict=True
+            )
+        ]
+        where = f" — {self.count} modes at {len(self.stations)} stations"
+        return where, rows, ("mode", "kind", "ω [rad/s]", "f [Hz]", "ζ")
+
     @property
     def count(self) -> int:
         """Number of modes."""
@@ -932,6 +950,33 @@ class Vehicle:
         for name in ("engines", "tanks", "sensors", "slices"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
 
+    def __repr__(self) -> str:
+        times = [s.t for s in self.slices]
+        span = f", t = {min(times):g}…{max(times):g} s" if times else ""
+        return (
+            f"Vehicle({self.name!r}: {_count(self.engines, 'engine')}, "
+            f"{_count(self.tanks, 'tank')}, {_count(self.sensors, 'sensor')}, "
+            f"{_count(self.slices, 'slice')}{span}"
+            f"{', from ' + self.source if self.source else ''})"
+        )
+
+    def _html_rows(self):
+        rows = [
+            (
+                s.name,
+                f"{s.t:g}",
+                f"{s.mach:.3g}",
+                f"{s.qbar:.4g}",
+                f"{s.mass.mass:.4g}",
+                str(s.modes.count),
+                str(len(s.slosh)),
+            )  # fmt: skip
+            for s in self.slices
+        ]
+        header = ("slice", "t [s]", "Mach", "q̄ [Pa]", "mass [kg]", "modes", "slosh")
+        where = f" — {_count(self.engines, 'engine')}, {_count(self.slices, 'slice')}"
+        return where, rows, header
+
     def engine(self, name: str) -> Engine:
         """The engine called ``name``."""
         return _by_name(self.engines, name, "engine", self.source)
@@ -961,6 +1006,10 @@ class Vehicle:
 
 def _valid_mode_kind(kind: str) -> bool:
     return kind == "bending" or (kind.startswith("slosh:") and len(kind) > len("slosh:"))
+
+
+def _count(items, noun: str) -> str:
+    return f"{len(items)} {noun}{'' if len(items) == 1 else 's'}"
 
 
 def _by_name(items, name, what, source):

@@ -205,3 +205,22 @@ def test_html_table_escapes_cells():
 
     text = html_table("a<b", [("x", "<script>")], header=("k", "v"))
     assert "<script>" not in text and "&lt;script&gt;" in text and "a&lt;b" in text
+
+
+def test_vehicle_and_mode_set_summaries(graph):
+    from rocketlin.vehicle.model import ModeSet, Vehicle
+
+    v = graph[Vehicle]
+    text = repr(v)
+    assert text.startswith(f"Vehicle({v.name!r}: ") and f"{len(v.slices)} slices" in text
+    assert "\n" not in text and len(text) < 300
+    html = v._repr_html_()
+    assert html.count("<tr>") == 1 + len(v.slices)  # header + one row per slice
+    modes = next(s.modes for s in v.slices if s.modes.count)
+    text = repr(modes)
+    assert f"{modes.count} modes" in text and modes.labels[0] in text and "array" not in text
+    html = modes._repr_html_()
+    assert html.count("<tr>") == 1 + modes.count and "f [Hz]" in html
+    f_hz = modes.frequencies[0] / (2 * np.pi)
+    assert f"{f_hz:.4g}" in html  # Hz column is ω/2π
+    assert isinstance(modes, ModeSet)
