@@ -80,8 +80,8 @@ def disk_exclusion(phase_margin_deg: float = 30.0, gain_margin_db: float = 6.0):
 
     Returns
     -------
-    tuple of (complex, float)
-        The two disks (centre in the L-plane, radius), dimensionless.
+    tuple of (float, float)
+        The two disks (centre on the real axis of the L-plane, radius), dimensionless.
     """
     r1 = 2.0 * np.sin(np.radians(phase_margin_deg) / 2.0)
     g = 10 ** (gain_margin_db / 20.0)

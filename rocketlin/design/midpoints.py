@@ -136,7 +136,7 @@ def interpolate_slice(vehicle: Vehicle, t: float, *, label: str | None = None) -
     t : float
         Flight time, s.
     label : str or None
-        Label of the new slice (default ``t=…s``).
+        Label of the new slice (default ``<left>|<right>@<t>s`` from its neighbours' names).
 
     Returns
     -------

@@ -283,7 +283,7 @@ def write_design(
     out : str or path-like
         The TOML file to write.
     note : str
-        Comment written above the ``[controller]`` table.
+        Text appended to the written vehicle's description (e.g. how it was designed).
 
     Returns
     -------

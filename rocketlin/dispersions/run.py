@@ -61,8 +61,8 @@ def resolve_slices(
     ----------
     vehicle : Vehicle
         The vehicle.
-    slices : iterable of (str, int or TimeSlice), str or None
-        Slices by label or ``t=…s`` name, index or object; a comma-separated string; None:
+    slices : iterable of (str, int or TimeSlice), a single one, or None
+        Slices by label or ``t=…s`` name, index (negative from the end) or object; None:
         all.
 
     Returns
