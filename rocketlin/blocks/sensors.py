@@ -61,8 +61,8 @@ def sensor_dynamics(sensor: Sensor, *, axis: Axis) -> LinearSystem:
     Parameters
     ----------
     sensor : Sensor
-        The instrument: kind ('gyro', 'imu', 'accelerometer', …), bandwidth in rad/s and
-        damping.
+        The instrument: its kind ('rate_gyro', 'attitude', 'accelerometer', 'navigation'),
+        bandwidth in rad/s (None: ideal) and damping ratio.
     axis : {'pitch', 'yaw', 'roll'}
         Axis whose signal the block filters.
 

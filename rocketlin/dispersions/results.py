@@ -126,7 +126,8 @@ class MarginStatistics(ToDict):
     n_cases, n_stable, n_values : int
         All cases, stable ones, stable ones where the metric is defined (not nan).
     minimum, mean : float
-        Smallest and mean value over the stable cases, in ``unit``.
+        Smallest value and mean of the finite values, over the stable cases where the metric
+        is defined, in ``unit``.
     percentiles : Mapping[float, float]
     fraction_meeting : float
         Fraction (0 … 1) of all cases meeting the criterion; nan when no criterion judges
