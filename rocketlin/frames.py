@@ -18,11 +18,13 @@ from typing import Literal
 
 import numpy as np
 
+from ._frozen import value_object
 from .errors import VehicleDataError
 
 __all__ = ["Frame", "BODY_FRAME"]
 
 
+@value_object
 @dataclass(frozen=True)
 class Frame:
     """The axis convention of a data file.
@@ -64,6 +66,33 @@ class Frame:
             r = np.diag([-1.0, -1.0, 1.0])
         r.setflags(write=False)
         return r
+
+    @property
+    def axial_sign(self) -> float:
+        """``R[0, 0]``: +1.0 when the file's x axis points forward (as the body's), -1.0 when aft.
+
+        Axial stations and slopes along x (a mode's rotation σ = dφ/dx) change sign with it.
+        """
+        return 1.0 if self.x == "forward" else -1.0
+
+    def axial_to_body(self, x: float) -> float:
+        """An axial station ``x`` of the file (length unit of the file) as a body-frame station.
+
+        Examples
+        --------
+        A FEM frame with x aft: a station 12.5 m aft of the reference is at x = −12.5 m in the
+        body frame (x forward), and back.
+
+        >>> from rocketlin.frames import Frame
+        >>> fem = Frame(x="aft", flip="z")
+        >>> fem.axial_to_body(12.5), fem.axial_from_body(-12.5)
+        (-12.5, 12.5)
+        """
+        return self.axial_sign * x
+
+    def axial_from_body(self, x: float) -> float:
+        """A body-frame axial station ``x`` (length unit kept) as a station of this frame."""
+        return self.axial_sign * x
 
     def to_body(self, v: np.ndarray) -> np.ndarray:
         """Rotate vectors with a last axis of length 3 from this frame to the body frame."""

@@ -27,6 +27,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._frozen import value_object
+from ..axes import AXES
 from ..blocks import control_law, gains_at
 from ..errors import RocketlinError
 from ..loops import LoopOptions, tvc_loop
@@ -37,9 +39,10 @@ from .vehicle import DRIFT_FREQUENCY, SliceMargins, slice_margins
 
 __all__ = ["ThreeAxisMargins", "three_axis_margins", "vehicle_three_axis_margins", "sensor_points"]
 
-THREE_AXES = ("pitch", "yaw", "roll")
+THREE_AXES = AXES
 
 
+@value_object
 @dataclass(frozen=True)
 class ThreeAxisMargins(ToDict):
     """Coupled three-axis margins of one slice.

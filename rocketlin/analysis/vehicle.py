@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from .._frozen import value_object
+from ..axes import AXES, PLANAR_AXES, Axis
 from ..errors import RocketlinError, SelectionError
 from ..loops import LoopOptions, TVCLoop, tvc_loop
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
@@ -51,9 +52,6 @@ __all__ = [
     "DRIFT_FREQUENCY",
     "AXES",
 ]
-
-AXES: tuple[str, ...] = ("pitch", "yaw", "roll")
-"""The loops :func:`slice_margins` can break (the :data:`rocketlin.loops.Axis` values)."""
 
 DRIFT_FREQUENCY = 0.1
 """rad/s: default boundary below which crossings belong to the drift loop."""
@@ -103,7 +101,7 @@ class SliceMargins(ToDict):
     vehicle: str
     slice_name: str
     t: float
-    axis: str
+    axis: Axis
     report: MarginReport | None
     error: str | None
     n_states: int = 0
@@ -123,6 +121,19 @@ class SliceMargins(ToDict):
             d.pop(name, None)
         return d
 
+    def __repr__(self) -> str:
+        where = f"{self.vehicle!r}, {self.slice_name!r} (t = {self.t:g} s), {self.axis}"
+        if self.report is None:
+            return f"SliceMargins({where}: not analysed: {self.error})"
+        return f"SliceMargins({where}: {repr(self.report)[len('MarginReport(') : -1]})"
+
+    def _html_rows(self):
+        where = f" — {self.vehicle}, {self.slice_name} (t = {self.t:g} s), {self.axis}"
+        if self.report is None:
+            return where + ": not analysed", [("error", self.error or "")], None
+        suffix, rows, header = self.report._html_rows()
+        return where + suffix, rows, header
+
     @property
     def passed(self) -> bool:
         """True when the loop was analysed, is stable and meets every criterion."""
@@ -131,7 +142,7 @@ class SliceMargins(ToDict):
 
 def loop_modes(
     time_slice: TimeSlice,
-    axis: str,
+    axis: Axis,
     *,
     drift_frequency: float = DRIFT_FREQUENCY,
     loop: TVCLoop | None = None,
@@ -206,7 +217,7 @@ def slice_margins(
     vehicle: Vehicle,
     time_slice: TimeSlice,
     *,
-    axis: str = "pitch",
+    axis: Axis = "pitch",
     options: LoopOptions | None = None,
     dispersed: bool = False,
     drift_frequency: float = DRIFT_FREQUENCY,
@@ -347,7 +358,7 @@ def select_axes(axes: str | Iterable[str]) -> tuple[str, ...]:
 def vehicle_margins(
     vehicle: Vehicle,
     *,
-    axes: Sequence[str] = ("pitch", "yaw"),
+    axes: Sequence[Axis] = PLANAR_AXES,
     slices: Iterable[TimeSlice | str | float] | None = None,
     options: LoopOptions | None = None,
     dispersed: bool = False,

@@ -42,6 +42,7 @@ from math import factorial
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ._realize import ABCD, cascade, check_nonnegative, check_positive, empty_abcd
@@ -58,6 +59,7 @@ __all__ = [
 MAX_PADE_ORDER = 12
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class FrequencyElement:
     """A SISO block known by its exact frequency response (base of delays and holds).
@@ -92,6 +94,7 @@ class FrequencyElement:
         raise NotImplementedError
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class ExactDelay(FrequencyElement):
     """The transport delay e^(−sτ) on a signal, applied exactly in frequency responses.
@@ -132,7 +135,13 @@ class ExactDelay(FrequencyElement):
 
 
 def pade_coefficients(order: int) -> np.ndarray:
-    """Coefficients c_k, k = 0…n, of P_n(p) = Σ c_k p^k (ascending powers); shape (n + 1,)."""
+    """Coefficients c_k, k = 0…n, of P_n(p) = Σ c_k p^k (ascending powers); shape (n + 1,).
+
+    Parameters
+    ----------
+    order : int
+        Padé order n ≥ 0 (numerator and denominator degree).
+    """
     n = _check_order(order)
     return np.array(
         [
@@ -205,6 +214,15 @@ def pade_phase_error_bound(omega: np.ndarray, tau: float, order: int) -> np.ndar
 
     ``2·arcsin(B_n(ωτ)/2)`` with ``B_n(x) = (n!)² x^(2n+1)/((2n)!(2n+1)!)`` (module docstring);
     π where B_n ≥ 2 (no useful bound).
+
+    Parameters
+    ----------
+    omega : ndarray
+        Frequencies, rad/s, any shape.
+    tau : float
+        Delay τ, s (≥ 0).
+    order : int
+        Padé order n ≥ 1.
     """
     n = _check_order(order)
     x = np.abs(np.asarray(omega, dtype=float)) * check_nonnegative(tau, "delay tau", "s")
@@ -216,6 +234,15 @@ def pade_valid_frequency(tau: float, order: int, *, phase_tolerance: float) -> f
     """Frequency (rad/s) below which the Padé phase error is ≤ ``phase_tolerance`` (rad).
 
     Solves ``2·arcsin(B_n(ωτ)/2) = tol`` for ω; infinite for τ = 0.
+
+    Parameters
+    ----------
+    tau : float
+        Delay τ, s (≥ 0).
+    order : int
+        Padé order n ≥ 1.
+    phase_tolerance : float
+        Largest accepted phase error, rad (> 0).
     """
     n = _check_order(order)
     tau = check_nonnegative(tau, "delay tau", "s")

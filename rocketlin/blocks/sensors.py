@@ -18,6 +18,7 @@ the plant output and the controller input.
 
 from __future__ import annotations
 
+from ..axes import Axis
 from ..errors import ModelError
 from ..linsys import LinearSystem
 from ..vehicle.model import Sensor
@@ -29,8 +30,21 @@ SENSOR_QUANTITY = {"rate_gyro": "rate", "attitude": "attitude", "accelerometer":
 """Signal suffix of each sensor kind."""
 
 
-def sensor_signal(sensor: Sensor, axis: str) -> str:
-    """Plant output name of ``sensor`` in ``axis``: ``'{name}.{axis}.{rate|attitude|accel}'``."""
+def sensor_signal(sensor: Sensor, axis: Axis) -> str:
+    """Plant output name of ``sensor`` in ``axis``: ``'{name}.{axis}.{rate|attitude|accel}'``.
+
+    Parameters
+    ----------
+    sensor : Sensor
+        The instrument.
+    axis : {'pitch', 'yaw', 'roll'}
+        Axis of the signal.
+
+    Returns
+    -------
+    str
+        The plant output name.
+    """
     try:
         quantity = SENSOR_QUANTITY[sensor.kind]
     except KeyError:
@@ -41,8 +55,16 @@ def sensor_signal(sensor: Sensor, axis: str) -> str:
     return f"{sensor.name}.{axis}.{quantity}"
 
 
-def sensor_dynamics(sensor: Sensor, *, axis: str) -> LinearSystem:
+def sensor_dynamics(sensor: Sensor, *, axis: Axis) -> LinearSystem:
     """The instrument dynamics of ``sensor`` in ``axis`` (``'pitch'``, ``'yaw'``, ``'roll'``).
+
+    Parameters
+    ----------
+    sensor : Sensor
+        The instrument: its kind ('rate_gyro', 'attitude', 'accelerometer', 'navigation'),
+        bandwidth in rad/s (None: ideal) and damping ratio.
+    axis : {'pitch', 'yaw', 'roll'}
+        Axis whose signal the block filters.
 
     Returns
     -------

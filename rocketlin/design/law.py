@@ -27,6 +27,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .._frozen import value_object
 from ..blocks import filter_at, filter_from_spec
 from ..errors import ModelError
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec, Vehicle
@@ -46,6 +47,7 @@ __all__ = [
 _PATH_OF = {"attitude": "attitude", "rate": "rate", "accel": "accel"}
 
 
+@value_object
 @dataclass(frozen=True)
 class DesignLaw(ToDict):
     """Gains of one axis and the controller's filters (shared by the axes, as in the file).
@@ -102,6 +104,15 @@ def filter_response(spec: FilterSpec, omega: np.ndarray, *, t: float | None = No
 
     The second-order families are evaluated from their transfer functions (the formulas of
     :mod:`rocketlin.blocks.filters`), the others from their state space.
+
+    Parameters
+    ----------
+    spec : FilterSpec
+        The filter.
+    omega : ndarray, shape (m,)
+        Frequencies, rad/s.
+    t : float or None
+        Flight time, s, for scheduled parameters.
     """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     s = 1j * w
@@ -123,7 +134,17 @@ def path_responses(
     filters: Sequence[FilterSpec], omega: np.ndarray, *, t: float | None = None
 ) -> dict[str, np.ndarray]:
     """Product of the filters of each path at ``omega``: keys 'attitude', 'rate', 'accel',
-    'command', values shape (m,)."""
+    'command', values shape (m,).
+
+    Parameters
+    ----------
+    filters : sequence of FilterSpec
+        The law's filters, each on its ``path``.
+    omega : ndarray, shape (m,)
+        Frequencies, rad/s.
+    t : float or None
+        Flight time, s, for scheduled parameters.
+    """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     out = {p: np.ones(w.size, dtype=complex) for p in ("attitude", "rate", "accel", "command")}
     for f in filters:
@@ -250,6 +271,13 @@ def loop_state_space(channels: LoopChannels, law: DesignLaw):
     States: the channels', then each path's filter states (attitude, rate, accel), the
     integrators (∫ of the filtered attitude when ki ≠ 0, of the filtered accelerometer when
     kv ≠ 0) and the command filter's. The held navigation row adds to v directly.
+
+    Parameters
+    ----------
+    channels : LoopChannels
+        The loop's unit-gain channels at one slice.
+    law : DesignLaw
+        Gains and filters of the law.
     """
     g = with_drift(channels, law.gains)
     _check_gains(channels, g)

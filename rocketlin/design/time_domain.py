@@ -28,6 +28,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._frozen import value_object
+from ..axes import PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 from ..vehicle.model import GainSchedule, Vehicle
 from ._results import ToDict
@@ -53,6 +55,7 @@ _SIGNALS = {
 }
 
 
+@value_object
 @dataclass(frozen=True)
 class TimeDomainCheck(ToDict):
     """Peaks of one simulation run and their verdicts.
@@ -119,7 +122,7 @@ def time_domain_check(
 def variant_vehicles(
     designed: Vehicle,
     *,
-    axes: Sequence[str] = ("pitch", "yaw"),
+    axes: Sequence[PlanarAxis] = PLANAR_AXES,
     load_relief_ratio: float = 0.5,
 ) -> dict[str, Vehicle]:
     """The attitude design and its drift-minimum and load-relief variants.
@@ -162,6 +165,7 @@ def variant_vehicles(
     return out
 
 
+@value_object
 @dataclass(frozen=True)
 class VariantRow(ToDict):
     """One design through the wind: time-domain peaks and engine margins."""

@@ -61,6 +61,8 @@ from typing import Literal
 import numpy as np
 import scipy.interpolate
 
+from .._frozen import value_object
+from ..axes import PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
 from ..loops import LoopOptions
 from ..vehicle.model import AxisGains, FilterSpec, GainSchedule, TimeSlice, Vehicle
@@ -81,6 +83,7 @@ from .verify import PointCheck, check_design
 __all__ = ["DesignTargets", "DesignOptions", "SliceDesign", "VehicleDesign", "design_vehicle"]
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class DesignTargets:
     """Rigid-body targets of the placement and bounds kept by the refinement.
@@ -90,7 +93,7 @@ class DesignTargets:
     omega_c : float or None
         Rigid closed-loop frequency target, rad/s (None: candidates per slice, module docstring).
     zeta : float
-        Rigid closed-loop damping target.
+        Rigid closed-loop damping ratio target, dimensionless.
     omega_i : float or None
         Integral pole −ω_i of a PID placement, rad/s (None: PD).
     min_frequency : float
@@ -106,6 +109,7 @@ class DesignTargets:
     zeta_range: tuple[float, float] = (0.3, 2.0)
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class DesignOptions:
     """Options of :func:`design_vehicle`.
@@ -126,6 +130,7 @@ class DesignOptions:
         Accelerometer gain: none, the drift-minimum condition, or load relief to
         α/α_w = ``load_relief_ratio`` (:mod:`rocketlin.design.variants`).
     load_relief_ratio : float
+        Target α/α_w of the load-relief variant, dimensionless ratio.
     interpolation : {"linear", "pchip"}
         Schedule interpolation.
     per_interval : int
@@ -157,7 +162,7 @@ class DesignOptions:
 
     method: Literal["pd", "convex"] = "pd"
     objective: Literal["bandwidth", "margin"] = "bandwidth"
-    axes: tuple[str, ...] = ("pitch", "yaw")
+    axes: tuple[PlanarAxis, ...] = PLANAR_AXES
     targets: DesignTargets = field(default_factory=DesignTargets)
     filters: str | tuple[FilterSpec, ...] = "auto"
     tune_filters: bool = True
@@ -192,11 +197,12 @@ class DesignOptions:
             raise ModelError(
                 f"DesignOptions.filters: 'auto', 'keep' or a tuple of FilterSpec; got {self.filters!r}"
             )
-        bad = [a for a in self.axes if a not in ("pitch", "yaw")]
+        bad = [a for a in self.axes if a not in PLANAR_AXES]
         if bad or not self.axes:
             raise ModelError(f"DesignOptions.axes: 'pitch' and/or 'yaw'; got {self.axes}")
 
 
+@value_object
 @dataclass(frozen=True)
 class SliceDesign(ToDict):
     """Design of one axis at one slice.
@@ -205,6 +211,7 @@ class SliceDesign(ToDict):
     ----------
     slice_name, axis : str
     t : float
+        Flight time, s.
     rigid : RigidPlant
     placement : AxisGains
         Best analytic placement (before refinement).
@@ -220,6 +227,7 @@ class SliceDesign(ToDict):
     gains: AxisGains
 
 
+@value_object
 @dataclass(frozen=True)
 class VehicleDesign(ToDict):
     """Result of :func:`design_vehicle`.

@@ -19,7 +19,9 @@ from typing import Literal
 
 import numpy as np
 
+from .._frozen import value_object
 from ..analysis.vehicle import SliceMargins, slice_margins
+from ..axes import PLANAR_AXES, PlanarAxis
 from ..loops import LoopOptions
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from ._results import ToDict
@@ -29,6 +31,7 @@ from .surrogate import slack_scale
 __all__ = ["PointCheck", "check_point", "check_design"]
 
 
+@value_object
 @dataclass(frozen=True)
 class PointCheck(ToDict):
     """Engine verdict at one point of the flight.
@@ -46,13 +49,14 @@ class PointCheck(ToDict):
     binding : str
         Name of the criterion with the least normalised slack ('' if none).
     binding_value, binding_required : float
+        Value and requirement of the binding criterion, in the unit ``binding_unit``.
     binding_unit : str
     slack : float
-        Its normalised slack (≥ 0 when met).
+        Its normalised slack, dimensionless (≥ 0 when met).
     rigid_crossover : float
         rad/s (nan if none).
     rigid_phase_margin_deg, aero_gain_margin_db, rigid_gain_margin_db : float
-        nan / inf where absent.
+        Rigid phase margin (deg), aero and rigid gain margins (dB); nan / inf where absent.
     gains : AxisGains or None
     error : str or None
         The loop could not be built or analysed.
@@ -106,7 +110,28 @@ def check_point(
     drift_frequency: float = 0.0,
     options: LoopOptions | None = None,
 ) -> PointCheck:
-    """Engine verdict of ``vehicle``'s own law (its schedule at ``time_slice.t``) at one point."""
+    """Engine verdict of ``vehicle``'s own law (its schedule at ``time_slice.t``) at one point.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle with its designed controller.
+    time_slice : TimeSlice
+        The point (a slice or an interpolated midpoint).
+    axis : {'pitch', 'yaw'}
+        The axis.
+    kind : {'slice', 'midpoint'}
+        What the point is.
+    drift_frequency : float
+        Crossings below it belong to the drift loop, rad/s.
+    options : LoopOptions or None
+        Plant and loop options.
+
+    Returns
+    -------
+    PointCheck
+        The engine's verdict.
+    """
     sm = slice_margins(
         vehicle, time_slice, axis=axis, options=options, drift_frequency=drift_frequency
     )
@@ -155,13 +180,32 @@ def _num(x, default):
 def check_design(
     vehicle: Vehicle,
     *,
-    axes: Sequence[str] = ("pitch", "yaw"),
+    axes: Sequence[PlanarAxis] = PLANAR_AXES,
     per_interval: int = 1,
     drift_frequency: float = 0.0,
     options: LoopOptions | None = None,
 ) -> tuple[PointCheck, ...]:
     """Engine verdicts at every slice and ``per_interval`` points inside every interval
-    (0: slices only), for each axis, in flight order."""
+    (0: slices only), for each axis, in flight order.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle with its designed controller.
+    axes : sequence of {'pitch', 'yaw'}
+        Axes checked.
+    per_interval : int
+        Points inside each interval (0: slices only).
+    drift_frequency : float
+        Crossings below it belong to the drift loop, rad/s.
+    options : LoopOptions or None
+        Plant and loop options.
+
+    Returns
+    -------
+    tuple of PointCheck
+        One per point and axis, in flight order.
+    """
     out = []
     mids = _midpoints(vehicle, per_interval=per_interval) if per_interval else ()
     for k, s in enumerate(vehicle.slices):

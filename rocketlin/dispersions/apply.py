@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..vehicle.model import Aero, MassProperties, SloshState, TimeSlice, Vehicle
 from ._errors import DispersionSpecError
@@ -27,6 +28,7 @@ __all__ = ["Column", "CaseBuilder", "case_columns", "dispersed_case", "nominal_q
 _ROT, _TRA = slice(3, 6), slice(0, 3)
 
 
+@value_object
 @dataclass(frozen=True)
 class Column:
     """One drawn value of a case.
@@ -51,6 +53,20 @@ def case_columns(spec, vehicle: Vehicle, time_slice: TimeSlice) -> tuple[Column,
     """The columns of a case at ``time_slice``: parameters in order, items in vehicle order.
 
     A parameter that selects nothing at this slice (a tank drained, an engine off) has no column.
+
+    Parameters
+    ----------
+    spec : DispersionSpec
+        The dispersion specification.
+    vehicle : Vehicle
+        The nominal vehicle.
+    time_slice : TimeSlice
+        The slice the cases are drawn at.
+
+    Returns
+    -------
+    tuple of Column
+        One column per dispersed item.
     """
     cols: list[Column] = []
     for k, p in enumerate(spec.parameters):

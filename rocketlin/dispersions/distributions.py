@@ -26,7 +26,7 @@ from typing import Literal
 import numpy as np
 from scipy import special
 
-from .._frozen import frozen_array
+from .._frozen import frozen_array, value_object
 from ._errors import DispersionSpecError
 
 __all__ = [
@@ -56,9 +56,22 @@ def _unit(u) -> np.ndarray:
     return np.asarray(u, dtype=float)
 
 
+@value_object
 @dataclass(frozen=True)
 class Uniform:
-    """Uniform on [low, high] (``low < high``)."""
+    """Uniform on [low, high] (``low < high``).
+
+    Parameters
+    ----------
+    low : float
+        Lower bound, in the dispersed parameter's unit (SI, or the scale factor).
+    high : float
+        Upper bound (> ``low``), same unit.
+    where : str
+        Where the distribution was given (file and key path), for messages.
+    kind : 'uniform'
+        The distribution's name in the specification file.
+    """
 
     low: float
     high: float
@@ -91,9 +104,22 @@ class Uniform:
         return {"distribution": self.kind, "low": self.low, "high": self.high}
 
 
+@value_object
 @dataclass(frozen=True)
 class Normal:
-    """Normal with ``mean`` and standard deviation ``std`` (> 0)."""
+    """Normal with ``mean`` and standard deviation ``std`` (> 0).
+
+    Parameters
+    ----------
+    mean : float
+        Mean, in the dispersed parameter's unit (SI, or the scale factor).
+    std : float
+        Standard deviation (> 0), same unit as ``mean``.
+    where : str
+        Where the distribution was given (file and key path), for messages.
+    kind : 'normal'
+        The distribution's name in the specification file.
+    """
 
     mean: float
     std: float
@@ -130,9 +156,27 @@ class Normal:
         return {"distribution": self.kind, "mean": self.mean, "std": self.std}
 
 
+@value_object
 @dataclass(frozen=True)
 class TruncatedNormal:
-    """Normal(``mean``, ``std``) conditioned on [``low``, ``high``]."""
+    """Normal(``mean``, ``std``) conditioned on [``low``, ``high``].
+
+    Parameters
+    ----------
+    mean : float
+        Mean of the untruncated normal, in the dispersed parameter's unit (SI, or the scale
+        factor).
+    std : float
+        Its standard deviation (> 0), same unit.
+    low : float
+        Lower truncation bound, same unit.
+    high : float
+        Upper truncation bound (> ``low``), same unit.
+    where : str
+        Where the distribution was given (file and key path), for messages.
+    kind : 'truncnormal'
+        The distribution's name in the specification file.
+    """
 
     mean: float
     std: float
@@ -186,9 +230,22 @@ class TruncatedNormal:
         }
 
 
+@value_object
 @dataclass(frozen=True)
 class Discrete:
-    """Finitely many ``values`` with probabilities ``weights`` (default equal; they sum to 1)."""
+    """Finitely many ``values`` with probabilities ``weights`` (default equal; they sum to 1).
+
+    Parameters
+    ----------
+    values : ndarray, shape (n,)
+        The possible values, in the dispersed parameter's unit (SI, or the scale factor).
+    weights : ndarray, shape (n,), or None
+        Probability of each value (≥ 0, summing to 1); None: equal.
+    where : str
+        Where the distribution was given (file and key path), for messages.
+    kind : 'discrete'
+        The distribution's name in the specification file.
+    """
 
     values: np.ndarray
     weights: np.ndarray | None = None

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._frozen import frozen_array, frozen_mapping
+from .._frozen import frozen_array, frozen_mapping, value_object
 from ..errors import RocketlinError
 from .engine import METRIC_UNITS
 
@@ -87,9 +87,20 @@ def metric_criterion(metric: str) -> str | None:
     return metric.rsplit(".", 1)[0]
 
 
+@value_object
 @dataclass(frozen=True)
 class WorstCase(ToDict):
-    """A case and its value of one metric; ``draws`` rebuild it (column → drawn value)."""
+    """A case and its value of one metric; ``draws`` rebuild it (column → drawn value).
+
+    Parameters
+    ----------
+    case : int
+        Case index (0 … n − 1; −1 the nominal vehicle).
+    value : float
+        The case's value of the metric, in the metric's unit.
+    draws : Mapping[str, float]
+        Drawn value of each column (scale factor, or offset in SI units).
+    """
 
     case: int
     value: float
@@ -99,6 +110,7 @@ class WorstCase(ToDict):
         object.__setattr__(self, "draws", frozen_mapping(self.draws))
 
 
+@value_object
 @dataclass(frozen=True)
 class MarginStatistics(ToDict):
     """Statistics of one margin over the cases of a slice (module docstring).
@@ -114,9 +126,12 @@ class MarginStatistics(ToDict):
     n_cases, n_stable, n_values : int
         All cases, stable ones, stable ones where the metric is defined (not nan).
     minimum, mean : float
+        Smallest value and mean of the finite values, over the stable cases where the metric
+        is defined, in ``unit``.
     percentiles : Mapping[float, float]
     fraction_meeting : float
-        nan when no criterion judges the metric.
+        Fraction (0 … 1) of all cases meeting the criterion; nan when no criterion judges
+        the metric.
     worst : tuple of WorstCase
     """
 
@@ -138,9 +153,16 @@ class MarginStatistics(ToDict):
         object.__setattr__(self, "worst", tuple(self.worst))
 
 
+@value_object
 @dataclass(frozen=True)
 class NicholsCloud:
-    """Open-loop responses of the cases: ``responses[case] = (omega rad/s, L(jω))``."""
+    """Open-loop responses of the cases: ``responses[case] = (omega rad/s, L(jω))``.
+
+    Parameters
+    ----------
+    responses : Mapping[int, tuple of ndarray]
+        Per case index, (ω in rad/s, shape (m,); L(jω), complex, shape (m,)).
+    """
 
     responses: Mapping[int, tuple[np.ndarray, np.ndarray]]
 
@@ -157,7 +179,8 @@ class NicholsCloud:
         )
 
 
-@dataclass(frozen=True, eq=False)
+@value_object
+@dataclass(frozen=True)
 class SliceDispersion:
     """Every case of one (slice, axis).
 
@@ -404,7 +427,8 @@ class SliceDispersion:
         }
 
 
-@dataclass(frozen=True, eq=False)
+@value_object
+@dataclass(frozen=True)
 class DispersionResults:
     """All (slice, axis) results of a run.
 

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..axes import PLANAR_AXES
 from ..errors import RocketlinError
 from ..loops import LoopOptions
 from ..vehicle.interpolation import SliceInterpolator, slice_interpolator
@@ -60,7 +61,7 @@ __all__ = [
     "dispersion_slices",
 ]
 
-_AXES = ("pitch", "yaw")
+_AXES = PLANAR_AXES
 _MAX_BATCH = 50
 
 
@@ -72,7 +73,21 @@ def vehicle_fingerprint(vehicle: Vehicle) -> str:
 def resolve_slices(
     vehicle: Vehicle, slices: Iterable[str | int | TimeSlice] | str | None
 ) -> tuple[int, ...]:
-    """Indices into ``vehicle.slices`` of slices given by label/name, index or object."""
+    """Indices into ``vehicle.slices`` of slices given by label/name, index or object.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    slices : iterable of (str, int or TimeSlice), a single one, or None
+        Slices by label or ``t=…s`` name, index (negative from the end) or object; None:
+        all.
+
+    Returns
+    -------
+    tuple of int
+        Indices into ``vehicle.slices``.
+    """
     if slices is None:
         return tuple(range(len(vehicle.slices)))
     if isinstance(slices, str | int | TimeSlice):
@@ -364,6 +379,18 @@ def _default_batch(total: int, executor: Executor) -> int:
 
 def load_results(out: str | Path, *, nichols: bool = True) -> DispersionResults:
     """The results stored in an output folder (the finished cases, also of an interrupted run).
+
+    Parameters
+    ----------
+    out : str or Path
+        The run's output folder.
+    nichols : bool
+        Also read the stored open-loop responses (Nichols clouds).
+
+    Returns
+    -------
+    DispersionResults
+        The finished cases of every (slice, axis).
 
     Raises
     ------

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from .._frozen import value_object
 from .errors import BaselineError
 from .export import from_json_safe, json_safe
 
@@ -60,6 +61,7 @@ _ROUNDOFF_FREQUENCY = 1e-6
 appeared or disappeared margins."""
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class Tolerances:
     """How far a margin may move before the check fails.
@@ -107,6 +109,7 @@ class Tolerances:
         return 0.0
 
 
+@value_object
 @dataclass(frozen=True)
 class BaselineMargin:
     """One stored margin: ``value`` in ``unit`` ('dB', 'deg', 's', 'rad/s'); None: not present."""
@@ -116,6 +119,7 @@ class BaselineMargin:
     value: float | None
 
 
+@value_object
 @dataclass(frozen=True)
 class BaselineCrossing:
     """One stored crossing: kind 'gain'/'phase', ω rad/s, |L| dB, margin (deg / dB)."""
@@ -126,9 +130,30 @@ class BaselineCrossing:
     margin: float
 
 
+@value_object
 @dataclass(frozen=True)
 class BaselineLoop:
-    """The stored results of one (slice, axis)."""
+    """The stored results of one (slice, axis).
+
+    Attributes
+    ----------
+    slice_name : str
+        Slice label or ``t=…s`` name.
+    t : float
+        Flight time, s.
+    axis : str
+        Axis.
+    status : str
+        'pass', 'fail', 'unstable' or 'error'.
+    stable : bool or None
+        Closed-loop stability (None on error).
+    error : str or None
+        The error of a loop that could not be analysed.
+    margins : tuple of BaselineMargin
+        Stored margins (dB, deg, s, rad/s).
+    crossings : tuple of BaselineCrossing
+        Stored crossings (ω rad/s, |L| dB).
+    """
 
     slice_name: str
     t: float
@@ -145,9 +170,26 @@ class BaselineLoop:
         return (self.slice_name, self.axis)
 
 
+@value_object
 @dataclass(frozen=True)
 class Baseline:
-    """A margin baseline of one vehicle."""
+    """A margin baseline of one vehicle.
+
+    Attributes
+    ----------
+    vehicle : str
+        Vehicle name.
+    axes : tuple of str
+        Axes stored.
+    all_slices : bool
+        Whether every slice was stored (otherwise a selection).
+    tolerances : Tolerances
+        How far each margin may move (dB, deg, s, relative).
+    loops : tuple of BaselineLoop
+        The stored results, one per (slice, axis).
+    rocketlin_version : str
+        Version that wrote the baseline.
+    """
 
     vehicle: str
     axes: tuple[str, ...]
@@ -225,10 +267,31 @@ def baseline_from_results(
 
 
 # ----------------------------------------------------------------------------- comparison
+@value_object
 @dataclass(frozen=True)
 class DiffRow:
     """One compared item. ``status``: 'ok', 'MOVED', 'APPEARED', 'DISAPPEARED', 'STABILITY',
-    'ERROR' or 'NOTE' (reported, does not fail)."""
+    'ERROR' or 'NOTE' (reported, does not fail).
+
+    Attributes
+    ----------
+    slice_name : str
+        Slice label or name.
+    axis : str
+        Axis.
+    item : str
+        The compared item (a margin name or a crossing).
+    baseline : str
+        Baseline value, as text with its unit.
+    current : str
+        Current value, as text with its unit.
+    change : str
+        The difference, as text.
+    tolerance : str
+        The tolerance applied, as text.
+    status : str
+        'ok', 'MOVED', 'APPEARED', 'DISAPPEARED', 'STABILITY', 'ERROR' or 'NOTE'.
+    """
 
     slice_name: str
     axis: str
@@ -245,9 +308,18 @@ class DiffRow:
         return self.status not in ("ok", "NOTE")
 
 
+@value_object
 @dataclass(frozen=True)
 class BaselineDiff:
-    """The result of :func:`compare_baseline`."""
+    """The result of :func:`compare_baseline`.
+
+    Attributes
+    ----------
+    vehicle : str
+        Vehicle name.
+    rows : tuple of DiffRow
+        Every compared item.
+    """
 
     vehicle: str
     rows: tuple[DiffRow, ...] = field(default=())
@@ -400,6 +472,18 @@ def compare_baseline(baseline: Baseline, results: Sequence) -> BaselineDiff:
 
     The current results are stored with the baseline's tolerances and compared loop by loop,
     matched by (slice name, axis).
+
+    Parameters
+    ----------
+    baseline : Baseline
+        The stored baseline.
+    results : sequence of SliceMargins
+        The recomputed margins.
+
+    Returns
+    -------
+    BaselineDiff
+        Every compared row.
     """
     current = baseline_from_results(baseline.vehicle, results, tolerances=baseline.tolerances)
     cur = {lp.key: lp for lp in current.loops}
@@ -421,7 +505,20 @@ def compare_baseline(baseline: Baseline, results: Sequence) -> BaselineDiff:
 
 
 def diff_table_text(diff: BaselineDiff, *, all_rows: bool = False) -> str:
-    """The diff as an aligned text table (only changed rows unless ``all_rows``) and a verdict."""
+    """The diff as an aligned text table (only changed rows unless ``all_rows``) and a verdict.
+
+    Parameters
+    ----------
+    diff : BaselineDiff
+        The comparison.
+    all_rows : bool
+        Show unchanged rows too.
+
+    Returns
+    -------
+    str
+        Multi-line text.
+    """
     rows = diff.rows if all_rows else diff.changes
     lines = []
     if rows:
@@ -489,7 +586,20 @@ def _kind(path: Path) -> str:
 
 
 def write_baseline(baseline: Baseline, path: str | os.PathLike) -> Path:
-    """Write ``baseline`` as TOML or JSON (by the file's suffix); returns the path."""
+    """Write ``baseline`` as TOML or JSON (by the file's suffix); returns the path.
+
+    Parameters
+    ----------
+    baseline : Baseline
+        The baseline to write.
+    path : str or path-like
+        Target file; ``.toml`` or ``.json`` picks the format.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     import tomli_w
 
     p = Path(path)
@@ -525,6 +635,16 @@ def _req(d, key: str, where: str, types):
 
 def read_baseline(path: str | os.PathLike) -> Baseline:
     """Read a baseline file written by :func:`write_baseline`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A ``.toml`` or ``.json`` baseline file.
+
+    Returns
+    -------
+    Baseline
+        The baseline.
 
     Raises
     ------

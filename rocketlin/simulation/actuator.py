@@ -25,12 +25,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .._frozen import value_object
 from ..errors import ModelError
 from ..vehicle.model import ActuatorSpec
 
 __all__ = ["LimitedActuator"]
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class LimitedActuator:
     """A prescribed-motion TVC actuator with optional rate and position limits.
@@ -41,7 +43,7 @@ class LimitedActuator:
     bandwidth : float
         ω_a, rad/s.
     damping : float
-        ζ_a.
+        ζ_a, dimensionless damping ratio (second and third order).
     pole : float or None
         Servo-valve pole p, rad/s (third order).
     rate_limit : float or None

@@ -52,7 +52,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._frozen import value_object
 from ..analysis import stability_margins
+from ..axes import PlanarAxis
 from ..errors import ModelError
 from ..loops import LoopOptions, tvc_loop
 from ..vehicle.model import TimeSlice, Vehicle
@@ -80,6 +82,7 @@ _BLOCK = 64  # samples advanced per matrix product (at most)
 _BLOCK_ENTRIES = 100_000  # entries of the stacked powers (large delay buffers: fewer samples)
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class InjectionOptions:
     """Options of :func:`injection_margins`.
@@ -145,6 +148,7 @@ class InjectionOptions:
             raise ModelError("InjectionOptions: sample_every must be ≥ 1 and refine ≥ 0")
 
 
+@value_object
 @dataclass(frozen=True)
 class MarginBracket:
     """One margin by injection and its frequency-domain counterpart.
@@ -155,7 +159,8 @@ class MarginBracket:
     stable : float
         Largest injected change that stayed stable (dB, negative for a reduction; s).
     diverged : float
-        Smallest injected change that diverged; NaN when none did up to the largest tried.
+        Smallest injected change that diverged (dB or s, as ``stable``); NaN when none did
+        up to the largest tried.
     frequency_domain : float
         The frequency-domain margin: smallest positive GM (dB), largest negative GM (dB) or the
         delay margin (s); ±inf when there is none.
@@ -219,6 +224,7 @@ class MarginBracket:
         }
 
 
+@value_object
 @dataclass(frozen=True)
 class InjectionMargins:
     """Time-domain margins at one slice and the frequency-domain ones of the same loop.
@@ -249,7 +255,7 @@ class InjectionMargins:
     vehicle: str
     slice_name: str
     t: float
-    axis: str
+    axis: PlanarAxis
     delay: float
     dt: float
     nominal_stable: bool
@@ -302,10 +308,27 @@ def injection_margins(
     vehicle: Vehicle,
     time_slice: TimeSlice,
     *,
-    axis: str = "pitch",
+    axis: PlanarAxis = "pitch",
     options: InjectionOptions | None = None,
 ) -> InjectionMargins:
     """Gain and delay margins by injection at a frozen slice (module docstring).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    time_slice : TimeSlice
+        The frozen slice.
+    axis : {'pitch', 'yaw'}
+        The loop.
+    options : InjectionOptions or None
+        Injection ranges, resolution and simulation settings (None: defaults).
+
+    Returns
+    -------
+    InjectionMargins
+        Gain-increase, gain-reduction and delay brackets beside the frequency-domain
+        margins.
 
     Raises
     ------

@@ -27,6 +27,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
+from .._frozen import value_object
+from ..axes import PLANAR_AXES, PlanarAxis
 from ..blocks import actuator as actuator_block
 from ..blocks import control_law, gains_at, sensor_dynamics
 from ..errors import AssemblyError, ModelError
@@ -38,9 +40,10 @@ from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 
 __all__ = ["LoopModel", "loop_model"]
 
-_AXES = ("pitch", "yaw")
+_AXES = PLANAR_AXES
 
 
+@value_object
 @dataclass(frozen=True)
 class LoopModel:
     """The open TVC loop of one axis at one time (module docstring).
@@ -64,7 +67,7 @@ class LoopModel:
     """
 
     system: LinearSystem
-    axis: str
+    axis: PlanarAxis
     t: float
     delay: float
     gains: AxisGains
@@ -81,7 +84,7 @@ def loop_model(
     vehicle: Vehicle,
     time_slice: TimeSlice,
     *,
-    axis: str = "pitch",
+    axis: PlanarAxis = "pitch",
     options: LoopOptions | None = None,
     actuator: bool = False,
     deflection_stations: Sequence[str] = (),

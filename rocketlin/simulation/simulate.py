@@ -32,7 +32,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._frozen import frozen_array, frozen_mapping
+from .._frozen import frozen_array, frozen_mapping, value_object
+from ..axes import PlanarAxis
 from ..errors import ModelError
 from ..loops import LoopOptions
 from ..plant import steering_engines
@@ -46,6 +47,7 @@ from .wind import WindProfile
 __all__ = ["SimulationOptions", "SimulationResult", "simulate"]
 
 
+@value_object
 @dataclass(frozen=True, kw_only=True)
 class SimulationOptions:
     """Options of :func:`simulate`.
@@ -69,12 +71,14 @@ class SimulationOptions:
     deflection_stations : tuple of str
         Stations whose bending deflection is output (default: the vehicle's sensor stations).
     divergence_limit : float
-        Stop when the state norm exceeds this (states in SI units).
+        Stop when the state norm exceeds this (states in SI units: m, rad, m/s, rad/s, modal
+        coordinates √kg·m).
     attitude_limit : float
         Stop when the attitude error exceeds this, rad (the linear model no longer holds; with
         the actuator on its limits a loss of control stays finite but is a divergence).
     extra_gain : float
-        Loop gain multiplier (1: nominal), for time-domain what-if runs.
+        Loop gain multiplier, a dimensionless factor (1: nominal), for time-domain what-if
+        runs.
     extra_delay : float
         Delay added to the loop, s.
     """
@@ -127,6 +131,7 @@ _UNITS = {
 }
 
 
+@value_object
 @dataclass(frozen=True)
 class SimulationResult:
     """Time histories of one simulation run.
@@ -164,7 +169,7 @@ class SimulationResult:
     """
 
     vehicle: str
-    axis: str
+    axis: PlanarAxis
     t: np.ndarray
     signals: Mapping[str, np.ndarray]
     units: Mapping[str, str]
@@ -242,7 +247,7 @@ def simulate(
     *,
     t_start: float,
     t_end: float,
-    axis: str = "pitch",
+    axis: PlanarAxis = "pitch",
     wind: WindProfile | None = None,
     options: SimulationOptions | None = None,
     interpolator: SliceInterpolator | None = None,

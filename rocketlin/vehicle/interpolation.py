@@ -62,6 +62,7 @@ from typing import Literal
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from .._frozen import value_object
 from ..errors import VehicleDataError
 from .model import Aero, MassProperties, ModeSet, SloshState, TimeSlice, Vehicle
 from .summary import slice_summary
@@ -91,6 +92,7 @@ _EVENTS: tuple[EventName, ...] = ("max_qbar", "max_mu_alpha", "mach_1")
 _TIME_ATOL = 1e-9
 
 
+@value_object
 @dataclass(frozen=True)
 class SliceInterpolator:
     """Slices of ``vehicle`` at any flight time inside its slice span (module docstring).
@@ -300,6 +302,7 @@ def interpolate_slice(
 
 
 # ------------------------------------------------------------------------------------ events
+@value_object
 @dataclass(frozen=True)
 class FlightEvent:
     """A flight event found from the slice data.
@@ -324,6 +327,18 @@ def flight_events(
     """Times of flight events from the slice data (module docstring), in time order.
 
     An event that the data do not contain (Mach never reaches 1) is left out.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (its slices' q̄, μ_α and Mach).
+    events : sequence of {'max_qbar', 'max_mu_alpha', 'mach_1'}
+        The events to locate.
+
+    Returns
+    -------
+    tuple of FlightEvent
+        Event names and times (s).
     """
     unknown = [e for e in events if e not in _EVENTS]
     if unknown:
@@ -353,7 +368,20 @@ def flight_events(
 def event_slices(
     interpolator: SliceInterpolator, *, events: Sequence[EventName] = _EVENTS
 ) -> tuple[TimeSlice, ...]:
-    """Interpolated slices at :func:`flight_events`, labelled with the event names."""
+    """Interpolated slices at :func:`flight_events`, labelled with the event names.
+
+    Parameters
+    ----------
+    interpolator : SliceInterpolator
+        Interpolator over the vehicle's slices.
+    events : sequence of {'max_qbar', 'max_mu_alpha', 'mach_1'}
+        The events.
+
+    Returns
+    -------
+    tuple of TimeSlice
+        In time order.
+    """
     return tuple(
         interpolator.at(e.t, label=e.name.replace("_", "-"))
         for e in flight_events(interpolator.vehicle, events=events)
@@ -371,6 +399,22 @@ def grid_slices(
     """Slices on the grid t_start + k·step (s) up to t_end (default: the slice span).
 
     Grid times that fall across a configuration change are skipped.
+
+    Parameters
+    ----------
+    interpolator : SliceInterpolator
+        Interpolator over the vehicle's slices.
+    step : float
+        Grid step, s (> 0).
+    t_start : float or None
+        First grid time, s (default the first slice's).
+    t_end : float or None
+        Last grid time, s (default the last slice's).
+
+    Returns
+    -------
+    tuple of TimeSlice
+        In time order.
     """
     if not step > 0:
         raise VehicleDataError(f"grid_slices: step must be a positive time in s, got {step!r}")

@@ -67,6 +67,7 @@ FilterKind = Literal["lowpass2", "butterworth", "notch", "leadlag", "tf", "discr
 SamplingModel = Literal["half_period", "exact", "continuous"]
 
 
+@value_object
 @dataclass(frozen=True)
 class FEMBody:
     """Which masses the structural model (and so its modes) contains.
@@ -95,7 +96,15 @@ class FEMBody:
 @value_object
 @dataclass(frozen=True)
 class Station:
-    """A named point of the vehicle. ``position``: (3,) m, body frame."""
+    """A named point of the vehicle. ``position``: (3,) m, body frame.
+
+    Parameters
+    ----------
+    name : str
+        Station name.
+    position : ndarray, shape (3,)
+        Position, m, body frame.
+    """
 
     name: str
     position: np.ndarray
@@ -158,6 +167,19 @@ class SloshTank:
 
     ``model`` selects the spring-mass or the pendulum representation; ``position`` (3,) m is the
     tank station (default location of the slosh mass).
+
+    Parameters
+    ----------
+    name : str
+        Tank name (``slosh.<name>`` in state names).
+    station : str
+        Station of the tank.
+    position : ndarray, shape (3,)
+        Tank position, m, body frame.
+    model : {'spring', 'pendulum'}
+        Mechanical analogue of the slosh mode.
+    propellant : str
+        Propellant name (for reports).
     """
 
     name: str
@@ -179,6 +201,21 @@ class Sensor:
     ``'accelerometer'`` (lateral specific force) or ``'navigation'`` (the navigation solution's
     lateral position and velocity of the sensor point, for drift feedback). ``position`` (3,) m,
     body frame.
+
+    Parameters
+    ----------
+    name : str
+        Sensor name (prefix of its signals).
+    kind : {'rate_gyro', 'attitude', 'accelerometer', 'navigation'}
+        What it measures.
+    station : str
+        Station it is mounted at.
+    position : ndarray, shape (3,)
+        Its position, m, body frame.
+    bandwidth : float or None
+        Natural frequency of its second-order dynamics, rad/s (None: ideal).
+    damping : float
+        Damping ratio of those dynamics, dimensionless.
     """
 
     name: str
@@ -192,6 +229,7 @@ class Sensor:
         object.__setattr__(self, "position", frozen_array(self.position))
 
 
+@value_object
 @dataclass(frozen=True)
 class ActuatorSpec:
     """TVC actuator description (all engines alike).
@@ -226,6 +264,7 @@ class ActuatorSpec:
         object.__setattr__(self, "hydraulic", frozen_mapping(self.hydraulic))
 
 
+@value_object
 @dataclass(frozen=True)
 class FilterSpec:
     """A filter in a controller path.
@@ -236,6 +275,18 @@ class FilterSpec:
     ``discrete`` (num, den: coefficients in z, highest power first, at the flight computer's
     ``sample_rate``, as flown). ``path`` says where it acts: ``'rate'``, ``'attitude'``, ``'command'`` (after summing) or
     ``'accel'``.
+
+    Parameters
+    ----------
+    kind : {'lowpass2', 'butterworth', 'notch', 'leadlag', 'tf', 'discrete'}
+        The filter family.
+    params : Mapping[str, object]
+        Its SI parameters (frequencies rad/s; damping ratios dimensionless), each a number
+        or a table scheduled against flight time.
+    path : {'rate', 'attitude', 'command', 'accel'}
+        Where the filter acts.
+    name : str
+        Name of the filter ('' : its kind).
     """
 
     kind: FilterKind
@@ -247,6 +298,7 @@ class FilterSpec:
         object.__setattr__(self, "params", frozen_mapping(self.params))
 
 
+@value_object
 @dataclass(frozen=True)
 class AntiAliasFilter:
     """An analog anti-aliasing filter on sensor signals, before the flight computer's sampler.
@@ -266,6 +318,7 @@ class AntiAliasFilter:
         object.__setattr__(self, "sensors", tuple(self.sensors))
 
 
+@value_object
 @dataclass(frozen=True)
 class AxisGains:
     """Gains of one control axis (law in :mod:`rocketlin.blocks.control_law`), SI.
@@ -305,7 +358,18 @@ class AxisGains:
 @value_object
 @dataclass(frozen=True)
 class GainSchedule:
-    """Gains against flight time. ``times`` (n,) s; ``gains[axis][name]`` (n,) values."""
+    """Gains against flight time. ``times`` (n,) s; ``gains[axis][name]`` (n,) values.
+
+    Parameters
+    ----------
+    times : ndarray, shape (n,)
+        Breakpoint times, s, increasing.
+    gains : Mapping[str, Mapping[str, ndarray]]
+        Per axis, per gain name (kp rad/rad, kd s, ki 1/s, ka rad per m/s², kv rad per m/s,
+        kpos rad/m, kvel rad per m/s), values at ``times``, shape (n,).
+    interpolation : {'linear', 'pchip'}
+        Interpolation between breakpoints.
+    """
 
     times: np.ndarray
     gains: Mapping[str, Mapping[str, np.ndarray]]
@@ -390,6 +454,7 @@ class ControllerSpec:
             object.__setattr__(self, "mixing", frozen_array(self.mixing))
 
 
+@value_object
 @dataclass(frozen=True)
 class CrossoverFloor:
     """Minimum rigid gain-crossover frequency over one flight phase.
@@ -410,6 +475,7 @@ class CrossoverFloor:
     label: str = ""
 
 
+@value_object
 @dataclass(frozen=True)
 class TimeDomainLimits:
     """Optional limits judged in the wind/gust simulation (:mod:`rocketlin.simulation`).
@@ -440,6 +506,7 @@ class TimeDomainLimits:
         return {k: float(v) for k, v in self.__dict__.items() if v is not None}
 
 
+@value_object
 @dataclass(frozen=True)
 class Criteria:
     """Stability-margin requirements (nominal by default; dispersed values separately).
@@ -450,6 +517,39 @@ class Criteria:
     for ±10 %): each mode's margin is then judged at its worst case over that frequency interval.
     ``min_crossover`` gives the lowest acceptable rigid crossover (rad/s) per flight phase
     (:meth:`min_crossover_at`), ``time_domain`` optional limits of the wind/gust simulation.
+
+    Parameters
+    ----------
+    rigid_gain_margin_db : float
+        Required gain increase at the rigid phase crossover above the crossover, dB.
+    aero_gain_margin_db : float
+        Required gain reduction at the aero (low-frequency) phase crossover, dB.
+    phase_margin_deg : float
+        Required rigid phase margin, deg.
+    flex_gain_margin_db : float
+        Gain-stabilised bending modes must peak at or below −this, dB.
+    flex_phase_margin_deg : float
+        Required phase margin of phase-stabilised bending modes, deg.
+    slosh_gain_margin_db : float
+        Gain-stabilised slosh modes must peak at or below −this, dB.
+    slosh_phase_margin_deg : float
+        Required phase margin of phase-stabilised slosh modes, deg.
+    delay_margin_s : float
+        Required delay margin, s (0: not judged).
+    disk_margin_db : float
+        Required disk gain margin, dB (0: not judged).
+    dispersed_gain_margin_db : float
+        Gain margins required of dispersed cases, dB.
+    dispersed_phase_margin_deg : float
+        Phase margins required of dispersed cases, deg.
+    bending_frequency_uncertainty : float
+        Relative bending-frequency uncertainty (fraction, e.g. 0.1 for ±10 %).
+    slosh_frequency_uncertainty : float
+        Relative slosh-frequency uncertainty (fraction).
+    min_crossover : tuple of CrossoverFloor
+        Lowest acceptable rigid crossover (rad/s) per flight phase.
+    time_domain : TimeDomainLimits
+        Limits of the wind/gust simulation.
     """
 
     rigid_gain_margin_db: float = 6.0
@@ -489,6 +589,17 @@ class MassProperties:
     the tensor is then ``diag(I_yy + I_zz, I_yy, I_zz)``, whose xx entry is a placeholder that
     keeps it the tensor of a possible body (no planar build reads it), and roll or three-axis
     models are refused (:func:`rocketlin.plant.build_plant`).
+
+    Parameters
+    ----------
+    mass : float
+        Mass, kg.
+    cg : ndarray, shape (3,)
+        Centre of gravity, m, body frame.
+    inertia : ndarray, shape (3, 3)
+        Inertia tensor about the c.g., kg·m², body axes.
+    planar : bool
+        Only I_yy and I_zz are given (see above).
     """
 
     mass: float
@@ -501,6 +612,7 @@ class MassProperties:
         object.__setattr__(self, "inertia", frozen_array(self.inertia))
 
 
+@value_object
 @dataclass(frozen=True)
 class Aero:
     """Linear aerodynamics at a slice.
@@ -627,6 +739,24 @@ class ModeSet:
             )
         object.__setattr__(self, "kinds", kinds)
 
+    def __repr__(self) -> str:
+        shown = ", ".join(
+            f"{lab} {w:.4g} rad/s"
+            for lab, w in zip(self.labels[:4], self.frequencies[:4], strict=True)
+        )
+        more = ", …" if self.count > 4 else ""
+        return f"ModeSet({self.count} modes at {len(self.stations)} stations: {shown}{more})"
+
+    def _html_rows(self):
+        rows = [
+            (lab, kind, f"{w:.4g}", f"{w / (2 * np.pi):.4g}", f"{z:.3g}")
+            for lab, kind, w, z in zip(
+                self.labels, self.kinds, self.frequencies, self.damping, strict=True
+            )
+        ]
+        where = f" — {self.count} modes at {len(self.stations)} stations"
+        return where, rows, ("mode", "kind", "ω [rad/s]", "f [Hz]", "ζ")
+
     @property
     def count(self) -> int:
         """Number of modes."""
@@ -697,6 +827,7 @@ class TimeSlice:
     t : float
         Flight time, s.
     mach : float
+        Mach number, dimensionless.
     qbar : float
         Dynamic pressure, Pa.
     velocity : float
@@ -716,6 +847,8 @@ class TimeSlice:
     form : {"physical", "coefficients"}
         How the file gave the slice; ``coefficients`` holds the values given in coefficient form
         (SI: ``mass`` kg, ``mu_alpha``/``mu_c`` 1/s², ``z_alpha``/``z_c``/``a_x`` m/s², ``l_c`` m).
+    coefficients : Mapping[str, float]
+        Values given in coefficient form, SI (empty for the physical form).
     """
 
     t: float
@@ -761,6 +894,39 @@ class Vehicle:
     ``units`` and ``frame`` record how the source file was written (for writing it back);
     ``notes`` are the loader's remarks on defaults it applied and simplifications the data imply
     (printed by ``rocketlin validate``; not part of equality).
+
+    Parameters
+    ----------
+    name : str
+        Vehicle name.
+    description : str
+        Free text.
+    stations : Mapping[str, Station]
+        Named points (positions in m, body frame).
+    engines : tuple of Engine
+        The engines (positions m; gimbal limits rad).
+    tanks : tuple of SloshTank
+        Tanks with a slosh mode.
+    sensors : tuple of Sensor
+        Motion sensors.
+    actuator : ActuatorSpec
+        The TVC actuator (bandwidth rad/s, limits rad, rad/s).
+    controller : ControllerSpec
+        Gains, schedule, filters and sampling (Hz) of the flight control law.
+    criteria : Criteria
+        Margin requirements (dB, deg, s).
+    fem_body : FEMBody
+        Which masses the FEM modes include.
+    slices : tuple of TimeSlice
+        The vehicle frozen at each flight time, in time order.
+    source : str
+        The file it was read from (for messages).
+    units : str
+        Unit system of the source file (a :data:`rocketlin.units.UNIT_SYSTEMS` key).
+    frame : Frame
+        Axis convention of the source file.
+    notes : tuple of str
+        Loader remarks (not part of equality).
     """
 
     name: str
@@ -783,6 +949,33 @@ class Vehicle:
         object.__setattr__(self, "stations", frozen_mapping(self.stations))
         for name in ("engines", "tanks", "sensors", "slices"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
+
+    def __repr__(self) -> str:
+        times = [s.t for s in self.slices]
+        span = f", t = {min(times):g}…{max(times):g} s" if times else ""
+        return (
+            f"Vehicle({self.name!r}: {_count(self.engines, 'engine')}, "
+            f"{_count(self.tanks, 'tank')}, {_count(self.sensors, 'sensor')}, "
+            f"{_count(self.slices, 'slice')}{span}"
+            f"{', from ' + self.source if self.source else ''})"
+        )
+
+    def _html_rows(self):
+        rows = [
+            (
+                s.name,
+                f"{s.t:g}",
+                f"{s.mach:.3g}",
+                f"{s.qbar:.4g}",
+                f"{s.mass.mass:.4g}",
+                str(s.modes.count),
+                str(len(s.slosh)),
+            )  # fmt: skip
+            for s in self.slices
+        ]
+        header = ("slice", "t [s]", "Mach", "q̄ [Pa]", "mass [kg]", "modes", "slosh")
+        where = f" — {_count(self.engines, 'engine')}, {_count(self.slices, 'slice')}"
+        return where, rows, header
 
     def engine(self, name: str) -> Engine:
         """The engine called ``name``."""
@@ -813,6 +1006,10 @@ class Vehicle:
 
 def _valid_mode_kind(kind: str) -> bool:
     return kind == "bending" or (kind.startswith("slosh:") and len(kind) > len("slosh:"))
+
+
+def _count(items, noun: str) -> str:
+    return f"{len(items)} {noun}{'' if len(items) == 1 else 's'}"
 
 
 def _by_name(items, name, what, source):
