@@ -132,8 +132,23 @@ def dispersion_box(
 
 
 def check_metric_name(metric: str) -> str:
-    """``metric`` if it names a loop metric or a mode margin (module docstring), else a
-    :class:`~rocketlin.dispersions.DispersionSpecError` listing the accepted names."""
+    """``metric`` if it names a loop metric or a mode margin (module docstring).
+
+    Parameters
+    ----------
+    metric : str
+        A loop metric (``rigid_phase_margin_deg`` …) or ``{mode}.gain_margin_db`` /
+        ``{mode}.phase_margin_deg``.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    DispersionSpecError
+        Any other name; the message lists the accepted ones.
+    """
     if metric in _LOOP_METRIC_NAMES or (
         metric.rsplit(".", 1)[-1] in ("gain_margin_db", "phase_margin_deg") and "." in metric
     ):

@@ -420,7 +420,20 @@ WORST_CASES_FILE = "worst_cases.json"
 
 
 def save_worst_cases(out: str | Path, cases: Sequence) -> Path:
-    """Write ``cases`` (SliceWorstCase) to ``out/worst_cases.json``; the path written."""
+    """Write ``cases`` to ``out/worst_cases.json``.
+
+    Parameters
+    ----------
+    out : str or path-like
+        The run's output folder (it must exist).
+    cases : sequence of SliceWorstCase
+        The worst cases to store.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     import json
 
     path = Path(out) / WORST_CASES_FILE
@@ -431,6 +444,15 @@ def save_worst_cases(out: str | Path, cases: Sequence) -> Path:
 
 def load_worst_cases(out: str | Path) -> tuple:
     """The worst cases stored in ``out`` (empty when the run computed none).
+
+    Parameters
+    ----------
+    out : str or path-like
+        A run's output folder.
+
+    Returns
+    -------
+    tuple of SliceWorstCase
 
     Raises
     ------

@@ -16,6 +16,7 @@ import html
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from .._frozen import value_object
 from .figures import text_figure
 from .section import ReportSection
 from .tables import special_value_text
@@ -28,6 +29,7 @@ SAMPLING_MODELS = ("half_period", "exact")
 _LABELS = {"half_period": "T/2 delay", "exact": "exact (z)", "continuous": "continuous"}
 
 
+@value_object
 @dataclass(frozen=True)
 class SamplingRow:
     """One loop in one sampling model.
