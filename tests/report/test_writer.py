@@ -75,6 +75,19 @@ def test_html_is_self_contained_with_png_images(liftoff_report):
     assert {"pitch", "yaw", "roll"} <= slice_page.ids
 
 
+_SUMMARY_VERDICTS = ("aero_gain_margin", "rigid_gain_margin", "rigid_phase_margin",
+                     "delay_margin", "disk_gain_margin")  # fmt: skip
+
+
+def _failing_summary_columns(rep):
+    """How many summary cells must be red, counted from the verdicts themselves: one per failing
+    named criterion, one for the modes when any mode fails, one for an unstable closed loop."""
+    named = sum(v.status == "fail" for v in rep.verdicts if v.name in _SUMMARY_VERDICTS)
+    modes = any(v.status == "fail" for v in rep.verdicts
+                if v.name.endswith((".gain_stabilised", ".phase_stabilised")))  # fmt: skip
+    return named + int(modes) + int(not rep.stable)
+
+
 def test_summary_table_is_coloured_by_the_verdicts(liftoff_report):
     out, _, results = liftoff_report
     text = (out / "index.html").read_text(encoding="utf-8")
@@ -86,13 +99,29 @@ def test_summary_table_is_coloured_by_the_verdicts(liftoff_report):
         if r.report is None:
             assert "analysis failed" in row and "roll" in row
             continue
-        n_fail = row.count('class="fail"')
-        assert n_fail >= (0 if r.report.passed else 1)
+        assert row.count('class="fail"') == _failing_summary_columns(r.report)
         cells = re.findall(r"<td( class=\"\w+\")?( title=\"[^\"]*\")?>([^<]*)</td>", row)
         for name, unit in (("rigid_phase_margin", "deg"), ("aero_gain_margin", "dB")):
             v = next(v for v in r.report.verdicts if v.name == name)
             cell = next(c for c in cells if c[2] == format_value(v.value, unit))
             assert ("pass" in cell[0]) == v.passed and ("fail" in cell[0]) == (not v.passed)
+
+
+def test_summary_row_turns_red_where_stricter_criteria_fail(quickstart):
+    """The same loop against criteria it cannot meet: the red cells are exactly the failures."""
+    from dataclasses import replace
+
+    from rocketlin.analysis.vehicle import vehicle_margins
+    from rocketlin.report.html import summary_table
+
+    strict = replace(quickstart.criteria, phase_margin_deg=179.0, delay_margin_s=100.0,
+                     aero_gain_margin_db=200.0)  # fmt: skip
+    (r,) = vehicle_margins(replace(quickstart, criteria=strict), axes=("pitch",),
+                           slices=quickstart.slices[:1])  # fmt: skip
+    row = summary_table([r], {}).split("<tr>")[2]
+    failing = {v.name for v in r.report.verdicts if v.status == "fail"}
+    assert {"rigid_phase_margin", "delay_margin", "aero_gain_margin"} <= failing
+    assert row.count('class="fail"') == _failing_summary_columns(r.report) >= 3
 
 
 def test_failed_loop_is_shown_with_its_reason_and_the_others_are_complete(liftoff_report):
