@@ -18,6 +18,7 @@ import numpy as np
 
 from .._frozen import value_object
 from ..errors import AnalysisError
+from ..linsys import LinearSystem
 from ..vehicle.model import Criteria
 from ._results import ToDict
 from .certificate import StabilityCertificate, certify
@@ -164,8 +165,9 @@ def stability_margins(
     disk = disk_from_scan(pl, scan, skew=disk_skew) if stable else None
     classified = None
     if modes is not None:
-        if modes.states is None and len(getattr(loop, "states", ())) == pl.nstates:
-            modes = dataclasses.replace(modes, states=tuple(loop.states))
+        names = loop.states if isinstance(loop, LinearSystem) else ()  # python-control's: a count
+        if modes.states is None and len(names) == pl.nstates:
+            modes = dataclasses.replace(modes, states=tuple(names))
         unc = None
         if isinstance(criteria, Criteria):
             unc = {

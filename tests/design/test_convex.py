@@ -1,6 +1,8 @@
 """Convex multi-slice design: the geometry of its constraints, and the design verified by the
 margins engine against per-slice PD designs."""
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -39,13 +41,26 @@ def test_disks_cover_the_exclusion_region_for_any_requirement(pm, gm, t):
 
 
 def test_convex_design_meets_the_criteria_and_is_compared_with_per_slice_pd():
+    """The kept convex design passes every slice and mid-point, and the comparison the design
+    note prints is the engine's verification of that design (counts, worst slack, mean rigid
+    crossover read back from the checks), against the per-slice PD design on the same loops."""
     v = load_vehicle("vehicles/quickstart.toml")
     d = design_vehicle(v, options=DesignOptions(method="convex", axes=("pitch",)))
     assert d.passed, d.summary()
     note = next(n for n in d.notes if n.startswith("convex design"))
-    assert "per-slice PD:" in note and "joint refinement:" in note
-    mids = [c for c in d.checks if c.kind == "midpoint"]
-    assert mids and all(c.passed for c in mids)
+    row = r"{}: (\d+)/(\d+) loops pass, worst slack ([-+]\d\.\d+), mean rigid crossover (\d+\.\d+)"
+    pd_ok, pd_n, _, _ = re.search(row.format("per-slice PD"), note).groups()
+    ok, n, slack, crossover = re.search(row.format("convex"), note).groups()
+    checked = [c for c in d.checks if c.skipped is None]
+    mids = [c for c in checked if c.kind == "midpoint"]
+    assert mids and all(c.passed for c in checked)
+    assert note.startswith("convex design kept") and int(ok) >= int(pd_ok)
+    if not any(n.startswith("scheduled filters kept") for n in d.notes):  # checks are convex's
+        assert (int(ok), int(n)) == (len(checked), len(checked))
+        assert float(slack) == pytest.approx(min(c.slack for c in checked), abs=5e-4)
+        slices = [c.rigid_crossover for c in checked if c.kind == "slice"]
+        assert float(crossover) == pytest.approx(np.exp(np.mean(np.log(slices))), abs=5e-4)
+    assert int(pd_n) == len(checked) and 0 <= int(pd_ok) <= int(pd_n)
 
 
 @pytest.mark.xfail(
