@@ -1,15 +1,17 @@
 """Mutation score of a finished ``mutmut run``, net of the listed equivalent mutants.
 
-Usage: ``python .ci/mutation_score.py RATCHET_FILE EQUIVALENTS_FILE [PATTERN ...]``
+Usage: ``python .ci/mutation_score.py RATCHET_FILE EQUIVALENTS_FILE [--allow-unchecked]
+[PATTERN ...]``
 
 Reads every mutant's status from ``mutmut results --all true`` and keeps those whose name
 matches one of the glob PATTERNs (all when none is given). Equivalent mutants are the rows
-``| `name` | `mutated line` | why |`` of EQUIVALENTS_FILE: a listed mutant counts only while
-``mutmut show name`` still contains the mutated line (function edits renumber mutants; a stale
-row fails the run so it is re-justified instead of silently excusing another mutant). Score =
-(killed + timeout) / (checked − equivalent survivors). Exits 1 when a selected mutant was not
-checked, when a row is stale, or when the score is below the ratchet (first number in
-RATCHET_FILE).
+``| `function` | `mutated code` | why |`` of EQUIVALENTS_FILE (function: the mutant name without
+its ``__mutmut_N``; mutated code: text of the mutant's added line). A survivor is equivalent
+when its ``mutmut show`` diff adds a line containing a listed text of its function, so the list
+survives renumbering when a function is edited, and a new survivor is never excused by an old
+row. Score = (killed + timeout) / (checked − equivalent survivors). Exits 1 when a selected
+mutant was not checked (unless ``--allow-unchecked``: a time-bounded run) or when the score is
+below the ratchet (first number in RATCHET_FILE). Rows no survivor matches are reported.
 """
 
 from __future__ import annotations
@@ -29,40 +31,53 @@ def mutmut(*args: str) -> str:
     ).stdout
 
 
-def equivalents(path: pathlib.Path) -> dict[str, str]:
-    rows = {}
+def equivalents(path: pathlib.Path) -> list[tuple[str, str]]:
+    rows = []
     for line in path.read_text(encoding="utf-8").splitlines():
-        m = re.match(r"\|\s*`([^`]+__mutmut_\d+)`\s*\|\s*`(.+?)`\s*\|", line)
+        m = re.match(r"\|\s*`([\w.ǁ]+)`\s*\|\s*`(.+?)`\s*\|", line)
         if m:
-            rows[m[1]] = m[2]
+            rows.append((m[1], m[2]))
     return rows
 
 
+def added_lines(name: str) -> list[str]:
+    diff = mutmut("show", name).splitlines()
+    return [x[1:] for x in diff if x.startswith("+") and not x.startswith("+++")]
+
+
 def main(ratchet_file: str, equivalents_file: str, *patterns: str) -> int:
+    allow_unchecked = "--allow-unchecked" in patterns
+    patterns = tuple(p for p in patterns if p != "--allow-unchecked")
     status = {}
     for line in mutmut("results", "--all", "true").splitlines():
         name, _, st = line.strip().rpartition(": ")
         if name and (not patterns or any(fnmatch.fnmatch(name, p) for p in patterns)):
             status[name] = st
-    listed = equivalents(pathlib.Path(equivalents_file))
+    rows = equivalents(pathlib.Path(equivalents_file))
     ok = True
-    equivalent = set()
-    for name, line in listed.items():
-        if name not in status:
+    equivalent, used = set(), set()
+    for name, st in status.items():
+        if st in KILLED or st == "not checked":
             continue
-        if status[name] in KILLED:
-            continue  # a test kills it now: the row is obsolete but harmless
-        if line not in mutmut("show", name):
-            print(f"mutation: equivalent {name} no longer mutates `{line}`: re-check the list")
-            ok = False
+        function = re.sub(r"__mutmut_\d+$", "", name)
+        texts = [(f, t) for f, t in rows if f == function]
+        if not texts:
             continue
-        equivalent.add(name)
+        added = added_lines(name)
+        hit = next(((f, t) for f, t in texts if any(t in line for line in added)), None)
+        if hit is not None:
+            equivalent.add(name)
+            used.add(hit)
+    for f, t in rows:
+        if (f, t) not in used and any(n.startswith(f + "__mutmut_") for n in status):
+            print(f"mutation: no survivor of {f} adds `{t}` (killed now, or the code moved)")
     unchecked = sorted(n for n, s in status.items() if s == "not checked")
     if unchecked:
         print(f"mutation: {len(unchecked)} selected mutants were not checked, e.g. {unchecked[0]}")
-        ok = False
+        ok = ok and allow_unchecked
     killed = sum(s in KILLED for s in status.values())
-    survivors = sorted(n for n, s in status.items() if s not in KILLED and n not in equivalent)
+    survivors = sorted(n for n, s in status.items()
+                       if s not in KILLED and s != "not checked" and n not in equivalent)  # fmt: skip
     tested = len(status) - len(equivalent) - len(unchecked)
     score = killed / tested if tested > 0 else 0.0
     floor = float(pathlib.Path(ratchet_file).read_text().split()[0])

@@ -107,3 +107,10 @@ def test_an_unstable_sampled_loop_explains_its_pole_in_the_s_plane():
     (u,) = report.classified.instability
     assert u.pole.real == pytest.approx(np.log(1.1) / dt, rel=1e-9)
     assert abs(u.pole.imag) == pytest.approx(np.pi / dt, rel=1e-9)
+
+
+def test_delay_margin_of_a_crossover_below_one_rad_per_second():
+    """L = 0.5/s: |L| = 1 at ω = 0.5 rad/s with PM = 90°, so τ = (π/2)/0.5 = π s."""
+    report = stability_margins(ct.ss(ct.tf([0.5], [1.0, 0.0])))
+    assert report.delay_margin == pytest.approx(np.pi, rel=1e-9)
+    assert report.delay_margin_frequency == pytest.approx(0.5, rel=1e-9)

@@ -71,3 +71,48 @@ def test_writer_keeps_n_beta_distinct_from_n_alpha(tmp_path):
         np.testing.assert_allclose(got.n_beta, 0.6 * s.aero.n_alpha, rtol=1e-12)
         if got.cn_alpha is not None:
             np.testing.assert_allclose(got.cn_alpha, cn_a, rtol=1e-12)
+
+
+def _at_speed(vehicle, index, velocity, **aero):
+    s = vehicle.slices[index]
+    slices = list(vehicle.slices)
+    slices[index] = dataclasses.replace(
+        s, velocity=velocity, aero=dataclasses.replace(s.aero, cn_alpha=None, ref_area=None, **aero)
+    )
+    return dataclasses.replace(vehicle, slices=tuple(slices))
+
+
+def _three_axis_poles(vehicle, index):
+    from rocketlin.plant import PlantOptions
+
+    plant = build_plant(vehicle, vehicle.slices[index], options=PlantOptions(plane="three_axis"))
+    return np.sort_complex(plant.poles())
+
+
+def test_three_axis_plant_with_only_a_side_force_mirrors_only_a_normal_force():
+    """N_α = 0, N_β = X has the poles of N_α = X, N_β = 0 (yaw mirrors pitch on a symmetric
+    vehicle): a zero pitch slope must not drop the yaw term that follows it."""
+    v = load_vehicle(REPO / "vehicles" / "quickstart.toml")
+    x = v.slices[1].aero.n_alpha
+    side = _three_axis_poles(_with_aero(v, 1, n_alpha=0.0, n_beta=x), 1)
+    normal = _three_axis_poles(_with_aero(v, 1, n_alpha=x, n_beta=0.0), 1)
+    none = _three_axis_poles(_with_aero(v, 1, n_alpha=0.0, n_beta=0.0), 1)
+    np.testing.assert_allclose(side, normal, rtol=1e-9, atol=1e-9)
+    assert np.max(side.real) > np.max(none.real) + 1e-3  # the side force is visible
+
+
+def test_airspeed_is_needed_only_where_there_is_an_aerodynamic_slope():
+    """Zero slopes at zero airspeed (a hold-down or vacuum slice) build, and equal the plant at
+    any airspeed; a non-zero slope needs V > 0 (C = N·…/V) and any V > 0 will do."""
+    import pytest
+
+    from rocketlin.errors import ModelError
+
+    v = load_vehicle(REPO / "vehicles" / "quickstart.toml")
+    still = _axis_plant(_at_speed(v, 0, 0.0, n_alpha=0.0, n_beta=0.0), 0, "pitch")
+    moving = _axis_plant(_at_speed(v, 0, 3.0, n_alpha=0.0, n_beta=0.0), 0, "pitch")
+    np.testing.assert_array_equal(np.sort_complex(still.poles()), np.sort_complex(moving.poles()))
+    with pytest.raises(ModelError, match="needs a positive airspeed"):
+        _axis_plant(_at_speed(v, 0, 0.0), 0, "pitch")
+    slow = _axis_plant(_at_speed(v, 0, 0.5), 0, "pitch")
+    assert np.all(np.isfinite(slow.poles()))
