@@ -69,7 +69,8 @@ def main(ratchet_file: str, equivalents_file: str, *patterns: str) -> int:
             equivalent.add(name)
             used.add(hit)
     for f, t in rows:
-        if (f, t) not in used and any(n.startswith(f + "__mutmut_") for n in status):
+        mine = [st for n, st in status.items() if n.startswith(f + "__mutmut_")]
+        if (f, t) not in used and mine and "not checked" not in mine:
             print(f"mutation: no survivor of {f} adds `{t}` (killed now, or the code moved)")
     unchecked = sorted(n for n, s in status.items() if s == "not checked")
     if unchecked:
