@@ -201,12 +201,7 @@ def _extra_sections(vehicle, args, results=()) -> tuple:
         from ...simulation import simulate
         from .simulate import simulation_window
 
-        window = simulation_window(vehicle)
-        if isinstance(window, str):
-            from ...errors import ReportError
-
-            raise ReportError(f"--simulate: {window}")
-        interp, t0, t1, wind, _note = window
+        interp, t0, t1, wind, _note = simulation_window(vehicle)
         sections.append(
             simulation_section(
                 simulate(

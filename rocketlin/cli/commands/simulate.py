@@ -72,11 +72,9 @@ def run(args: argparse.Namespace) -> int:
     if args.modes is not None and args.modes < 0:
         err.write("rocketlin: error: --modes must be ≥ 0\n")
         return EXIT_BAD_INPUT
-    window = simulation_window(vehicle, t_start=args.t_start, t_end=args.t_end, wind_file=args.wind)
-    if isinstance(window, str):
-        err.write(f"rocketlin: error: {window}\n")
-        return EXIT_BAD_INPUT
-    interp, t0, t1, wind, wind_note = window
+    interp, t0, t1, wind, wind_note = simulation_window(
+        vehicle, t_start=args.t_start, t_end=args.t_end, wind_file=args.wind
+    )
     loop = LoopOptions(plant=PlantOptions(n_modes=args.modes))
     options = SimulationOptions(loop=loop, dt=args.dt, limits=not args.no_limits)
     result = simulate(
@@ -134,10 +132,15 @@ def run(args: argparse.Namespace) -> int:
 
 
 def simulation_window(vehicle, *, t_start=None, t_end=None, wind_file=None):
-    """Interpolator, window (t0, t1), wind and a note on it; or an error message (str).
+    """Interpolator, window (t0, t1), wind and a note on it.
 
     Defaults: from the first slice to the last slice of the same configuration (tracked-mode
     segment), and a 10 m/s, 2 s 1-cosine gust at max q̄ (or mid-window).
+
+    Raises
+    ------
+    SelectionError
+        An empty or reversed window (``--to`` not after ``--from``).
     """
     from ...simulation import Gust, WindProfile, load_wind
     from ...vehicle.interpolation import flight_events, slice_interpolator
@@ -156,7 +159,9 @@ def simulation_window(vehicle, *, t_start=None, t_end=None, wind_file=None):
     else:
         t1 = t_end
     if not t1 > t0:
-        return f"need --to > --from; got {t0:g} … {t1:g} s"
+        from ...errors import SelectionError
+
+        raise SelectionError(f"need --to > --from; got {t0:g} … {t1:g} s")
     if wind_file:
         return interp, t0, t1, load_wind(wind_file), f"wind file {wind_file}"
     events = {e.name: e.t for e in flight_events(vehicle, events=("max_qbar",))}
