@@ -37,7 +37,7 @@ from ..errors import RocketlinError, SelectionError
 from ..loops import LoopOptions, TVCLoop, tvc_loop
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from ._results import ToDict
-from .classify import LoopMode, LoopModes
+from .classify import CriterionVerdict, LoopMode, LoopModes
 from .margins import MarginReport, stability_margins
 
 __all__ = [
@@ -45,6 +45,7 @@ __all__ = [
     "loop_modes",
     "fold_modes",
     "slice_margins",
+    "with_crossover_floor",
     "vehicle_margins",
     "select_slices",
     "select_axes",
@@ -243,6 +244,8 @@ def slice_margins(
             criteria=vehicle.criteria,
             dispersed=dispersed,
         )
+        if not dispersed and axis in ("pitch", "yaw"):
+            report = with_crossover_floor(report, vehicle.criteria.min_crossover_at(time_slice.t))
     except RocketlinError as exc:
         return SliceMargins(
             vehicle.name,
@@ -271,6 +274,45 @@ def slice_margins(
         modes=modes,
         **provenance,
     )
+
+
+def with_crossover_floor(report: MarginReport, floor: float) -> MarginReport:
+    """``report`` with the ``rigid_crossover`` verdict of a minimum rigid crossover ``floor``.
+
+    ``floor`` (rad/s) is the vehicle's :meth:`~rocketlin.vehicle.model.Criteria.min_crossover_at`
+    the slice time; 0 (no floor in that flight phase) returns ``report`` unchanged. The verdict
+    compares the rigid gain crossover (rad/s) with the floor: a loop slower than the floor fails
+    it, a loop with no rigid crossover fails it ('margin not found'), and an unstable loop makes
+    it 'descriptive' like every other verdict. Applied to the nominal pitch and yaw verdicts
+    (the floor is a requirement on the attitude loop's design, not a dispersed criterion).
+
+    Parameters
+    ----------
+    report : MarginReport
+    floor : float
+        rad/s.
+
+    Returns
+    -------
+    MarginReport
+    """
+    if not floor > 0 or not report.verdicts:
+        return report
+    c = report.classified
+    w_c = float(c.rigid_crossover.frequency) if c is not None and c.rigid_crossover else np.nan
+    note = "minimum rigid crossover of the flight phase"
+    if not report.stable:
+        status = "descriptive"
+        note += "; closed loop unstable: descriptive only"
+    elif not np.isfinite(w_c):
+        status = "fail"
+        note += "; no rigid gain crossover found"
+    else:
+        status = "pass" if w_c >= floor else "fail"
+    verdict = CriterionVerdict(
+        "rigid_crossover", w_c, float(floor), "rad/s", status == "pass", note, status
+    )
+    return dataclasses.replace(report, verdicts=(*report.verdicts, verdict))
 
 
 def select_slices(vehicle: Vehicle, items: Iterable[TimeSlice | str | float] | None) -> tuple:

@@ -213,6 +213,9 @@ def margin_rows(result) -> tuple[MarginRow, ...]:
         rx = cls.rigid_crossover
         add("rigid phase margin", "rigid", cls.rigid_phase_margin_deg, "deg",
             None if rx is None else rx.frequency, "rigid_phase_margin")  # fmt: skip
+        if _verdict(rep, "rigid_crossover") is not None:  # the phase's minimum crossover
+            add("rigid crossover", "rigid", None if rx is None else rx.frequency, "rad/s",
+                None if rx is None else rx.frequency, "rigid_crossover")  # fmt: skip
         for m in cls.modes:
             if m.stabilisation == "none":
                 add(m.name, f"{m.kind} (no lobe)", None, "dB", None, f"{m.name}.gain_stabilised",

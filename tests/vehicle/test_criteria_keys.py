@@ -108,3 +108,43 @@ def test_floor_fails_a_slow_point_with_the_engine(tmp_path):
     assert c.binding_value == pytest.approx(wc) and c.slack == pytest.approx(-0.2 / 1.2)
     lo = replace(v, criteria=replace(v.criteria, min_crossover=(CrossoverFloor(0, 5, 0.8 * wc),)))
     assert check_point(lo, s, axis="pitch", drift_frequency=0.05).passed
+
+
+def test_floor_is_a_verdict_of_the_report_and_of_margins_json(tmp_path):
+    """slice_margins (what the report, margins.json and the flight-wide grid read) carries a
+    ``rigid_crossover`` verdict against the phase's floor: a floor above the loop's crossover
+    fails the slice, one below passes; the crossover it compares is where the loop's own
+    |L(jω)| = 1 (checked on the loop's frequency response)."""
+    import json
+    from dataclasses import replace
+
+    from rocketlin.analysis import slice_margins
+    from rocketlin.report import margins_json
+
+    v = load_vehicle(VEHICLES / "quickstart.toml")
+    s = v.slices[0]
+
+    def run(factor):
+        free = replace(v, criteria=replace(v.criteria, min_crossover=()))
+        wc = slice_margins(free, s).report.classified.rigid_crossover.frequency
+        floors = (CrossoverFloor(0.0, 5.0, factor * wc),)
+        return wc, replace(v, criteria=replace(v.criteria, min_crossover=floors))
+
+    wc, hi = run(1.2)
+    sm = slice_margins(hi, s)
+    (x,) = [r for r in sm.report.verdicts if r.name == "rigid_crossover"]
+    assert x.status == "fail" and not sm.passed
+    assert x.value == pytest.approx(wc) and x.required == pytest.approx(1.2 * wc)
+    # |L(jω_c)| = 1 by dense solves (the delay has unit magnitude)
+    assert abs(sm.loop.system.frequency_response(np.array([wc]))[0, 0, 0]) == pytest.approx(1.0, rel=1e-6)
+    doc = json.loads(margins_json(hi, [sm]))
+    text = json.dumps(doc)
+    assert '"rigid_crossover"' in text
+    _, lo = run(0.8)
+    sm_lo = slice_margins(lo, s)
+    (x_lo,) = [r for r in sm_lo.report.verdicts if r.name == "rigid_crossover"]
+    assert x_lo.status == "pass"
+    assert [r.name for r in sm_lo.report.verdicts if r.failed] == []
+    # dispersed verdicts do not carry the floor (a nominal design requirement)
+    dispersed = slice_margins(hi, s, dispersed=True).report.verdicts
+    assert all(r.name != "rigid_crossover" for r in dispersed)
