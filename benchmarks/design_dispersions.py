@@ -46,9 +46,12 @@ def fractions(path: str, spec_path: str | None, cases: int, seed: int, axes) -> 
     for s in vehicle.slices:
         for axis in axes:
             d = res.get(s.name, axis)
-            bad = Counter()
-            for name, ok in d.verdicts.items():
-                bad[name] = int(np.sum(~np.asarray(ok, dtype=bool)))
+            bad = Counter()  # failed cases whose margin is below its dispersed requirement
+            failed = ~np.asarray(d.passed, dtype=bool)  # (a verdict a case lacks is no violation)
+            for name, req in d.required.items():
+                x = np.asarray(d.metrics.get(name, ()), dtype=float)
+                if x.shape == failed.shape:
+                    bad[name] = int(np.sum(failed & np.isfinite(x) & (x < req)))
             worst = ", ".join(f"{m} {n}" for m, n in bad.most_common(3) if n)
             rows.append((s.name, axis, d.n_cases, d.fraction_stable, d.fraction_passed, worst))
     return rows

@@ -111,8 +111,12 @@ def run(args: argparse.Namespace) -> int:
         design = smooth_design(design)
     sys.stdout.write(design.summary() + "\n")
     if args.out:
+        how = [f"--method {args.method}", f"--objective {args.objective}"]
+        how += [f"--notch {m}" for m in args.notch]
+        if args.robust:
+            how.append(f"--robust --robust-pool {args.robust_pool} --robust-cases {args.robust_cases}")
         path = write_design(args.vehicle, design.vehicle, args.out,
-                            note=f"controller designed by rocketlin design --method {args.method}")  # fmt: skip
+                            note=f"controller designed by rocketlin design {' '.join(how)}")  # fmt: skip
         sys.stdout.write(f"wrote {path}\n")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
