@@ -588,6 +588,42 @@ def _lobe(resp, lo: float, hi: float, w0: float, half: float, gains, phases) -> 
     return _Lobe(wp, mp, "phase", float(margin), float(margin_w), float(gm))
 
 
+def _own_peaks(pl, peaks: dict, terms: dict, share: dict) -> tuple[dict, dict]:
+    """Lobe ownership of coinciding peaks (module docstring): (peaks kept, {mode: owner}).
+
+    Modes whose peak searches end on the same local maximum of |L| (coupled, near-equal pole
+    pairs: two tanks with one data frequency, a folded mode beside another one) share one lobe.
+    It belongs to the mode whose pole-pair term is the largest at the peak (the pair that makes
+    the peak; equal terms: the larger participation share), so the peak is judged once.
+    """
+    kept = dict(peaks)
+    shared: dict[str, str] = {}
+    order = sorted(peaks, key=lambda n: peaks[n][0])
+    groups: list[list[str]] = []
+    for name in order:
+        w = peaks[name][0]
+        if groups and abs(w - peaks[groups[-1][0]][0]) <= 1e-6 * w:
+            groups[-1].append(name)
+        else:
+            groups.append([name])
+    for g in groups:
+        if len(g) < 2:
+            continue
+        w = np.array([peaks[g[0]][0]])
+
+        def size(n, w=w):
+            lam, r = terms[n]
+            s = share.get(n, 0.0)
+            return (float(abs(_pair_term(pl, lam, r, w)[0])), 0.0 if np.isnan(s) else s)
+
+        owner = max(g, key=size)
+        for n in g:
+            if n != owner:
+                shared[n] = owner
+                del kept[n]
+    return kept, shared
+
+
 # --------------------------------------------------------------------- partition
 @dataclass(frozen=True)
 class _Partition:
@@ -707,6 +743,7 @@ def classify_margins(
         pk = _local_peak(resp, float(lam.imag), half)
         if pk is not None and not (drift > 0 and pk[0] < drift):
             peaks[m.name] = pk
+    peaks, shared = _own_peaks(pl, peaks, terms, {n: r.share for n, r in ident.items()})
     feats = sorted((w, name) for name, (w, _) in peaks.items())
     lobe_iv: dict[str, tuple[float, float]] = {}
     for i, (w, name) in enumerate(feats):
@@ -721,7 +758,8 @@ def classify_margins(
         def term(x, lam=lam, r=r):
             return _pair_term(pl, lam, r, np.asarray(x, dtype=float))
 
-        zeta = abs(lam.real) / abs(lam) if pl.dt is None else 0.0
+        lam_s = md.lam_s[ident[name].index]  # s-plane (folded for a discrete loop)
+        zeta = abs(lam_s.real) / abs(lam_s)
         near = 1.0 + min(2.0 * zeta, 0.1)  # the lobe spans at least the half-power width
         lo = max(
             _valley(resp, lo_lim, w),
@@ -816,6 +854,14 @@ def classify_margins(
         r = ident[m.name]
         lam = md.lam_s[r.index]
         lw, lz = float(abs(lam)), float(-lam.real / abs(lam))
+        if m.name in shared:
+            owner = shared[m.name]
+            out.append(ModeMargin(m.name, m.kind, m.frequency, (np.nan, np.nan), np.nan, np.nan,
+                                  "none", np.nan, np.nan, lw, lz, r.share, uncertainty=u,
+                                  note=f"shares the lobe of {owner} (peak at"
+                                  f" {peaks[owner][0]:.4g} rad/s, made by {owner}'s pole pair):"
+                                  f" judged there, not twice"))  # fmt: skip
+            continue
         if m.name not in lobe_iv:
             out.append(ModeMargin(m.name, m.kind, m.frequency, (np.nan, np.nan), np.nan, np.nan,
                                   "none", np.nan, np.nan, lw, lz, r.share, uncertainty=u,

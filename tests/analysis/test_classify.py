@@ -187,6 +187,51 @@ def test_two_overlapping_bending_lobes_each_judged_at_its_own_peak():
     assert_every_crossing_judged(rep)
 
 
+@pytest.mark.parametrize("order", [("t1", "t2"), ("t2", "t1")])
+def test_equal_frequency_tanks_share_one_lobe_judged_once(order):
+    """Two tanks with one data frequency ω_s (lox1/fuel1 of a stage): the loop has one coupled
+    pair at Ω (its k·a = Σ k_s a_s, closed form) and one uncoupled pair at ω_s whose residue is
+    zero (equal damping: the antisymmetric combination is uncontrollable). One peak of |L|, one
+    lobe: it belongs to the tank that participates most in the coupled pair (the larger k·a),
+    whatever the mode order; the other tank is n/a, naming the owner; no crossing lost or
+    counted twice."""
+    ws, big = 4.5, 1.02 * 4.5
+    ka = coupling_for(MU_A, ws, big)
+    tanks = {"t1": 0.65 * ka, "t2": 0.35 * ka}  # t1 couples more: it owns the coupled pair
+    sys = named_loop(mu_alpha=MU_A, mu_c=MU_C, kp=3.0, kd=0.9, lowpass=LP,
+                     slosh=[(f"slosh.{n}", ws, 0.005, 1.0, tanks[n]) for n in order])  # fmt: skip
+    rep = margins(sys, [LoopMode(f"slosh.{n}", "slosh", ws, 0.005) for n in order])
+    by = {m.name: m for m in rep.classified.modes}
+    own, other = by["slosh.t1"], by["slosh.t2"]
+    assert own.loaded_frequency == pytest.approx(big, rel=2e-4)  # the coupled pair
+    assert other.loaded_frequency == pytest.approx(ws, rel=1e-6)  # the uncoupled pair
+    resp = resp_of(sys)
+    wmax, mmax, _, _ = brute_local_maxima(resp, 0.9 * ws, 1.1 * ws, n=20001)
+    assert wmax.size == 1  # one peak for two tanks
+    assert own.peak_frequency == pytest.approx(wmax[0], rel=1e-6)
+    assert own.peak_db == pytest.approx(20 * np.log10(mmax[0]), abs=1e-7)
+    assert own.band[0] < wmax[0] < own.band[1]
+    if own.stabilisation == "phase":
+        assert own.margin == pytest.approx(brute_lobe_phase_margin(resp, *own.band), abs=2e-3)
+    else:
+        assert own.margin == pytest.approx(-20 * np.log10(mmax[0]), abs=1e-7)
+    assert other.stabilisation == "none" and "shares the lobe of slosh.t1" in other.note
+    v = {x.name: x for x in rep.verdicts}
+    assert v["slosh.t2.gain_stabilised"].status == "n/a"
+    assert "slosh.t1" in v["slosh.t2.gain_stabilised"].note
+    # every brute-force crossing inside the shared lobe is the owner's, once
+    wg, wp = brute_force_crossings(sys.A, sys.B, sys.C, sys.D,
+                                   omega=np.linspace(0.05, 200.0, 400001), floor=1e-4)  # fmt: skip
+    cl = rep.classified
+    found = np.sort([c.frequency for c in rep.crossings.all if c.frequency > 0])
+    np.testing.assert_allclose(found, np.sort(np.concatenate([wg, wp])), rtol=1e-9)
+    inside = [k for c, k in zip(rep.crossings.all, cl.categories, strict=True)
+              if own.band[0] <= c.frequency <= own.band[1]]  # fmt: skip
+    assert inside and set(inside) == {"slosh.t1"}
+    assert "slosh.t2" not in cl.categories
+    assert_every_crossing_judged(rep)
+
+
 def test_encircling_lobe_has_a_negative_phase_margin():
     sys = named_loop(mu_alpha=MU_A, mu_c=MU_C, kp=KP, kd=KD, lowpass=LP,
                      bending=[("b1", 15.0, 0.005, -2.0)])  # fmt: skip

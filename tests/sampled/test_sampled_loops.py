@@ -140,13 +140,6 @@ def _reference_loop(vehicle, s, axis, period, delay_quarters):
     return response, law_c, (a, b, c, d)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect after merging the loop's-own-pole classification: in the exact sampled "
-    "loop the folded modes' lobes are mis-bounded (bend3's lobe starts above its alias "
-    "frequency, several folded modes get zero-width lobes at a neighbour's peak); the aliasing "
-    "itself (frequency, gain against cont2discrete) held before the merge",
-)
 def test_bending_mode_at_0p6_fs_appears_at_0p4_fs_with_predicted_gain():
     """Heavy launcher at liftoff, bend3 (loaded within 1 % of its data frequency) at 0.6·f_s."""
     s = HEAVY.slices[0]
@@ -173,6 +166,18 @@ def test_bending_mode_at_0p6_fs_appears_at_0p4_fs_with_predicted_gain():
     k = int(np.argmax(lr))
     assert mode.peak_frequency == pytest.approx(w[k], rel=1e-4)
     assert mode.margin == pytest.approx(-20 * np.log10(lr[k]), abs=1e-3)
+    # bend5..8 fold beside bend2/bend3 (lobe ownership): every local maximum of the reference
+    # between 25 rad/s and Nyquist is the peak of exactly one judged mode, none twice
+    w = np.linspace(25.0, 0.995 * ws / 2, 40001)
+    lr = np.abs(ref(w))
+    i = np.flatnonzero((lr[1:-1] > lr[:-2]) & (lr[1:-1] > lr[2:])) + 1
+    judged = [m for m in res.report.classified.modes
+              if m.stabilisation != "none" and 25.0 <= m.peak_frequency <= w[-1]]  # fmt: skip
+    assert len(judged) == i.size == 3
+    for m in judged:
+        assert sum(abs(m.peak_frequency - w[j]) <= 2 * (w[1] - w[0]) for j in i) == 1
+    shared = [m for m in res.report.classified.modes if "shares the lobe of" in m.note]
+    assert {m.name for m in shared} >= {"bend6.pitch", "bend7.pitch", "bend8.pitch"}
     # predicted gain: Poisson sum of the continuous plant, times the Tustin law
     lam, vec = np.linalg.eig(a)
     left = np.linalg.solve(vec, b)[:, 0]
