@@ -59,7 +59,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-import scipy.linalg as sla
 from scipy.optimize import brentq, minimize_scalar
 
 from ..errors import AnalysisError
@@ -371,16 +370,17 @@ class _Modal:
 
 
 def _modal(pl: PreparedLoop) -> _Modal:
-    A = np.asarray(pl.A, dtype=float)
-    n = A.shape[0]
-    if n == 0:
+    """Poles, residues and participation from the loop's own eigendecomposition (computed once
+    per prepared loop: :attr:`PreparedLoop.eigenvectors`)."""
+    lam, V, W = pl.eigenvectors
+    if lam.size == 0:
         e = np.zeros(0, complex)
         return _Modal(e, e, e, np.zeros((0, 0)))
-    lam, vl, vr = sla.eig(A, left=True, right=True)
-    norm = np.einsum("ij,ij->j", vl.conj(), vr)
-    norm = np.where(np.abs(norm) > 1e-300, norm, 1e-300)
-    res = (np.asarray(pl.c) @ vr) * (vl.conj().T @ np.asarray(pl.b)) / norm
-    p = np.abs(vr * vl.conj())
+    if pl.path == "modal" and pl.residues.size == lam.size:
+        res = np.asarray(pl.residues)  # the preparation's own, (c V)ᵢ (V⁻¹ b)ᵢ
+    else:
+        res = (np.asarray(pl.c) @ V) * (W @ np.asarray(pl.b))
+    p = np.abs(V * W.T)
     p = p / np.maximum(p.sum(axis=0, keepdims=True), 1e-300)
     if pl.dt is None:
         lam_s = lam

@@ -33,6 +33,7 @@ frequency response matrices", SIAM J. Matrix Anal. Appl. 9 (1988).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -103,6 +104,32 @@ class PreparedLoop:
     _bt: np.ndarray = field(repr=False)
     _ct: np.ndarray = field(repr=False)
     _pairs: tuple | None = field(default=None, repr=False)
+    _eig: tuple | None = field(default=None, repr=False)  # (V, W) or (V, LU of V): modal path
+
+    @cached_property
+    def eigenvectors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(λ, V, W): eigenvalues of A and right/left eigenvectors with A V = V diag(λ), W = V⁻¹.
+
+        On the modal path these are the preparation's own (λ = ``poles``; W from the block
+        substitution or from the LU factors of V already computed, O(n³) once); on the Schur path
+        one dense eigendecomposition, done on first use. Computed once per prepared loop and
+        kept (the classifier's participation factors and residues use it).
+        """
+        n = self.nstates
+        if n == 0:
+            e = np.zeros((0, 0), complex)
+            return np.zeros(0, complex), e, e
+        if self._eig is not None:
+            V, second = self._eig
+            if isinstance(second, tuple):  # LU factors of V (dense modal path)
+                W = sla.lu_solve(second, np.eye(n, dtype=complex), check_finite=False)
+            else:
+                W = second
+            return self.poles, V, W
+        lam, vl, vr = sla.eig(self.A, left=True, right=True)
+        norm = np.einsum("ij,ij->j", vl.conj(), vr)
+        norm = np.where(np.abs(norm) > 1e-300, norm, 1e-300)
+        return lam.astype(complex), vr.astype(complex), vl.conj().T / norm[:, None]
 
     # ----------------------------------------------------------------- sizes and pole sets
     @property
@@ -293,7 +320,7 @@ def prepare_loop(
     )
     modal = None if path == "schur" else _modal(A, b, c, arr.d)
     if modal is not None:
-        lam, res, kappa, err = modal
+        lam, res, kappa, err, eig = modal
         if kappa <= _KAPPA_MAX and err <= _REP_TOL:
             empty = np.zeros(0, dtype=complex)
             return PreparedLoop(
@@ -301,7 +328,7 @@ def prepare_loop(
                 poles=frozen_array(lam, dtype=complex), residues=frozen_array(res, dtype=complex),
                 eigvec_condition=kappa, representation_error=err,
                 _T=frozen_array(np.zeros((0, 0)), dtype=complex), _bt=empty, _ct=empty,
-                _pairs=_conjugate_pairs(lam, res), **common,
+                _pairs=_conjugate_pairs(lam, res), _eig=eig, **common,
             )  # fmt: skip
         if path == "modal":
             raise AnalysisError(
@@ -330,37 +357,38 @@ def _check_omega(omega) -> np.ndarray:
 
 
 def _modal(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float):
-    """(poles, residues, κ₁(V) estimate, relative mismatch at test points) or None."""
+    """(poles, residues, κ₁(V) estimate, relative mismatch at test points, (V, W or LU of V))."""
     n = A.shape[0]
     if n == 0:
-        return np.zeros(0, complex), np.zeros(0, complex), 1.0, 0.0
+        return np.zeros(0, complex), np.zeros(0, complex), 1.0, 0.0, None
     found = _block_modal(A, b, c)
     if found is not None:
-        lam, res, kappa = found
+        lam, res, kappa, eig = found
     else:
         lam, V = np.linalg.eig(A)
         lam = lam.astype(complex)
         V = V.astype(complex)
         lu, piv, info = sla.lapack.zgetrf(V)
         if info != 0:
-            return lam, np.zeros(n, complex), np.inf, np.inf
+            return lam, np.zeros(n, complex), np.inf, np.inf, None
         anorm = float(np.abs(V).sum(axis=0).max())
         rcond, _ = sla.lapack.zgecon(lu, anorm, norm="1")
         kappa = np.inf if rcond <= 0 else float(1.0 / rcond)
         bt = sla.lu_solve((lu, piv), b.astype(complex), check_finite=False)
         res = (c @ V) * bt
+        eig = (V, (lu, piv))
     if kappa > _KAPPA_MAX or not np.all(np.isfinite(res)):
-        return lam, res, kappa, np.inf
+        return lam, res, kappa, np.inf, None
     if kappa <= _KAPPA_TRUST:
         # error bound n·ε·κ is already far below _REP_TOL: skip the O(n³) test solve
-        return lam, res, kappa, float(n * np.finfo(float).eps * kappa)
+        return lam, res, kappa, float(n * np.finfo(float).eps * kappa), eig
     err = 0.0
     for x in _test_points(lam):
         y = np.linalg.solve(x * np.eye(n) - A, b)
         exact = c @ y + d
         scale = abs(d) + np.sum(np.abs(res) / np.abs(x - lam))
         err = max(err, abs(exact - (d + np.sum(res / (x - lam)))) / scale)
-    return lam, res, kappa, float(err)
+    return lam, res, kappa, float(err), eig
 
 
 def _block_modal(A: np.ndarray, b: np.ndarray, c: np.ndarray):
@@ -377,7 +405,7 @@ def _block_modal(A: np.ndarray, b: np.ndarray, c: np.ndarray):
         )
     if not (np.isfinite(kappa) and kappa <= _KAPPA_MAX and inverse_ok):
         return None
-    return lam, (c @ V) * (W @ b), kappa
+    return lam, (c @ V) * (W @ b), kappa, (V, W)
 
 
 def _test_points(lam: np.ndarray) -> list[complex]:
