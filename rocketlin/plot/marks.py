@@ -1,10 +1,13 @@
 """Where marks go on a frequency-response chart: mode resonances and frequency ticks; labels
 placed without overprinting.
 
-A mode is marked at its *loaded* resonance — the peak of |L(jω)| the classifier measured
-(:class:`~rocketlin.analysis.ModeMargin` ``peak_frequency``) — not at the data frequency of the
-mode, which the loop's coupling (control, aerodynamics, the other modes) moves. When a report
-does not classify the mode, the largest |L| within ±15 % of the data frequency is used. No
+A mode is marked at its *loaded* resonance from the classification — the peak of |L(jω)| the
+classifier measured (:class:`~rocketlin.analysis.ModeMargin` ``peak_frequency``), or, for a mode
+without a lobe of its own (it shares one with a coupled mode of the same frequency, or makes no
+peak), the frequency of its own pole pair in the loop (``loaded_frequency``) — never at the data
+frequency of the mode, which the loop's coupling (control, aerodynamics, the other modes) moves.
+A classified mode with neither (no pole pair of the loop belongs to it) is not marked. Only when
+no report classifies the mode is the largest |L| within ±15 % of the data frequency used. No
 matplotlib here apart from the label placement, which works in display points.
 """
 
@@ -37,12 +40,18 @@ def mode_marks(response, report=None) -> list[ModeMark]:
     classified = {}
     cls = getattr(report, "classified", None) if report is not None else None
     for m in getattr(cls, "modes", ()) or ():
-        peak = getattr(m, "peak_frequency", None)
-        if peak is not None and np.isfinite(peak) and peak > 0:
-            classified[getattr(m, "name", "")] = float(peak)
+        f = None
+        for attr in ("peak_frequency", "loaded_frequency"):
+            x = getattr(m, attr, None)
+            if x is not None and np.isfinite(x) and x > 0:
+                f = float(x)
+                break
+        classified[getattr(m, "name", "")] = f
     out = []
     for m in response.modes:
         f = classified.get(m.name)
+        if m.name in classified and f is None:
+            continue  # classified, but no pole pair of the loop is this mode's
         if f is None:
             band = (w >= 0.85 * m.frequency) & (w <= 1.15 * m.frequency)
             f = float(w[band][np.argmax(mag[band])]) if band.any() else float(m.frequency)

@@ -66,6 +66,9 @@ def loop_view(result) -> LoopView:
         return LoopView(result, None, (), result.error or "the result carries no loop")
     try:
         extra = [] if result.report is None else [c.frequency for c in result.report.crossings.all]
+        cls = None if result.report is None else result.report.classified
+        if cls is not None:  # the modes' loaded resonances, where the charts mark them
+            extra += [f for m in cls.modes for f in (m.peak_frequency, m.loaded_frequency)]
         resp = frequency_response(loop, modes=result.modes, extra=extra)
     except RocketlinError as exc:
         return LoopView(result, None, (), str(exc))

@@ -151,3 +151,38 @@ def test_block_triangular_eigendecomposition():
     np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(np.linalg.eigvals(A)),
                                rtol=1e-9)  # fmt: skip
     assert block_order(np.ones((10, 10))) is None  # irreducible: dense path
+
+
+@pytest.mark.parametrize("kind", ["block", "dense", "schur"])
+def test_prepared_eigenvectors_are_computed_once_and_decompose_A(kind, monkeypatch):
+    """The eigendecomposition the classifier shares: A V = V diag(λ), W V = I on every path,
+    residues (c V)ᵢ(W b)ᵢ equal the preparation's, computed once per prepared loop."""
+    import scipy.linalg as sla
+
+    rng = np.random.default_rng(3)
+    A, B, C, D = random_flex_loop(rng, max_modes=4)
+    if kind == "dense":  # couple everything: irreducible, dense LAPACK path
+        A = A + 1e-3 * rng.standard_normal(A.shape)
+    pl = prepare_loop((A, B, C, D), path="schur" if kind == "schur" else "auto")
+    assert pl.path == ("schur" if kind == "schur" else "modal")
+    lam, V, W = pl.eigenvectors
+    Ab = np.asarray(pl.A)
+    np.testing.assert_allclose(Ab @ V, V * lam[None, :], atol=1e-9 * np.abs(Ab).max())
+    np.testing.assert_allclose(W @ V, np.eye(Ab.shape[0]), atol=1e-8)
+    np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(np.linalg.eigvals(A)),
+                               rtol=1e-8)  # fmt: skip
+    if pl.path == "modal":
+        np.testing.assert_allclose((pl.c @ V) * (W @ pl.b), pl.residues,
+                                   atol=1e-10 * np.abs(pl.residues).max())  # fmt: skip
+
+    def no_eig(*a, **k):
+        raise AssertionError("eigendecomposition recomputed")
+
+    monkeypatch.setattr(sla, "eig", no_eig)
+    monkeypatch.setattr(np.linalg, "eig", no_eig)
+    assert pl.eigenvectors[1] is V  # cached
+    from rocketlin.analysis.classify import _modal
+
+    md = _modal(pl)  # the classifier's participation uses it, no eig of its own
+    p = np.abs(V * W.T)
+    np.testing.assert_allclose(md.part, p / p.sum(axis=0), rtol=1e-12)

@@ -226,3 +226,60 @@ def test_bode_shows_margin_values(liftoff_pitch):
     cls = sm.report.classified
     assert any(t.startswith(f"GM {cls.rigid_gain_margin_db:.1f} dB") for t in texts)
     assert any(t.startswith(f"PM {cls.rigid_phase_margin_deg:.1f}°") for t in texts)
+
+
+def _tank_loop(ws, ka):
+    """Rigid pitch + actuator + tanks at one data frequency ω_s (couplings k·a), PD law, LinearSystem.
+
+    Undamped, one tank: (s² − μ_α)(s² + ω_s²) = k·a places the coupled (loaded) slosh resonance
+    away from ω_s; a second tank of the same ω_s adds an uncoupled pair exactly at ω_s."""
+    from rocketlin.linsys import LinearSystem
+
+    mu_a, mu_c, kp, kd, wa = 1.2, 3.5, 3.0, 0.9, 60.0
+    names = ["act.delta", "act.rate", "rigid.theta", "rigid.q"]
+    for i in range(len(ka)):
+        names += [f"slosh.t{i + 1}.x", f"slosh.t{i + 1}.x.dot"]
+    n = len(names)
+    A, B, C = np.zeros((n, n)), np.zeros((n, 1)), np.zeros((1, n))
+    A[0, 1], A[1, 0], A[1, 1], B[1, 0] = 1.0, -(wa**2), -2 * 0.7 * wa, wa**2
+    A[2, 3], A[3, 2], A[3, 0] = 1.0, mu_a, mu_c
+    for i, c in enumerate(ka):
+        x, v = 4 + 2 * i, 5 + 2 * i
+        A[x, v], A[v, x], A[v, v], A[v, 2], A[3, x] = 1.0, -(ws**2), -2 * 0.005 * ws, c, 1.0
+    C[0, 2], C[0, 3] = kp, kd
+    return LinearSystem(A, B, C, np.zeros((1, 1)), tuple(names), ("u",), ("y",), name="tanks")
+
+
+def test_modes_are_marked_at_their_loaded_resonance_not_the_data_frequency():
+    """Two tanks at ω_s = 4.5 rad/s, the coupled pair 12 % above it: t1 owns the lobe and is
+    marked at the dense local maximum of |L| (not at 4.5); t2 has no peak of its own and is
+    marked at its own (uncoupled) pole pair, from the classification."""
+    from rocketlin.analysis import LoopMode, LoopModes, stability_margins
+
+    ws, big, mu_a = 4.5, 1.12 * 4.5, 1.2
+    ka = (mu_a + big**2) * (big**2 - ws**2)
+    sys_ = _tank_loop(ws, (0.7 * ka, 0.3 * ka))
+    modes = LoopModes(tuple(LoopMode(f"slosh.t{i}", "slosh", ws, 0.005) for i in (1, 2)))
+    rep = stability_margins(sys_, modes=modes)
+    t1, t2 = rep.classified.modes
+    assert t1.stabilisation != "none" and t2.stabilisation == "none"
+    extra = [c.frequency for c in rep.crossings.all] + [t1.peak_frequency, t2.loaded_frequency]
+    resp = frequency_response(sys_, modes=modes, extra=extra)
+    fig = new_figure()
+    art = bode_plot(resp, rep, ax=fig.subplots(2, 1, sharex=True))
+    lines = [a for a in art["modes"] if hasattr(a, "get_xdata")]
+    xs = sorted({float(a.get_xdata()[0]) for a in lines})
+    # dense brute force: the local maximum of |L| near the coupled pair
+    n = sys_.A.shape[0]
+    w = np.linspace(0.9 * big, 1.1 * big, 20001)
+    mag = np.abs([(sys_.C @ np.linalg.solve(1j * x * np.eye(n) - sys_.A, sys_.B))[0, 0] for x in w])
+    k = int(np.argmax(mag))
+    assert 0 < k < w.size - 1
+    assert xs[1] == pytest.approx(w[k], abs=2 * (w[1] - w[0]))  # t1 at the loaded peak
+    assert xs[1] == t1.peak_frequency and abs(xs[1] / ws - 1) > 0.1
+    assert xs[0] == pytest.approx(t2.loaded_frequency) and xs[0] == pytest.approx(ws, rel=1e-6)
+    art = nichols_plot(resp, rep)
+    marks = {round(float(m.get_ydata()[0]), 9) for m in art["modes"]}
+    j = int(np.argmin(np.abs(resp.omega - t1.peak_frequency)))
+    assert resp.omega[j] == t1.peak_frequency  # a grid point: the marker sits on the peak
+    assert round(float(resp.magnitude_db[j]), 9) in marks
