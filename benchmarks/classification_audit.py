@@ -121,10 +121,12 @@ def audit(loop, result, counts: Counter, drift: float, grid: int) -> list[str]:
         if c.frequency <= 0 or c.frequency < lo:
             continue
         v = _dense(loop, c.frequency)[0]
-        ends = _dense(loop, c.frequency * np.array([1 - 1e-9, 1 + 1e-9]))
-        if c.kind == "gain":  # |L| = 1 there, or |L| − 1 changes sign within ω(1 ± 1e-9)
+        # far below 0 dB the dense solve's rounding (≈1e-10 absolute) exceeds the slope of L
+        # over ω(1 ± 1e-9): the bracket is then ω(1 ± 1e-6)
+        ends = _dense(loop, c.frequency * np.array([1 - 1e-6, 1 + 1e-6]))
+        if c.kind == "gain":  # |L| = 1 there, or |L| − 1 changes sign within ω(1 ± 1e-6)
             ok = abs(abs(v) - 1.0) < 1e-6 or np.prod(np.abs(ends) - 1.0) <= 0
-        else:  # ∠L = −180° there, or Im L changes sign within ω(1 ± 1e-9) with Re L < 0
+        else:  # ∠L = −180° there, or Im L changes sign within ω(1 ± 1e-6) with Re L < 0
             ok = _dist(v) < 1e-5 or (np.prod(ends.imag) <= 0 and v.real < 0)
         if not ok:
             counts["crossing_not_verified"] += 1

@@ -309,6 +309,11 @@ def test_unstable_loop_names_its_cause_first():
     (u,) = rep.classified.instability
     assert u.pole == pytest.approx(bad[0], rel=1e-8)
     assert u.item == "b1" and "b1" in u.explanation and "encircles" in u.explanation
+    # the named lobe does encircle: its margin by the dense brute force is negative, and equal
+    b1 = next(m for m in rep.classified.modes if m.name == "b1")
+    ref = brute_lobe_phase_margin(resp_of(sys), *b1.band)
+    assert ref < 0 and b1.margin == pytest.approx(ref, abs=2e-3)
+    assert b1.band[0] <= u.frequency <= b1.band[1]
     sm = SliceMargins("test", "s", 0.0, "pitch", rep, None)
     rows = margin_rows(sm)
     assert rows[0].item == "unstable pole" and "b1" in rows[0].note
