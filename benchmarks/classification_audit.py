@@ -65,7 +65,7 @@ def _dense(loop, w):
 def _brute_crossings(loop, lo, hi, floor, npts):
     """(gain crossover ω, phase crossover ω) of the dense evaluation on a log grid [lo, hi]."""
     w = np.geomspace(lo, hi, npts)
-    lv = np.concatenate([_dense(loop, w[i:i + 4000]) for i in range(0, w.size, 4000)])
+    lv = np.concatenate([_dense(loop, w[i : i + 4000]) for i in range(0, w.size, 4000)])
     out = []
     for f, fun, keep in (
         (np.abs(lv) - 1.0, lambda x: abs(_dense(loop, x)[0]) - 1.0, lambda v: True),
@@ -107,7 +107,9 @@ def audit(loop, result, counts: Counter, drift: float, grid: int) -> list[str]:
             bad.append(f"crossing at {c.frequency:.4g} rad/s has item {k!r}")
     # --- crossings against the dense evaluation
     dt = loop.system.dt
-    top = rep.crossings.omega_max if dt is None else min(rep.crossings.omega_max, 0.9999 * np.pi / dt)
+    top = (
+        rep.crossings.omega_max if dt is None else min(rep.crossings.omega_max, 0.9999 * np.pi / dt)
+    )
     lo = 1e-3
     wg, wp = _brute_crossings(loop, lo, top, rep.crossings.phase_floor, grid)
     listed = {"gain": np.array([c.frequency for c in rep.crossings.gain]),
@@ -219,10 +221,10 @@ def main() -> int:
                     if r.report is None:
                         nominal["errors"] += 1
                         continue
-                    tag = f"{vehicle.name} {s.name} {axis}" + (" exact" if opts else "")
+                    tag = f"{Path(path).name} {s.name} {axis}" + (" exact" if opts else "")
                     problems += [f"{tag}: {b}"
                                  for b in audit(r.loop, r, nominal, DRIFT_FREQUENCY, args.grid)]  # fmt: skip
-            _print(f"{vehicle.name} as committed" + (" (exact sampled)" if opts else ""), nominal,
+            _print(f"{Path(path).name} as committed" + (" (exact sampled)" if opts else ""), nominal,
                    time.perf_counter() - t0)  # fmt: skip
             totals.update({k: nominal[k] for k in MUST_BE_ZERO})
     vehicle, spec = first

@@ -28,6 +28,21 @@ nearest the pole's damped frequency, extended on each side to the nearer of (i) 
 rest of the loop (|T| ≤ |L − T|). The rigid crossover always stays rigid (a lobe reaching it is
 cut there).
 
+**Coinciding peaks** (lobe ownership between coupled, near-equal pole pairs). Two tanks with one
+data frequency (lox1/fuel1) give the loop one coupled pair, which makes the peak, and one
+uncoupled pair beside it with (near) zero residue; a mode folded by sampling can land beside
+another mode's resonance. When the peak searches of several modes end on the same local maximum
+of |L|, the lobe belongs to the mode whose pole-pair term is the largest at the peak (the pair
+that makes the peak, which the participation assigned to that mode; equal terms: the larger
+participation share). The others get no lobe ('none', n/a) with a note naming the owner: the
+peak and its crossings are judged once, with the owner, and none is lost.
+
+**Sampled loops** (L in z): the loop's own poles are the z-plane eigenvalues, mapped to
+s = ln z / T (principal branch, so folded into |Im s| ≤ π/T) for the identification, the lobe
+search and the damping ratio; a mode above the Nyquist frequency is found at its alias. A mode
+folded near a multiple of the sample rate has a large damping ratio at its alias and is then no
+lightly damped pair (not visible at the sample instants).
+
 * **gain stabilised** (peak < 0 dB): margin = −peak (dB) at the local maximum;
 * **phase stabilised** (peak ≥ 0 dB): the lobe's arcs with |L| ≥ 1 (between its 0 dB crossings,
   or the lobe edges). An arc whose continuous phase passes a critical phase −180° + k·360° between
@@ -848,8 +863,10 @@ def classify_margins(
         if m.name not in ident:
             out.append(ModeMargin(m.name, m.kind, m.frequency, (np.nan, np.nan), np.nan, np.nan,
                                   "none", np.nan, np.nan, uncertainty=u,
-                                  note="no lightly damped pole pair of the loop belongs to this"
-                                  " mode (participation below 5 %)"))  # fmt: skip
+                                  note="no lightly damped pole pair (ζ < 0.3) of the loop has"
+                                  " 5 % participation in this mode" + ("" if pl.dt is None else
+                                  " (ζ of s = ln z / T: a mode folded near a multiple of the"
+                                  " sample rate is heavily damped at its alias)")))  # fmt: skip
             continue
         r = ident[m.name]
         lam = md.lam_s[r.index]
