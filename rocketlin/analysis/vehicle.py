@@ -15,11 +15,12 @@ dynamics live at a_x/V and below — a few hundredths of a rad/s over most of th
 above the Nyquist frequency π/T appears folded at its alias ω_a = |ω_i − k·ω_s|, ω_s = 2π/T, k
 the nearest integer to ω_i/ω_s (the pole e^{s_i T} is the same for s_i and s_i − jkω_s).
 :func:`fold_modes` gives the classifier the mode under its own name at ω_a and keeps the original
-frequency in :attr:`SliceMargins.aliases`. Its band is the classifier's usual one around ω_a with
-the mode's own damping ratio ζ_i: the folded pole keeps its real part −ζ_iω_i, so its damping
-ratio at ω_a is ζ_iω_i/ω_a, which would widen the band over the whole control band for a mode
-folded near 0 (a mode near a multiple of the sample rate) and swallow the rigid crossings; such
-a mode is reported as a lobe at ω_a instead. A mode at an exact multiple of ω_s (ω_a = 0) is
+frequency in :attr:`SliceMargins.aliases`. The classifier finds its lobe from the loop's own
+pole pair, mapped from z to s = ln z / T (folded into |Im s| ≤ π/T, the alias of the loaded
+resonance; :mod:`rocketlin.analysis.classify`). The folded pole keeps its real part −ζ_iω_i, so
+its damping ratio at ω_a is ζ_iω_i/ω_a: a mode folded near 0 (near a multiple of the sample rate)
+is heavily damped at the sample instants, no lightly damped pair, and gets no lobe (n/a, said
+so) instead of swallowing the rigid crossings. A mode at an exact multiple of ω_s (ω_a = 0) is
 invisible at the sample instants and is not classified.
 """
 
