@@ -28,6 +28,21 @@ nearest the pole's damped frequency, extended on each side to the nearer of (i) 
 rest of the loop (|T| ≤ |L − T|). The rigid crossover always stays rigid (a lobe reaching it is
 cut there).
 
+**Coinciding peaks** (lobe ownership between coupled, near-equal pole pairs). Two tanks with one
+data frequency (lox1/fuel1) give the loop one coupled pair, which makes the peak, and one
+uncoupled pair beside it with (near) zero residue; a mode folded by sampling can land beside
+another mode's resonance. When the peak searches of several modes end on the same local maximum
+of |L|, the lobe belongs to the mode whose pole-pair term is the largest at the peak (the pair
+that makes the peak, which the participation assigned to that mode; equal terms: the larger
+participation share). The others get no lobe ('none', n/a) with a note naming the owner: the
+peak and its crossings are judged once, with the owner, and none is lost.
+
+**Sampled loops** (L in z): the loop's own poles are the z-plane eigenvalues, mapped to
+s = ln z / T (principal branch, so folded into |Im s| ≤ π/T) for the identification, the lobe
+search and the damping ratio; a mode above the Nyquist frequency is found at its alias. A mode
+folded near a multiple of the sample rate has a large damping ratio at its alias and is then no
+lightly damped pair (not visible at the sample instants).
+
 * **gain stabilised** (peak < 0 dB): margin = −peak (dB) at the local maximum;
 * **phase stabilised** (peak ≥ 0 dB): the lobe's arcs with |L| ≥ 1 (between its 0 dB crossings,
   or the lobe edges). An arc whose continuous phase passes a critical phase −180° + k·360° between
@@ -59,7 +74,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-import scipy.linalg as sla
 from scipy.optimize import brentq, minimize_scalar
 
 from .._frozen import value_object
@@ -401,16 +415,17 @@ class _Modal:
 
 
 def _modal(pl: PreparedLoop) -> _Modal:
-    A = np.asarray(pl.A, dtype=float)
-    n = A.shape[0]
-    if n == 0:
+    """Poles, residues and participation from the loop's own eigendecomposition (computed once
+    per prepared loop: :attr:`PreparedLoop.eigenvectors`)."""
+    lam, V, W = pl.eigenvectors
+    if lam.size == 0:
         e = np.zeros(0, complex)
         return _Modal(e, e, e, np.zeros((0, 0)))
-    lam, vl, vr = sla.eig(A, left=True, right=True)
-    norm = np.einsum("ij,ij->j", vl.conj(), vr)
-    norm = np.where(np.abs(norm) > 1e-300, norm, 1e-300)
-    res = (np.asarray(pl.c) @ vr) * (vl.conj().T @ np.asarray(pl.b)) / norm
-    p = np.abs(vr * vl.conj())
+    if pl.path == "modal" and pl.residues.size == lam.size:
+        res = np.asarray(pl.residues)  # the preparation's own, (c V)ᵢ (V⁻¹ b)ᵢ
+    else:
+        res = (np.asarray(pl.c) @ V) * (W @ np.asarray(pl.b))
+    p = np.abs(V * W.T)
     p = p / np.maximum(p.sum(axis=0, keepdims=True), 1e-300)
     if pl.dt is None:
         lam_s = lam
@@ -618,6 +633,42 @@ def _lobe(resp, lo: float, hi: float, w0: float, half: float, gains, phases) -> 
     return _Lobe(wp, mp, "phase", float(margin), float(margin_w), float(gm))
 
 
+def _own_peaks(pl, peaks: dict, terms: dict, share: dict) -> tuple[dict, dict]:
+    """Lobe ownership of coinciding peaks (module docstring): (peaks kept, {mode: owner}).
+
+    Modes whose peak searches end on the same local maximum of |L| (coupled, near-equal pole
+    pairs: two tanks with one data frequency, a folded mode beside another one) share one lobe.
+    It belongs to the mode whose pole-pair term is the largest at the peak (the pair that makes
+    the peak; equal terms: the larger participation share), so the peak is judged once.
+    """
+    kept = dict(peaks)
+    shared: dict[str, str] = {}
+    order = sorted(peaks, key=lambda n: peaks[n][0])
+    groups: list[list[str]] = []
+    for name in order:
+        w = peaks[name][0]
+        if groups and abs(w - peaks[groups[-1][0]][0]) <= 1e-6 * w:
+            groups[-1].append(name)
+        else:
+            groups.append([name])
+    for g in groups:
+        if len(g) < 2:
+            continue
+        w = np.array([peaks[g[0]][0]])
+
+        def size(n, w=w):
+            lam, r = terms[n]
+            s = share.get(n, 0.0)
+            return (float(abs(_pair_term(pl, lam, r, w)[0])), 0.0 if np.isnan(s) else s)
+
+        owner = max(g, key=size)
+        for n in g:
+            if n != owner:
+                shared[n] = owner
+                del kept[n]
+    return kept, shared
+
+
 # --------------------------------------------------------------------- partition
 @dataclass(frozen=True)
 class _Partition:
@@ -737,6 +788,7 @@ def classify_margins(
         pk = _local_peak(resp, float(lam.imag), half)
         if pk is not None and not (drift > 0 and pk[0] < drift):
             peaks[m.name] = pk
+    peaks, shared = _own_peaks(pl, peaks, terms, {n: r.share for n, r in ident.items()})
     feats = sorted((w, name) for name, (w, _) in peaks.items())
     lobe_iv: dict[str, tuple[float, float]] = {}
     for i, (w, name) in enumerate(feats):
@@ -751,7 +803,8 @@ def classify_margins(
         def term(x, lam=lam, r=r):
             return _pair_term(pl, lam, r, np.asarray(x, dtype=float))
 
-        zeta = abs(lam.real) / abs(lam) if pl.dt is None else 0.0
+        lam_s = md.lam_s[ident[name].index]  # s-plane (folded for a discrete loop)
+        zeta = abs(lam_s.real) / abs(lam_s)
         near = 1.0 + min(2.0 * zeta, 0.1)  # the lobe spans at least the half-power width
         lo = max(
             _valley(resp, lo_lim, w),
@@ -840,12 +893,22 @@ def classify_margins(
         if m.name not in ident:
             out.append(ModeMargin(m.name, m.kind, m.frequency, (np.nan, np.nan), np.nan, np.nan,
                                   "none", np.nan, np.nan, uncertainty=u,
-                                  note="no lightly damped pole pair of the loop belongs to this"
-                                  " mode (participation below 5 %)"))  # fmt: skip
+                                  note="no lightly damped pole pair (ζ < 0.3) of the loop has"
+                                  " 5 % participation in this mode" + ("" if pl.dt is None else
+                                  " (ζ of s = ln z / T: a mode folded near a multiple of the"
+                                  " sample rate is heavily damped at its alias)")))  # fmt: skip
             continue
         r = ident[m.name]
         lam = md.lam_s[r.index]
         lw, lz = float(abs(lam)), float(-lam.real / abs(lam))
+        if m.name in shared:
+            owner = shared[m.name]
+            out.append(ModeMargin(m.name, m.kind, m.frequency, (np.nan, np.nan), np.nan, np.nan,
+                                  "none", np.nan, np.nan, lw, lz, r.share, uncertainty=u,
+                                  note=f"shares the lobe of {owner} (peak at"
+                                  f" {peaks[owner][0]:.4g} rad/s, made by {owner}'s pole pair):"
+                                  f" judged there, not twice"))  # fmt: skip
+            continue
         if m.name not in lobe_iv:
             out.append(ModeMargin(m.name, m.kind, m.frequency, (np.nan, np.nan), np.nan, np.nan,
                                   "none", np.nan, np.nan, lw, lz, r.share, uncertainty=u,
