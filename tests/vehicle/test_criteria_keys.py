@@ -136,7 +136,9 @@ def test_floor_is_a_verdict_of_the_report_and_of_margins_json(tmp_path):
     assert x.status == "fail" and not sm.passed
     assert x.value == pytest.approx(wc) and x.required == pytest.approx(1.2 * wc)
     # |L(jω_c)| = 1 by dense solves (the delay has unit magnitude)
-    assert abs(sm.loop.system.frequency_response(np.array([wc]))[0, 0, 0]) == pytest.approx(1.0, rel=1e-6)
+    assert abs(sm.loop.system.frequency_response(np.array([wc]))[0, 0, 0]) == pytest.approx(
+        1.0, rel=1e-6
+    )
     doc = json.loads(margins_json(hi, [sm]))
     text = json.dumps(doc)
     assert '"rigid_crossover"' in text

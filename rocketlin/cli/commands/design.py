@@ -115,7 +115,9 @@ def run(args: argparse.Namespace) -> int:
         how = [f"--method {args.method}", f"--objective {args.objective}"]
         how += [f"--notch {m}" for m in args.notch]
         if args.robust:
-            how.append(f"--robust --robust-pool {args.robust_pool} --robust-cases {args.robust_cases}")
+            how.append(
+                f"--robust --robust-pool {args.robust_pool} --robust-cases {args.robust_cases}"
+            )
         path = write_design(args.vehicle, design.vehicle, args.out,
                             note=f"controller designed by rocketlin design {' '.join(how)}")  # fmt: skip
         sys.stdout.write(f"wrote {path}\n")
