@@ -13,9 +13,16 @@ when a chart is drawn. Typical use::
 
 from .bode import bode_plot
 from .history import GAIN_UNITS, gain_schedule_plot, margin_history_plot
-from .nichols import exclusion_zone, nichols_offset, nichols_plot
+from .nichols import exclusion_zone, nichols_offset, nichols_plot, nichols_window
 from .nyquist import compress_radius, nyquist_plot, pole_map_plot
-from .phase import WrappedPhase, anchor_frequency, anchor_phase, choose_phase_offset, wrap_phase
+from .phase import (
+    WrappedPhase,
+    anchor_frequency,
+    anchor_phase,
+    choose_phase_offset,
+    choose_phase_window,
+    wrap_phase,
+)
 from .quantities import MARGIN_QUANTITIES, MarginQuantity, quantity, worst_mode_verdict
 from .response import FrequencyResponse, frequency_response
 from .singular_values import multiloop_history_plot, singular_value_plot
@@ -26,6 +33,7 @@ __all__ = [
     "bode_plot",
     "nichols_plot",
     "nichols_offset",
+    "nichols_window",
     "exclusion_zone",
     "nyquist_plot",
     "pole_map_plot",
@@ -37,6 +45,7 @@ __all__ = [
     "anchor_frequency",
     "anchor_phase",
     "choose_phase_offset",
+    "choose_phase_window",
     "wrap_phase",
     "MarginQuantity",
     "MARGIN_QUANTITIES",

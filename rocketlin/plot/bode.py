@@ -1,9 +1,12 @@
 """Bode plot of an open loop: magnitude (dB) and phase (deg) against frequency (rad/s).
 
 Gain crossovers are marked on the 0 dB line, phase crossovers on the critical phase lines
-−180° + k·360°; bending and slosh frequencies are drawn as labelled vertical lines. The phase is
-wrapped into the same window the Nichols chart uses (:mod:`rocketlin.plot.phase`), so the two
-charts of one loop read alike. A secondary axis gives the frequency in Hz.
+−180° + k·360°; bending and slosh frequencies are drawn as labelled vertical lines. The phase
+panel shows the whole continuous (unwrapped) phase, as MATLAB's ``bode`` does: shifted by whole
+turns so that the rigid crossover's phase lies in [−360°, 0°) (:func:`rocketlin.plot.anchor_phase`),
+its axis spanning the phase's full range, so no excursion (a notch's phase spike, a lobe) is ever
+cut or clipped. Pass ``window=`` or ``offset=`` to wrap it instead into a window of
+:mod:`rocketlin.plot.phase`. A secondary axis gives the frequency in Hz.
 """
 
 from __future__ import annotations
@@ -66,7 +69,7 @@ def bode_plot(
     report=None,
     *,
     ax=None,
-    window: float = 720.0,
+    window: float | None = None,
     offset: float | None = None,
     mark_modes: bool = True,
     mark_crossings: bool = True,
@@ -82,8 +85,10 @@ def bode_plot(
         Marks its crossings (gain: circles on 0 dB; phase: squares on the critical phase).
     ax : (Axes, Axes), optional
         Magnitude and phase axes; a new two-row figure when omitted.
-    window, offset : float
-        Phase window width and start, degrees (offset chosen automatically when None).
+    window, offset : float, optional
+        Wrap the phase into the window [offset, offset + window), degrees (the width 720° when
+        only ``offset`` is given, the cheapest offset when only ``window`` is). Default: no
+        wrapping, the whole unwrapped phase (module docstring).
     mark_modes, mark_crossings : bool
     colour : str, optional
     min_db : float
@@ -93,7 +98,8 @@ def bode_plot(
     -------
     dict
         ``magnitude``, ``phase`` (Line2D), ``crossings`` (markers), ``modes`` (lines and
-        texts), ``axes`` (the two Axes), ``offset`` (deg).
+        texts), ``axes`` (the two Axes), ``offset``, ``window`` (deg: the phase axis' window;
+        unwrapped, a window wider than the phase's range), ``wrapped`` (bool).
     """
     if ax is None:
         fig = new_figure(figsize=(8.0, 6.0))
@@ -103,13 +109,21 @@ def bode_plot(
     colour = colour or colour_cycle(0)
     w, mdb = response.omega, response.magnitude_db
     ph = anchor_phase(w, response.phase_deg, anchor_frequency(report))
-    if offset is None:
-        offset = choose_phase_offset([(ph, np.abs(response.values))], window=window)
+    wrapped = window is not None or offset is not None
+    if wrapped:
+        window = 720.0 if window is None else window
+        if offset is None:
+            offset = choose_phase_offset([(ph, np.abs(response.values))], window=window)
+    else:  # the whole phase: one "window" from its minimum to its maximum, nothing wraps
+        lo, hi = (float(ph.min()), float(ph.max())) if ph.size else (-360.0, 0.0)
+        offset = np.floor(lo / 90.0) * 90.0 - 45.0
+        window = max(360.0 * np.ceil((np.ceil(hi / 90.0) * 90.0 + 45.0 - offset) / 360.0), 360.0)
     wp = wrap_phase(w, ph, mdb, offset=offset, window=window)
     (mline,) = ax_m.semilogx(w, mdb, color=colour, lw=1.2, label=response.label or None)
     (pline,) = ax_p.semilogx(wp.omega, wp.phase_deg, color=colour, lw=1.2)
     out: dict = {"magnitude": mline, "phase": pline, "crossings": [], "modes": [],
-                 "axes": (ax_m, ax_p), "offset": offset}  # fmt: skip
+                 "axes": (ax_m, ax_p), "offset": offset, "window": window,
+                 "wrapped": wrapped}  # fmt: skip
     for a in (ax_m, ax_p):
         a.grid(True, which="both", lw=0.3, alpha=0.6)
     ax_m.axhline(0.0, color=ZONE_COLOUR, lw=0.8, alpha=0.7)
@@ -154,8 +168,12 @@ def bode_plot(
             max(min_db, np.floor(finite.min() / 10.0) * 10.0 - 5.0),
             np.ceil(finite.max() / 10.0) * 10.0 + 5.0,
         )
-    ax_p.set_ylim(offset, offset + window)
-    ax_p.set_yticks(np.arange(np.ceil(offset / 180.0) * 180.0, offset + window + 1e-9, 180.0))
+    top = offset + window
+    if not wrapped and ph.size:
+        top = np.ceil(float(ph.max()) / 90.0) * 90.0 + 45.0
+    tick = next(t for t in (90.0, 180.0, 360.0, 720.0, 1440.0, 2880.0, 1e9) if (top - offset) / t <= 10)
+    ax_p.set_yticks(np.arange(np.ceil(offset / tick) * tick, top + 1e-9, tick))
+    ax_p.set_ylim(offset, top)
     ax_m.set_xlim(w[0], w[-1])
     ax_m.set_ylabel("gain [dB]")
     ax_p.set_ylabel("phase [deg]")

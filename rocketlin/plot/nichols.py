@@ -3,7 +3,8 @@
 Critical points of 1 + L = 0 sit at (−180° + k·360°, 0 dB). Around each one the exclusion zone
 of the criteria is drawn as a rhombus: up to +aero GM (a point of L above the critical point
 means the gain may fall that far), down to −rigid GM, and ±PM sideways (docs/theory/margins.md). The
-phase is wrapped as :mod:`rocketlin.plot.phase` describes, one common window for all curves.
+phase is wrapped as :mod:`rocketlin.plot.phase` describes, one common window for all curves,
+chosen by :func:`nichols_window`: every lobe above −20 dB whole, 720° wide or wider.
 Mode frequencies and crossings are marked on the curves.
 """
 
@@ -17,10 +18,16 @@ from ..axes import AXES
 from ..vehicle.model import Criteria
 from ._mpl import BENDING_COLOUR, SLOSH_COLOUR, ZONE_COLOUR, axes_or_new, colour_cycle
 from .marks import frequency_ticks, mode_marks, place_labels
-from .phase import anchor_frequency, anchor_phase, choose_phase_offset, wrap_phase
+from .phase import (
+    anchor_frequency,
+    anchor_phase,
+    choose_phase_offset,
+    choose_phase_window,
+    wrap_phase,
+)
 from .response import FrequencyResponse
 
-__all__ = ["nichols_plot", "exclusion_zone", "nichols_offset", "short_mode_name"]
+__all__ = ["nichols_plot", "exclusion_zone", "nichols_offset", "nichols_window", "short_mode_name"]
 
 
 def short_mode_name(name: str) -> str:
@@ -29,11 +36,22 @@ def short_mode_name(name: str) -> str:
     return head if head and tail in AXES else name
 
 
-def nichols_offset(responses, reports=None, *, window: float = 720.0) -> float:
-    """The phase window start (deg) that :func:`nichols_plot` chooses for these responses.
+def _anchored(responses, reports) -> list[tuple[np.ndarray, np.ndarray]]:
+    responses = list(responses)
+    reports = list(reports) if reports is not None else [None] * len(responses)
+    return [
+        (anchor_phase(r.omega, r.phase_deg, anchor_frequency(rep)), np.abs(r.values))
+        for r, rep in zip(responses, reports, strict=True)
+    ]
 
-    One rule for every chart: pass the result as ``offset=`` to draw a slice's chart in the same
-    window as the overlay of all slices.
+
+def nichols_window(responses, reports=None) -> tuple[float, float]:
+    """The phase window (offset, width), deg, that :func:`nichols_plot` chooses for these loops.
+
+    One rule for every chart (:func:`rocketlin.plot.phase.choose_phase_window`): every lobe
+    above −20 dB of every response whole, the narrowest width 720°, 1080°, … that allows it.
+    Pass the result as ``offset=``, ``window=`` to draw a slice's chart in the same window as
+    the overlay of all slices.
 
     Parameters
     ----------
@@ -42,23 +60,39 @@ def nichols_offset(responses, reports=None, *, window: float = 720.0) -> float:
     reports : sequence of MarginReport or None
         Their margin reports (anchor each phase at the rigid crossover); None: anchor at the
         first sample.
-    window : float
-        Width of the phase window, deg.
+
+    Returns
+    -------
+    (float, float)
+        The window's lower phase and its width, deg.
+    """
+    return choose_phase_window(_anchored(responses, reports))
+
+
+def nichols_offset(responses, reports=None, *, window: float | None = None) -> float:
+    """The phase window start (deg) that :func:`nichols_plot` chooses for these responses.
+
+    With ``window=None`` the start of :func:`nichols_window`; with a given width (deg), the
+    cheapest start of a window that wide (:func:`rocketlin.plot.phase.choose_phase_offset`).
+
+    Parameters
+    ----------
+    responses : sequence of FrequencyResponse
+        The loops drawn in the chart.
+    reports : sequence of MarginReport or None
+        Their margin reports (anchor each phase at the rigid crossover); None: anchor at the
+        first sample.
+    window : float or None
+        Width of the phase window, deg; None: chosen with the offset.
 
     Returns
     -------
     float
         The window's lower phase, deg.
     """
-    responses = list(responses)
-    reports = list(reports) if reports is not None else [None] * len(responses)
-    phases = [
-        anchor_phase(r.omega, r.phase_deg, anchor_frequency(rep))
-        for r, rep in zip(responses, reports, strict=True)
-    ]
-    return choose_phase_offset(
-        [(p, np.abs(r.values)) for p, r in zip(phases, responses, strict=True)], window=window
-    )
+    if window is None:
+        return nichols_window(responses, reports)[0]
+    return choose_phase_offset(_anchored(responses, reports), window=window)
 
 
 def exclusion_zone(criteria: Criteria, *, centre_deg: float = -180.0) -> np.ndarray:
@@ -89,7 +123,7 @@ def nichols_plot(
     *,
     ax=None,
     criteria: Criteria | None = None,
-    window: float = 720.0,
+    window: float | None = None,
     offset: float | None = None,
     min_db: float = -50.0,
     max_db: float = 60.0,
@@ -112,10 +146,12 @@ def nichols_plot(
         New figure when omitted.
     criteria : Criteria, optional
         Draws the exclusion zone around every critical point in view.
-    window : float
-        Width of the phase window, degrees (multiple of 360).
+    window : float, optional
+        Width of the phase window, degrees (multiple of 360). When both ``window`` and
+        ``offset`` are omitted they are chosen together (:func:`nichols_window`); a given
+        ``offset`` alone means a 720° window, a given ``window`` alone its cheapest offset.
     offset : float, optional
-        Start of the phase window, degrees; chosen automatically when omitted.
+        Start of the phase window, degrees.
     min_db, max_db : float
         Gain range shown, dB (the data range when it is narrower).
     mark_modes, mark_crossings : bool
@@ -133,7 +169,7 @@ def nichols_plot(
     -------
     dict
         ``curves`` (Line2D per response), ``critical`` (markers), ``zones`` (patches),
-        ``modes`` and ``crossings`` (marker lines and texts), ``offset`` (deg, float),
+        ``modes`` and ``crossings`` (marker lines and texts), ``offset`` and ``window`` (deg),
         ``legend``.
     """
     if isinstance(responses, FrequencyResponse):
@@ -152,10 +188,13 @@ def nichols_plot(
         anchor_phase(r.omega, r.phase_deg, anchor_frequency(rep))
         for r, rep in zip(responses, reports, strict=True)
     ]
-    if offset is None:
-        offset = choose_phase_offset(
-            [(p, np.abs(r.values)) for p, r in zip(phases, responses, strict=True)], window=window
-        )
+    curves = [(p, np.abs(r.values)) for p, r in zip(phases, responses, strict=True)]
+    if offset is None and window is None:
+        offset, window = choose_phase_window(curves)
+    elif offset is None:
+        offset = choose_phase_offset(curves, window=window)
+    elif window is None:
+        window = 720.0
     out: dict = {
         "curves": [],
         "critical": [],
@@ -163,6 +202,7 @@ def nichols_plot(
         "modes": [],
         "crossings": [],
         "offset": offset,
+        "window": window,
     }
     lo_db, hi_db = np.inf, -np.inf
     labels: list = []
@@ -226,7 +266,8 @@ def nichols_plot(
         (mk,) = ax.plot(c, 0.0, marker="+", ms=12, mew=2, color=ZONE_COLOUR, ls="none", zorder=6)
         out["critical"].append(mk)
     ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
-    ax.set_xticks(np.arange(np.ceil(offset / 90.0) * 90.0, offset + window + 1e-9, 90.0))
+    tick = 90.0 if window <= 720.0 else 180.0 if window <= 1440.0 else 360.0
+    ax.set_xticks(np.arange(np.ceil(offset / tick) * tick, offset + window + 1e-9, tick))
     ax.grid(True, lw=0.4, alpha=0.6)
     ax.set_xlabel("open-loop phase [deg]")
     ax.set_ylabel("open-loop gain [dB]")

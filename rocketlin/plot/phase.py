@@ -9,6 +9,13 @@ the cost of the cuts, each weighted by min(|L|, 10) at the cut, so that cuts fal
 small (far below the 0 dB line, where no margin is decided) rather than through a lobe near a
 critical point −180° + k·360°. Ties go to o = −540° (window [−540°, 180°)).
 
+:func:`choose_phase_window` also chooses W, for Nichols charts: a *lobe* is a run of samples
+with |L| above :data:`WHOLE_ABOVE_DB` (−20 dB: a tenth of the 0 dB line, below every gain margin
+a criterion asks for), and every lobe of every curve must lie whole inside the window, at least
+:data:`EDGE_CLEARANCE_DEG` from its edges. The narrowest W = 720°, 1080°, … that allows that is
+taken (a chart of loops whose lobes sit many turns apart is wider than 720°); within it the
+cheapest offset as above. Cuts then fall only where |L| is below −20 dB.
+
 Before the choice, each curve is shifted by a whole number of turns so that its phase at an
 anchor frequency (its rigid-body crossover, when known) lies in [−360°, 0°): the rigid loop
 then sits beside −180° and overlaid slices line up.
@@ -24,9 +31,26 @@ import numpy as np
 from .._frozen import frozen_array, value_object
 from ..errors import AnalysisError
 
-__all__ = ["WrappedPhase", "anchor_frequency", "anchor_phase", "choose_phase_offset", "wrap_phase"]
+__all__ = [
+    "WrappedPhase",
+    "anchor_frequency",
+    "anchor_phase",
+    "choose_phase_offset",
+    "choose_phase_window",
+    "lobes",
+    "wrap_phase",
+    "WHOLE_ABOVE_DB",
+    "EDGE_CLEARANCE_DEG",
+    "WINDOW_WIDTHS_DEG",
+]
 
 _PREFERRED_OFFSET = -540.0
+#: Gain above which a curve is never cut by the window edge, dB.
+WHOLE_ABOVE_DB: float = -20.0
+#: Least distance between a lobe and the window edge, deg.
+EDGE_CLEARANCE_DEG: float = 10.0
+#: The window widths tried in turn, deg.
+WINDOW_WIDTHS_DEG: tuple[float, ...] = (720.0, 1080.0, 1440.0, 1800.0, 2160.0, 2880.0, 3600.0)
 
 
 @value_object
@@ -145,6 +169,92 @@ def choose_phase_offset(
         if cost < best_cost - 1e-9:
             best, best_cost = float(o), cost
     return best
+
+
+def lobes(magnitude_db: np.ndarray, *, above_db: float = WHOLE_ABOVE_DB) -> list[slice]:
+    """The runs of consecutive samples with gain above ``above_db`` (dB), as index slices.
+
+    Parameters
+    ----------
+    magnitude_db : ndarray, shape (n,)
+        Gain, dB.
+    above_db : float
+        Threshold, dB.
+
+    Returns
+    -------
+    list of slice
+        In order of frequency; each non-empty.
+    """
+    m = np.asarray(magnitude_db, dtype=float) > above_db
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], m.astype(int), [0]])))
+    return [slice(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
+def _lobes_cut(extents: np.ndarray, offset: float, window: float, clearance: float) -> int:
+    """How many lobes (rows lo, hi of unwrapped phase, deg) touch an edge o + kW ± clearance."""
+    if not extents.size:
+        return 0
+    lo = extents[:, 0] - clearance
+    hi = extents[:, 1] + clearance
+    return int(np.sum(np.floor((lo - offset) / window) != np.floor((hi - offset) / window)))
+
+
+def choose_phase_window(
+    curves: Sequence[tuple[np.ndarray, np.ndarray]],
+    *,
+    whole_above_db: float = WHOLE_ABOVE_DB,
+    clearance: float = EDGE_CLEARANCE_DEG,
+    widths: Sequence[float] = WINDOW_WIDTHS_DEG,
+    step: float = 5.0,
+) -> tuple[float, float]:
+    """Offset and width (deg) of the window that keeps every lobe whole (module docstring).
+
+    Parameters
+    ----------
+    curves : sequence of (phase_deg, magnitude)
+        Unwrapped phase in degrees and |L| (ratio, not dB), each shape (n,).
+    whole_above_db : float
+        Gain above which the curves must not be cut, dB.
+    clearance : float
+        Least distance between a lobe and the window's edges, deg.
+    widths : sequence of float
+        Window widths to try, narrowest first, deg (multiples of 360°).
+    step : float
+        Resolution of the search over the offset, deg.
+
+    Returns
+    -------
+    (float, float)
+        The window's lower phase and its width, deg. When no width keeps every lobe whole, the
+        one that cuts the fewest (then the narrowest).
+    """
+    extents = []
+    for p, m in curves:
+        p = np.asarray(p, dtype=float)
+        with np.errstate(divide="ignore"):
+            mdb = 20.0 * np.log10(np.abs(np.asarray(m, dtype=float)))
+        extents += [(p[sl].min(), p[sl].max()) for sl in lobes(mdb, above_db=whole_above_db)]
+    ext = np.asarray(extents, dtype=float).reshape(-1, 2)
+    best: tuple[int, float, float] | None = None
+    for width in widths:
+        if not (width > 0 and np.isclose(width % 360.0, 0.0)):
+            raise AnalysisError(f"phase window must be a positive multiple of 360 deg; got {width}")
+        half = int(round(width / (2.0 * step)))
+        candidates = sorted(_PREFERRED_OFFSET + step * np.arange(-half, half),
+                            key=lambda o: abs(o - _PREFERRED_OFFSET))  # fmt: skip
+        whole = [o for o in candidates if _lobes_cut(ext, o, width, clearance) == 0]
+        if whole:
+            costs = [sum(_cut_cost(np.asarray(p, float), np.asarray(m, float), o, width)
+                         for p, m in curves) for o in whole]  # fmt: skip
+            return float(whole[int(np.argmin(costs))]), float(width)
+        n_cut = min(_lobes_cut(ext, o, width, clearance) for o in candidates)
+        if best is None or n_cut < best[0]:
+            o = next(o for o in candidates if _lobes_cut(ext, o, width, clearance) == n_cut)
+            best = (n_cut, float(o), float(width))
+    if best is None:
+        raise AnalysisError("choose_phase_window: no window widths given")
+    return best[1], best[2]
 
 
 def wrap_phase(

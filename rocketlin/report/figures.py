@@ -30,6 +30,7 @@ __all__ = [
     "schedule_figure",
     "overlay_figure",
     "overlay_offset",
+    "overlay_window",
     "summary_figure",
     "text_figure",
 ]
@@ -62,17 +63,19 @@ def bode_figure(view):
     return fig
 
 
-def nichols_figure(view, criteria: Criteria, offset: float | None = None):
+def nichols_figure(view, criteria: Criteria, offset: float | None = None,
+                   window: float | None = None):  # fmt: skip
     """Nichols chart of one loop view with the criteria's exclusion zones.
 
-    ``offset`` (deg) is the phase window start; the report passes the one of its overlay of the
-    axis (:func:`rocketlin.plot.nichols_offset`), so slice pages and overlay share the window.
+    ``offset`` and ``window`` (deg) are the phase window's start and width; the report passes
+    those of its overlay of the axis (:func:`overlay_window`), so slice pages and overlay share
+    the window.
     """
     fig = new_figure(figsize=(11.0, 6.8), layout=None)
     fig.subplots_adjust(left=0.07, right=0.76, top=0.93, bottom=0.09)
     ax = fig.add_subplot()
     nichols_plot([view.response], [view.result.report], ax=ax, criteria=criteria, offset=offset,
-                 colours=[AXIS_COLOURS.get(view.result.axis, "C0")])  # fmt: skip
+                 window=window, colours=[AXIS_COLOURS.get(view.result.axis, "C0")])  # fmt: skip
     fig.suptitle(f"Nichols — {_title(view)}", fontsize=10)
     return fig
 
@@ -167,17 +170,28 @@ _OVERLAY_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17b
                     "#e377c2", "#7f7f7f", "#bcbd22")  # tab10, reordered: neighbours contrast  # fmt: skip
 
 
-def overlay_offset(views: Sequence, axis: str) -> float | None:
-    """The phase window start (deg) shared by the overlay and the slice charts of ``axis``."""
-    from ..plot import nichols_offset
+def overlay_window(views: Sequence, axis: str) -> tuple[float, float] | None:
+    """The phase window (start, width), deg, shared by the overlay and slice charts of ``axis``.
+
+    :func:`rocketlin.plot.nichols_window` of all the axis' slices: every lobe of every slice
+    whole. None when no view of ``axis`` has a response.
+    """
+    from ..plot import nichols_window
 
     vs = [v for v in views if v.result.axis == axis and v.response is not None]
     if not vs:
         return None
-    return nichols_offset([v.response for v in vs], [v.result.report for v in vs])
+    return nichols_window([v.response for v in vs], [v.result.report for v in vs])
 
 
-def overlay_figure(views: Sequence, criteria: Criteria, axis: str, offset: float | None = None):
+def overlay_offset(views: Sequence, axis: str) -> float | None:
+    """The start (deg) of :func:`overlay_window`."""
+    w = overlay_window(views, axis)
+    return None if w is None else w[0]
+
+
+def overlay_figure(views: Sequence, criteria: Criteria, axis: str, offset: float | None = None,
+                   window: float | None = None):  # fmt: skip
     """All slices of one axis on one Nichols chart: distinct colours, failing slices bold."""
     from dataclasses import replace
 
@@ -195,6 +209,7 @@ def overlay_figure(views: Sequence, criteria: Criteria, axis: str, offset: float
         ]  # fmt: skip
         nichols_plot(responses, [v.result.report for v in vs], ax=ax, criteria=criteria,
                      colours=colours, mark_modes=False, mark_crossings=True, offset=offset,
+                     window=window,
                      linewidths=[2.6 if bad else 1.1 for bad in failing])  # fmt: skip
     n_bad = sum(not v.result.passed for v in vs)
     fig.suptitle(f"Nichols overlay — all slices, {axis}"

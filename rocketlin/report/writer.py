@@ -243,11 +243,11 @@ def _write_all(
         index_jobs.append(("Margins against flight time",
                            FigureJob("history", F.history_figure, (results, vehicle.criteria))))  # fmt: skip
     index_jobs.append(("Gain schedule", FigureJob("schedule", F.schedule_figure, (vehicle, axes))))
-    offsets = {axis: F.overlay_offset(views, axis) for axis in axes}  # one phase window per axis
+    windows = {axis: F.overlay_window(views, axis) for axis in axes}  # one phase window per axis
     for axis in axes:
-        if offsets[axis] is not None:
+        if windows[axis] is not None:
             index_jobs.append((f"Nichols overlay — {axis}", FigureJob(f"overlay.{axis}", F.overlay_figure,
-                               (views, vehicle.criteria, axis, offsets[axis]))))  # fmt: skip
+                               (views, vehicle.criteria, axis, *windows[axis]))))  # fmt: skip
     loop_jobs: dict[int, list[tuple[str, FigureJob]]] = {}
     for i, v in enumerate(views):
         if v.response is None:
@@ -259,7 +259,7 @@ def _write_all(
             (
                 "Nichols",
                 FigureJob(
-                    f"{k}.nichols", F.nichols_figure, (v, vehicle.criteria, offsets[v.result.axis])
+                    f"{k}.nichols", F.nichols_figure, (v, vehicle.criteria, *windows[v.result.axis])
                 ),
             ),  # fmt: skip
             ("Nyquist and s-plane", FigureJob(f"{k}.nyquist", F.nyquist_figure, (v,))),
