@@ -14,7 +14,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .tables import SUMMARY_COLUMNS, format_value, margin_rows, status_of, summary_cells
+from .tables import (
+    CROSSINGS_NOTE,
+    SUMMARY_COLUMNS,
+    crossing_notes,
+    format_value,
+    margin_rows,
+    status_of,
+    summary_cells,
+)
 
 __all__ = ["figure_img", "png_img", "page", "index_body", "slice_body", "facts_table", "STYLE"]
 
@@ -190,19 +198,22 @@ def _crossings_table(result) -> str:
     )
     head = "".join(
         f"<th>{c}</th>"
-        for c in ("kind", "ω [rad/s]", "f [Hz]", "|L| [dB]", "∠L [deg]", "margin", "class")
+        for c in ("kind", "ω [rad/s]", "f [Hz]", "|L| [dB]", "∠L [deg]", "margin", "class", "note")
     )
     rows = []
-    for c, k in zip(rep.crossings.all, cats, strict=True):
+    notes = crossing_notes(result)
+    for c, k, n in zip(rep.crossings.all, cats, notes, strict=True):
         margin = f"PM {c.margin:.1f}°" if c.kind == "gain" else f"GM {c.margin:.2f} dB"
         rows.append(f'<tr><td class="l">{c.kind}</td><td>{c.frequency:.5g}</td><td>{c.frequency / (2 * np.pi):.4g}</td>'
                     f"<td>{c.magnitude_db:.2f}</td><td>{c.phase_deg:.1f}</td><td>{margin}</td>"
-                    f'<td class="l">{esc(k)}</td></tr>')  # fmt: skip
+                    f'<td class="l">{esc(k)}</td><td class="l">{esc(n)}</td></tr>')  # fmt: skip
     note = (
         ""
         if rep.crossings.certified
         else '<p class="note">crossing search not certified complete</p>'
     )
+    if any(notes):
+        note += f'<p class="note">{esc(CROSSINGS_NOTE)}</p>'
     return f"<table><tr>{head}</tr>{''.join(rows)}</table>{note}"
 
 

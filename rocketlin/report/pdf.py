@@ -29,6 +29,7 @@ from ..plot._mpl import FAIL_COLOUR, PASS_COLOUR, new_figure
 from .tables import (
     SUMMARY_COLUMNS,
     criteria_items,
+    crossing_notes,
     format_value,
     margin_rows,
     status_counts,
@@ -215,15 +216,18 @@ def _crossings_table(result) -> _Table:
     crossings = rep.crossings.all
     cats = getattr(rep.classified, "categories", None) or ("",) * len(crossings)
     rows = []
-    for c, k in zip(crossings, cats, strict=False):
+    notes = crossing_notes(result) or ("",) * len(crossings)
+    for c, k, n in zip(crossings, cats, notes, strict=False):
         margin = f"PM {c.margin:.1f}°" if c.kind == "gain" else f"GM {c.margin:.2f} dB"
         rows.append((c.kind, f"{c.frequency:.5g}", f"{c.frequency / (2 * np.pi):.4g}",
-                     f"{c.magnitude_db:.2f}", f"{c.phase_deg:.1f}", margin, str(k)))  # fmt: skip
+                     f"{c.magnitude_db:.2f}", f"{c.phase_deg:.1f}", margin, str(k), n))  # fmt: skip
     title = f"{result.axis}: every crossing" + (
         "" if rep.crossings.certified else " (search not certified complete)"
     )
-    return _Table(title, ("kind", "ω [rad/s]", "f [Hz]", "|L| [dB]", "∠L [deg]", "margin", "class"),
-                  tuple(rows), left=(0, 6))  # fmt: skip
+    if any(notes):
+        title += " — a phase crossing's GM is −|L| there; a mode's classified margin is −|L| at its lobe peak"
+    return _Table(title, ("kind", "ω [rad/s]", "f [Hz]", "|L| [dB]", "∠L [deg]", "margin", "class", "note"),
+                  tuple(rows), left=(0, 6, 7))  # fmt: skip
 
 
 def _poles_table(result, limit: int = 10) -> _Table:

@@ -26,6 +26,8 @@ __all__ = [
     "SUMMARY_COLUMNS",
     "summary_cells",
     "margin_rows",
+    "crossing_notes",
+    "CROSSINGS_NOTE",
     "format_value",
     "status_of",
     "status_counts",
@@ -297,6 +299,56 @@ def margin_rows(result) -> tuple[MarginRow, ...]:
         f" eigenvalues {cert.eigen_unstable} unstable"
         + ("" if cert.certified else "; Nyquist count not certified"))  # fmt: skip
     return tuple(rows)
+
+
+CROSSINGS_NOTE: str = (
+    "A phase crossing's GM is −|L| at that phase crossover. A gain-stabilised mode's margin in the"
+    " classified table is −|L| at its lobe's peak, whatever the phase there (the gain increase that"
+    " would lift the lobe to 0 dB), and with a frequency uncertainty the worst over the shifted"
+    " mode: it is never larger than the GM of a phase crossover inside the same lobe."
+)
+"""Why a mode's classified margin and the GM of its phase crossing differ (slice pages)."""
+
+
+def crossing_notes(result) -> tuple[str, ...]:
+    """One note per crossing of ``result`` (in ``report.crossings.all`` order), else empty.
+
+    A phase crossover classified to a mode gets the mode's own margin beside it and which of
+    the two definitions of :data:`CROSSINGS_NOTE` each number is, so one mode showing two
+    numbers on one page is explained where the second one appears.
+
+    Parameters
+    ----------
+    result : SliceMargins
+
+    Returns
+    -------
+    tuple of str
+    """
+    rep = result.report
+    if rep is None:
+        return ()
+    crossings = rep.crossings.all
+    cls = rep.classified
+    if cls is None:
+        return ("",) * len(crossings)
+    modes = {m.name: m for m in cls.modes}
+    notes = []
+    for c, k in zip(crossings, cls.categories, strict=False):
+        m = modes.get(k)
+        if m is None or c.kind != "phase" or m.stabilisation == "none":
+            notes.append("")
+            continue
+        if m.stabilisation == "gain":
+            text = (f"−|L| here; mode margin {m.margin:.2f} dB is −|L| at the lobe peak"
+                    f" ({m.peak_frequency:.4g} rad/s)")  # fmt: skip
+            if m.uncertainty > 0 and np.isfinite(m.worst_margin):
+                text += f"; worst ±{100 * m.uncertainty:g} %: {m.worst_margin:.2f} dB"
+        else:
+            text = f"−|L| here; lobe GM {m.gain_margin_db:.2f} dB is the least of the lobe's"
+            text += " crossovers"
+        notes.append(text)
+    return tuple(notes)
 
 
 def criteria_items(criteria) -> list[tuple[str, str]]:
