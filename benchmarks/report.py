@@ -49,8 +49,12 @@ def main(argv=None) -> None:
     p.add_argument("--tree", action="append", type=Path, default=None,
                    help="checkout(s) to time (default: this one)")  # fmt: skip
     p.add_argument("--vehicles", nargs="+", default=list(VEHICLES))
-    p.add_argument("--report-args", default="", metavar="ARGS",
-                   help='further options of rocketlin report, one string (e.g. "--every 0")')
+    p.add_argument(
+        "--report-args",
+        default="",
+        metavar="ARGS",
+        help='further options of rocketlin report, one string (e.g. "--every 0")',
+    )
     args = p.parse_args(argv)
     extra = tuple(args.report_args.split())
     trees = args.tree or [ROOT]

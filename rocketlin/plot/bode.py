@@ -171,7 +171,8 @@ def bode_plot(
     top = offset + window
     if not wrapped and ph.size:
         top = np.ceil(float(ph.max()) / 90.0) * 90.0 + 45.0
-    tick = next(t for t in (90.0, 180.0, 360.0, 720.0, 1440.0, 2880.0, 1e9) if (top - offset) / t <= 10)
+    steps = (90.0, 180.0, 360.0, 720.0, 1440.0, 2880.0, 1e9)
+    tick = next(t for t in steps if (top - offset) / t <= 10)
     ax_p.set_yticks(np.arange(np.ceil(offset / tick) * tick, top + 1e-9, tick))
     ax_p.set_ylim(offset, top)
     ax_m.set_xlim(w[0], w[-1])

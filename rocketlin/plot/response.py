@@ -220,7 +220,8 @@ def _coarse_intervals(
         extremum = ((left >= 0) & (right >= 0)) | ((left <= 0) & (right <= 0))
         extremum &= mid > floor_db
         j = np.flatnonzero(extremum)
-        for side, gap, idx in ((left, np.abs(left), j), (right, np.abs(right), j + 1)):
+        # the interval left of extremum j + 1 is j, the one right of it j + 1
+        for gap, idx in ((np.abs(left), j), (np.abs(right), j + 1)):
             sel = gap[j] > peak_tol_db
             bad[idx[sel]] = True
             score[idx[sel]] = np.maximum(score[idx[sel]], gap[j][sel] / peak_tol_db)

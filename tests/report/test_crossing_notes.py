@@ -15,7 +15,9 @@ from rocketlin.report.views import loop_view
 
 
 def _dense_db(loop, w):
-    a, b, c, d = (np.asarray(m) for m in (loop.system.A, loop.system.B, loop.system.C, loop.system.D))
+    a, b, c, d = (
+        np.asarray(m) for m in (loop.system.A, loop.system.B, loop.system.C, loop.system.D)
+    )
     n = a.shape[0]
     vals = np.array([(c @ np.linalg.solve(1j * x * np.eye(n) - a, b) + d)[0, 0] for x in w])
     return 20 * np.log10(np.abs(vals * np.exp(-1j * w * loop.delay)))
@@ -38,10 +40,14 @@ def test_both_numbers_are_right_and_explained(quickstart, quick_results):
             w = np.linspace(lo, hi, 4001)
             peak = _dense_db(r.loop, w).max()
             assert abs(-m.margin - peak) < 0.05  # the mode's margin: −|L| at the lobe peak
-            assert abs(c.margin + _dense_db(r.loop, np.array([c.frequency]))[0]) < 0.01  # −|L| there
+            assert (
+                abs(c.margin + _dense_db(r.loop, np.array([c.frequency]))[0]) < 0.01
+            )  # −|L| there
             assert m.margin <= c.margin + 1e-9  # the peak is the lobe's largest |L|
             assert f"{m.margin:.2f} dB" in n and "lobe peak" in n
         if any(notes):
             page = slice_body(quickstart, r.slice_name, (), [(loop_view(r), [])])
-            assert "lobe peak" in page and CROSSINGS_NOTE.split(".")[0] in page.replace("&#x27;", "'")
+            assert "lobe peak" in page and CROSSINGS_NOTE.split(".")[0] in page.replace(
+                "&#x27;", "'"
+            )
     assert seen >= 2  # the quick start has such pairs (max-q and burnout bend2, burnout slosh)

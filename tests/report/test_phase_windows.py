@@ -79,14 +79,16 @@ def test_burnout_slosh_lobe_is_whole_and_clear_of_the_edge(quickstart, views):
     w, mdb = v.response.omega, v.response.magnitude_db
     runs = [(a, b) for a, b in _runs(mdb > THRESHOLD_DB) if w[a] > 12.5 and w[b - 1] < 17.0]
     assert runs, "no slosh lobe above -20 dB near 14 rad/s"
-    art = nichols_plot(v.response, v.result.report, offset=offset, window=window, ax=new_figure().add_subplot())
+    art = nichols_plot(
+        v.response, v.result.report, offset=offset, window=window, ax=new_figure().add_subplot()
+    )
     drawn = art["curves"][0]
     x, y = np.asarray(drawn.get_xdata(), float), np.asarray(drawn.get_ydata(), float)
     for a, b in runs:
         own = _own_phase(v.response)[a:b]
         # the drawn lobe: the drawn points at the lobe's gains, in one piece, same extent
         sel = np.isin(y, mdb[a:b])
-        assert not np.isnan(x[np.flatnonzero(sel)[0]:np.flatnonzero(sel)[-1] + 1]).any()
+        assert not np.isnan(x[np.flatnonzero(sel)[0] : np.flatnonzero(sel)[-1] + 1]).any()
         assert np.ptp(x[sel]) == pytest.approx(np.ptp(own), abs=1e-6)
         assert x[sel].min() >= offset + CLEARANCE and x[sel].max() <= offset + window - CLEARANCE
 
