@@ -223,6 +223,8 @@ def s_plane_plot(
     out["zeros"].set_label("open-loop zeros")
     ax.set_xscale("symlog", linthresh=linthresh)
     ax.set_yscale("symlog", linthresh=linthresh)
+    for axis in (ax.xaxis, ax.yaxis):
+        _power_ticks(axis, linthresh)
     ax.axvspan(0.0, max(ax.get_xlim()[1], 1.0), color="#ffcdd2", alpha=0.35, zorder=0)
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.axvline(0.0, color="0.5", lw=0.6)
@@ -231,3 +233,27 @@ def s_plane_plot(
     ax.grid(True, lw=0.3, alpha=0.6)
     ax.legend(fontsize=7, loc="upper left")
     return out
+
+
+_SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
+
+
+def _power_label(x: float, _pos=None) -> str:
+    """±10ⁿ as plain text (no mathtext: it is a large share of a report's drawing time)."""
+    if x == 0:
+        return "0"
+    e = np.log10(abs(x))
+    if not np.isclose(e, round(e)):
+        return ""
+    return ("−" if x < 0 else "") + "10" + str(int(round(e))).translate(_SUPERSCRIPT)
+
+
+def _power_ticks(axis, linthresh: float) -> None:
+    """Symlog decades, at most 9 labelled, as plain-text powers of ten."""
+    from matplotlib.ticker import FuncFormatter, NullFormatter, SymmetricalLogLocator
+
+    locator = SymmetricalLogLocator(base=10.0, linthresh=linthresh, subs=[1.0])
+    locator.set_params(numticks=9)
+    axis.set_major_locator(locator)
+    axis.set_major_formatter(FuncFormatter(_power_label))
+    axis.set_minor_formatter(NullFormatter())
