@@ -146,7 +146,8 @@ def _num(x, fmt: str = ".2f") -> str:
 def _cells(row: SamplingRow) -> list[str]:
     if row.stable is None:
         return [_LABELS.get(row.model, row.model), f"error: {row.error}", "", "", "", "", "", ""]
-    delay = "—" if row.delay_margin is None else _num(row.delay_margin * 1e3, ".1f") + " ms"
+    special = special_value_text(row.delay_margin)
+    delay = special if special is not None else f"{row.delay_margin * 1e3:.1f} ms"
     return [
         _LABELS.get(row.model, row.model),
         "stable" if row.stable else "UNSTABLE",
