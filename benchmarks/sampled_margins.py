@@ -7,7 +7,8 @@ default) and as the exact sampled-data loop in z (``sampling='exact'``: ZOH-exac
 50 Hz and at 25 Hz. Prints a Markdown table: stable, rigid PM (deg) at the rigid crossover
 (rad/s), rigid GM and aero GM (dB), the worst bending margin (dB for gain-stabilised modes,
 deg for phase-stabilised, with its mode; modes folded above Nyquist are marked with their alias
-in rad/s) and the time per slice.
+in rad/s) and the time per slice — the rows of the report's sampling comparison
+(``rocketlin report --compare-sampling``, :func:`rocketlin.report.sampling.sampling_rows`).
 
 Run:  python benchmarks/sampled_margins.py [--rates 25 50] [--axis pitch]
 """
@@ -21,31 +22,10 @@ from pathlib import Path
 
 from rocketlin.analysis.vehicle import slice_margins
 from rocketlin.loops import LoopOptions
+from rocketlin.report.sampling import SAMPLING_MODELS, sampling_rows
 from rocketlin.vehicle import load_vehicle
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _fmt(x, spec=".2f"):
-    return "—" if x is None else format(x, spec)
-
-
-def _worst_bending(res):
-    c = res.report.classified
-    alias = {name: a for name, _, a in res.aliases}
-    rows = []
-    for m in c.modes:
-        if m.kind != "bending":
-            continue
-        # gain margin in dB, phase margin in deg: rank by the criterion's shortfall ratio
-        need = 6.0 if m.stabilisation == "gain" else 30.0
-        rows.append((m.margin / need, m))
-    if not rows:
-        return "—"
-    _, m = min(rows, key=lambda r: r[0])
-    unit = "dB" if m.stabilisation == "gain" else "°"
-    tag = f" (alias {alias[m.name]:.1f})" if m.name in alias else ""
-    return f"{m.name} {m.margin:.2f} {unit}{tag}"
 
 
 def main() -> None:
@@ -61,19 +41,21 @@ def main() -> None:
         for rate in args.rates:
             ctl = dataclasses.replace(base.controller, sample_rate=rate)
             v = dataclasses.replace(base, controller=ctl)
-            for model in ("half_period", "exact"):
+            for model in SAMPLING_MODELS:
                 t0 = time.perf_counter()
                 r = slice_margins(v, s, axis=args.axis, options=LoopOptions(sampling=model))
                 ms = (time.perf_counter() - t0) * 1e3
-                if r.report is None:
-                    print(f"| {s.name} | {rate:g} | {model} | error: {r.error[:60]} | | | | | |")
+                (row,) = sampling_rows({model: (r,)}, v.criteria)  # the report's own rows
+                if row.stable is None:
+                    print(f"| {s.name} | {rate:g} | {model} | error: {row.error[:60]} | | | | | |")
                     continue
-                c = r.report.classified
-                x = c.rigid_crossover
-                pm = f"{_fmt(c.rigid_phase_margin_deg)} @ {_fmt(x.frequency if x else None)}"
-                print(f"| {s.name} | {rate:g} | {model} | {r.report.stable} | {pm} |"
-                      f" {_fmt(c.rigid_gain_margin_db)} | {_fmt(c.aero_gain_margin_db)} |"
-                      f" {_worst_bending(r)} | {ms:.0f} |")  # fmt: skip
+                pm = f"{_fmt(row.rigid_pm)} @ {_fmt(row.crossover)}"
+                print(f"| {s.name} | {rate:g} | {model} | {row.stable} | {pm} |"
+                      f" {_fmt(row.rigid_gm)} | {_fmt(row.aero_gm)} | {row.worst_flex} | {ms:.0f} |")  # fmt: skip
+
+
+def _fmt(x, spec=".2f"):
+    return "—" if x is None else format(x, spec)
 
 
 if __name__ == "__main__":

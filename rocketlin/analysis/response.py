@@ -451,11 +451,14 @@ def _defective_cluster(lam: np.ndarray, res: np.ndarray) -> bool:
     if n < 2:
         return False
     link = _CLUSTER_LINK * max(float(np.max(np.abs(lam))), 1e-300)
-    order = np.argsort(lam.real, kind="stable")
+    # a real loop's poles are symmetric about the real axis: search the upper half (and the
+    # poles within the link of the axis, where a split pair ±jδ lies), sorted by real part
+    upper = np.flatnonzero(lam.imag >= -link)
+    order = upper[np.argsort(lam.real[upper], kind="stable")]
     re = lam.real[order]
-    for i in range(n):
-        hi = int(np.searchsorted(re, re[i] + link, side="right"))
-        for j in range(i + 1, hi):
+    hi = np.searchsorted(re, re + link, side="right")
+    for i in np.flatnonzero(hi > np.arange(order.size) + 1):
+        for j in range(i + 1, int(hi[i])):
             p, q = order[i], order[j]
             if abs(lam[p] - lam[q]) > link:
                 continue

@@ -13,13 +13,14 @@ review sees where the simpler model is optimistic. Nothing here computes margins
 from __future__ import annotations
 
 import html
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from .._frozen import value_object
 from .figures import text_figure
 from .section import ReportSection
-from .tables import special_value_text
+from .tables import format_value, special_value_text
 
 __all__ = ["SAMPLING_MODELS", "SamplingRow", "sampling_rows", "sampling_section"]
 
@@ -92,10 +93,9 @@ def _worst_flex(result, criteria) -> str:
     if best is None:
         return "—"
     m = best[1]
-    unit = "dB" if m.stabilisation == "gain" else "°"
-    text = special_value_text(m.margin) or f"{m.margin:.2f}"
+    text = format_value(m.margin, "dB" if m.stabilisation == "gain" else "deg")
     tag = f", alias {alias[m.name]:.1f} rad/s" if m.name in alias else ""
-    return f"{m.name} {text} {unit}{tag}"
+    return f"{m.name} {text}{tag}"
 
 
 def sampling_rows(comparison: Mapping[str, Sequence], criteria) -> tuple[SamplingRow, ...]:
@@ -146,8 +146,7 @@ def _num(x, fmt: str = ".2f") -> str:
 def _cells(row: SamplingRow) -> list[str]:
     if row.stable is None:
         return [_LABELS.get(row.model, row.model), f"error: {row.error}", "", "", "", "", "", ""]
-    special = special_value_text(row.delay_margin)
-    delay = special if special is not None else f"{row.delay_margin * 1e3:.1f} ms"
+    delay = format_value(row.delay_margin, "s")
     return [
         _LABELS.get(row.model, row.model),
         "stable" if row.stable else "UNSTABLE",
@@ -184,7 +183,7 @@ def sampling_section(
     esc = html.escape
     rows = sampling_rows(comparison, criteria)
     rate = f"{sample_rate:g} Hz" if sample_rate else "no sample rate declared"
-    nyq = f" (Nyquist frequency {3.141592653589793 * sample_rate:.1f} rad/s)" if sample_rate else ""
+    nyq = f" (Nyquist frequency {math.pi * sample_rate:.1f} rad/s)" if sample_rate else ""
     parts = [
         f'<p class="note">Flight computer at {esc(rate)}{esc(nyq)}. “T/2 delay”: the hold as its'
         " average delay in a continuous loop; “exact (z)”: the sampled-data loop in z with the"

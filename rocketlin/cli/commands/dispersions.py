@@ -136,12 +136,13 @@ def _print_summary(results, out) -> None:
             out.write(f"  unstable cases: {shown}{more}\n")
 
 
-def _required(sd, metric: str) -> float:
-    """The requirement the run judged ``metric`` against at this slice (nan when none)."""
+def _sampled(sd, metric: str) -> tuple[float, float | None]:
+    """(requirement the run judged ``metric`` against, Monte Carlo minimum) at this slice;
+    (nan, None) when the run has no such metric."""
     if metric not in sd.metrics:
-        return math.nan
+        return math.nan, None
     st = sd.metric_statistics(metric, worst=0)
-    return float(st.required) if st.required is not None else math.nan
+    return (float(st.required) if st.required is not None else math.nan), st.minimum
 
 
 def _worst_cases(vehicle, spec, results, metrics, starts: int, out, slices, times):
@@ -168,8 +169,7 @@ def _worst_cases(vehicle, spec, results, metrics, starts: int, out, slices, time
                 out.write(f"  {sd.slice_name:<16} {sd.axis:<5} {metric:<30} ERROR: {exc}\n")
                 continue
             cases.append(wc)
-            req = _required(sd, metric)
-            mc = [sd.metric_statistics(metric, worst=0).minimum] if metric in sd.metrics else []
+            req, mc_min = _sampled(sd, metric)
             value = wc.result.value
             if math.isnan(req):
                 verdict = "n/a (no requirement)"
@@ -180,7 +180,7 @@ def _worst_cases(vehicle, spec, results, metrics, starts: int, out, slices, time
             out.write(
                 f"  {sd.slice_name:<16} {sd.axis:<5} {metric:<30} {_fmt(wc.nominal):>8} "
                 f"{_fmt(value):>9} {_fmt(wc.result.vertex_value):>8} "
-                f"{_fmt(mc[0] if mc else None):>8} {_fmt(req):>6}  {verdict}\n"
+                f"{_fmt(mc_min):>8} {_fmt(req):>6}  {verdict}\n"
             )
     return cases, met
 
