@@ -45,18 +45,22 @@ import numpy as np
 
 from .._frozen import frozen_array
 from ..analysis import LoopModes, frequency_grid, prepare_loop
-from ..analysis.vehicle import loop_modes
+from ..analysis.vehicle import fold_modes, loop_modes
 from ..blocks import gains_at
 from ..errors import ModelError
 from ..loops import LoopOptions, sampling_model, tvc_loop
 from ..vehicle.model import AxisGains, TimeSlice, Vehicle
 from ._bands import mode_bands
 from .rigid import RigidPlant, rigid_plant
+from .sampled import discrete_s_poles
 
 __all__ = ["CHANNELS", "LoopChannels", "loop_channels"]
 
 CHANNELS = ("attitude", "rate", "accel")
 """Sensor channels of the law, in the row order of :attr:`LoopChannels.C`."""
+
+_NYQUIST_FRACTION = 1.0 - 1e-4
+"""Sampled channels' grid stops this fraction of π/T below the Nyquist frequency."""
 
 _UNIT = {
     "attitude": AxisGains(kp=1.0),
@@ -107,6 +111,12 @@ class LoopChannels:
         H_nav(jω) on ``omega`` (delay excluded).
     H0_nav : float
         H_nav(0), dimensionless (nan where the plant has a pole at s = 0).
+    sample_period : float or None
+        T, s, for channels split from the exact sampled loop (:mod:`rocketlin.design.sampled`):
+        A, B, C, D are then discrete, ``H`` is H_k(e^(jωT)) on a grid in (0, π/T), ``H0`` is
+        H_k(z = 1), ``delay`` is the whole frames m·T, ``modes`` are folded; None: continuous.
+    prewarp : bool
+        Sampled channels only: the law's filters are realised by prewarped Tustin maps.
     """
 
     vehicle: str
@@ -131,6 +141,8 @@ class LoopChannels:
     D_nav: float = 0.0
     H_nav: np.ndarray | None = None
     H0_nav: float = 0.0
+    sample_period: float | None = None
+    prewarp: bool = False
 
     def __post_init__(self) -> None:
         n, m = self.A.shape[0], np.asarray(self.omega).size
@@ -164,7 +176,10 @@ class LoopChannels:
             return np.zeros(w.size, dtype=complex)
         cached = self.__dict__.get("_nav_cache")
         if cached is None:
-            cached = prepare_loop((self.A, self.B[:, None], self.C_nav[None, :], [[self.D_nav]]))
+            cached = prepare_loop(
+                (self.A, self.B[:, None], self.C_nav[None, :], [[self.D_nav]]),
+                dt=self.sample_period,
+            )
             object.__setattr__(self, "_nav_cache", cached)
         return cached.response(w)
 
@@ -173,7 +188,8 @@ class LoopChannels:
         cached = self.__dict__.get("_prepared_cache")
         if cached is None:
             cached = tuple(
-                (k, prepare_loop((self.A, self.B[:, None], self.C[k][None, :], [[self.D[k]]])))
+                (k, prepare_loop((self.A, self.B[:, None], self.C[k][None, :], [[self.D[k]]]),
+                                 dt=self.sample_period))  # fmt: skip
                 for k, name in enumerate(CHANNELS)
                 if name in self.available
             )
@@ -207,10 +223,10 @@ def loop_channels(
     time_slice : TimeSlice
     axis : {"pitch", "yaw"}
     options : LoopOptions, optional
-        Plant and loop options (their ``gains`` are ignored: the channels have unit gain). The
-        channels are continuous: an exact sampled-data choice is replaced here by the
-        half-period model (the design is then verified on the exact loop by
-        :func:`rocketlin.design.check_design` with the same options).
+        Plant and loop options (their ``gains`` are ignored: the channels have unit gain). Under
+        the exact sampled-data model (``sampling="exact"`` here or in the vehicle file) the
+        channels are split from the exact sampled loop and are discrete
+        (:mod:`rocketlin.design.sampled`); otherwise they are continuous.
     accelerometer : bool
         Include the accelerometer channel (load relief / drift-minimum designs); it needs
         ``vehicle.controller.accelerometer``. It is included anyway when the vehicle flies a
@@ -249,10 +265,11 @@ def loop_channels(
         )
     bare = replace(vehicle, controller=replace(ctl, filters=(), schedule=None))
     base = options or LoopOptions()
+    period = None
     if sampling_model(ctl, base.sampling) == "exact":
-        # the split lives in s; the exact sampled loop judges the design (check_design with the
-        # same options), the channels use its half-period model
-        base = replace(base, sampling="half_period")
+        # the exact sampled loop, split in z (design/sampled.py)
+        base = replace(base, sampling="exact")
+        period = 1.0 / float(ctl.sample_rate)
 
     def build(gains: AxisGains):
         return tvc_loop(bare, time_slice, axis=axis, options=replace(base, gains=gains))
@@ -311,20 +328,29 @@ def loop_channels(
             f"{vehicle.name} {time_slice.name} {axis}: the channel rows do not add up to the"
             " loop with all gains 1 (superposition failed)"
         )
-    poles = np.linalg.eigvals(A) if n else np.zeros(0, complex)
-    tol = 1e-9 * max(float(np.abs(poles).max(initial=0.0)), 1.0)
-    n_unstable = int(np.sum(poles.real > tol))
+    if period is None:
+        poles = np.linalg.eigvals(A) if n else np.zeros(0, complex)
+        tol = 1e-9 * max(float(np.abs(poles).max(initial=0.0)), 1.0)
+        n_unstable = int(np.sum(poles.real > tol))
+    else:
+        z = np.linalg.eigvals(A) if n else np.zeros(0, complex)
+        n_unstable = int(np.sum(np.abs(z) > 1.0 + 1e-9))
+        poles = discrete_s_poles(A, period)
     modes = loop_modes(time_slice, axis, drift_frequency=drift_frequency)
+    if period is not None:
+        modes = fold_modes(modes, period)[0]
     extra = [m.frequency * f for m in modes.modes for f in (0.95, 0.98, 1.0, 1.02, 1.05)]
     extra += [edge for _, lo, hi in mode_bands(modes) for edge in (lo, hi)]
     top = max([m.frequency for m in modes.modes] + [10.0])
     omega = frequency_grid(
         poles,
         omega_min=min(1e-5, 0.1 * drift_frequency) if drift_frequency else 1e-5,
-        omega_max=max(3.0 * top, 100.0),
+        omega_max=max(3.0 * top, 100.0) if period is None else _NYQUIST_FRACTION * np.pi / period,
         points_per_decade=points_per_decade,
         extra=extra,
     )
+    if period is not None:
+        omega = omega[omega <= _NYQUIST_FRACTION * np.pi / period]
     channels = LoopChannels(
         vehicle=vehicle.name,
         slice_name=time_slice.name,
@@ -346,12 +372,15 @@ def loop_channels(
         drift=drift,
         C_nav=frozen_array(c_nav),
         D_nav=d_nav,
+        sample_period=period,
+        prewarp=period is not None and ctl.discretisation == "tustin_prewarp",
     )
     H = channels.channel_response(omega)
     H0 = np.full(3, np.nan)
     h0_nav = float("nan")
-    if np.linalg.cond(A) < 1e12:
-        x0 = np.linalg.solve(-A, B)
+    A0 = A - np.eye(n) if period is not None else A  # s = 0 ↔ z = 1
+    if np.linalg.cond(A0) < 1e12:
+        x0 = np.linalg.solve(-A0, B)
         H0 = (C @ x0 + D).real
         h0_nav = float((c_nav @ x0 + d_nav).real)
     return replace(

@@ -56,6 +56,7 @@ from ..errors import ModelError
 from ..vehicle.model import Criteria, FilterSpec
 from ._bands import mode_bands
 from .law import DesignLaw, path_responses
+from .sampled import law_axis
 from .refine import DesignPoint, RefineResult, placement_slacks
 from .surrogate import grid_margins
 from .tuning import FilterParameters, GainStructure
@@ -163,10 +164,11 @@ def _unit_responses(point: DesignPoint, filters, w: np.ndarray, *, command: bool
     delay included."""
     ch = point.channels
     H = ch.channel_response(w)
-    f = path_responses(filters, w, t=ch.t)
-    s = 1j * w
+    nu, law_filters = law_axis(ch, w, filters)  # sampled channels: the law at jν (sampled.py)
+    f = path_responses(law_filters, nu, t=ch.t)
+    s = 1j * nu
     cmd = f["command"] if command else np.ones_like(s)
-    dl = np.exp(-s * ch.delay) * cmd
+    dl = np.exp(-1j * w * ch.delay) * cmd
     held = ch.nav_response(w) + (ch.drift.kv / s * f["accel"] * H[2] if ch.drift.kv else 0.0)
     return np.array(
         [
@@ -516,7 +518,7 @@ def _numerator_step(points, structure, table, specs, criteria, rho, assess, scor
         g = structure.gains(np.asarray(p.blend(table)), p.channels.rigid)
         phi = _unit_responses(p, others, w, command=False)
         base = g.kp * phi[0] + g.kd * phi[1] + g.ki * phi[2] + g.ka * phi[3] + phi[4]
-        s = 1j * w
+        s = 1j * law_axis(p.channels, w, ())[0]  # the tf is realised by the plain Tustin map
         powers = np.vstack([s ** (deg - k) for k in range(deg + 1)]).T  # (m, deg+1)
         dval = np.polyval(den, s)
         A = powers * (base / dval)[:, None]

@@ -6,7 +6,8 @@ each path in series, as in :mod:`rocketlin.blocks.control_law`),
     L(jω) = e^(−jωτ)·F_cmd(jω)·[ (kp + ki/(jω))·F_att(jω)·H_att(jω)
                                  + kd·F_rate(jω)·H_rate(jω) + ka·F_acc(jω)·H_acc(jω) ].
 
-plus, when the vehicle flies drift feedback, kv/s on the accelerometer path and the navigation
+(on sampled channels, :mod:`rocketlin.design.sampled`, the law's prototypes at the warped
+frequency jν(ω) and the channels at z = e^(jωT)) plus, when the vehicle flies drift feedback, kv/s on the accelerometer path and the navigation
 row H_nav (inside F_cmd): the drift gains kv, kpos, kvel are those the channels hold
 (:attr:`LoopChannels.drift`, the vehicle's at the slice), not design variables — a law may leave
 them 0 (they are added) or state the channels' own values; other values are an error, since
@@ -33,6 +34,7 @@ from ..errors import ModelError
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec, Vehicle
 from ._results import ToDict
 from .channels import CHANNELS, LoopChannels
+from .sampled import law_axis
 
 __all__ = [
     "DesignLaw",
@@ -179,8 +181,9 @@ def loop_response(
         H = channels.channel_response(w)
     g = with_drift(channels, law.gains)
     _check_gains(channels, g)
-    f = path_responses(law.filters, w, t=channels.t)
-    s = 1j * w
+    nu, filters = law_axis(channels, w, law.filters)  # ν = ω for continuous channels
+    f = path_responses(filters, nu, t=channels.t)
+    s = 1j * nu
     att = g.kp + (g.ki / s if g.ki else 0.0)
     total = att * f["attitude"] * H[0] + g.kd * f["rate"] * H[1]
     if g.ka or g.kv:
@@ -189,7 +192,7 @@ def loop_response(
         total = total + (np.asarray(channels.H_nav) if omega is None else channels.nav_response(w))
     total = total * f["command"]
     if delay and channels.delay:
-        total = total * np.exp(-s * channels.delay)
+        total = total * np.exp(-1j * w * channels.delay)
     return total
 
 

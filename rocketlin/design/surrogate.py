@@ -14,7 +14,8 @@ about a millisecond, from L(jω) on the channels' pole-aware grid (:mod:`rocketl
   phase-stabilised modes);
 * **stability** from the closed-loop eigenvalues of the loop's state space with the delay
   replaced by a diagonal Padé approximant whose phase error stays below 0.5° up to the highest
-  frequency where |L| ≥ 1 (Baker & Graves-Morris bound, :func:`rocketlin.blocks.pade_valid_frequency`).
+  frequency where |L| ≥ 1 (Baker & Graves-Morris bound, :func:`rocketlin.blocks.pade_valid_frequency`);
+  for sampled channels, of the loop's exact bilinear prototype (:mod:`rocketlin.design.sampled`).
 
 It is a surrogate: every design this package returns is verified by the margins engine
 (:func:`rocketlin.analysis.vehicle.slice_margins`); the surrogate only steers the search.
@@ -33,7 +34,7 @@ above any unstable one and an optimiser sees progress on both sides.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -46,6 +47,7 @@ from ._bands import mode_bands
 from ._results import ToDict
 from .channels import LoopChannels
 from .law import DesignLaw, loop_response, loop_state_space, path_responses, with_drift
+from .sampled import law_axis, prototype_channels
 
 __all__ = ["GridVerdict", "GridMargins", "grid_margins", "slack_scale"]
 
@@ -228,6 +230,10 @@ def _pade_abcd(tau: float, order: int):
 
 def closed_loop_growth(channels: LoopChannels, law: DesignLaw, omega_top: float) -> float:
     """max Re λ/|λ| over closed-loop poles with Re λ > 0 (0 when stable); Padé delay."""
+    if channels.sample_period is not None:
+        # the discrete closed loop is stable iff its bilinear prototype is (design/sampled.py)
+        filters = law_axis(channels, np.zeros(1), law.filters)[1]
+        channels, law = prototype_channels(channels), replace(law, filters=filters)
     A, b, c, d = loop_state_space(channels, law)
     tau = channels.delay
     if tau > 0:
@@ -295,7 +301,8 @@ def grid_margins(
     g = with_drift(channels, law.gains)
     h0_nav = channels.H0_nav if channels.has_nav else 0.0
     if not (g.ki or g.kv) and np.all(np.isfinite(channels.H0)) and np.isfinite(h0_nav):
-        f0 = path_responses(law.filters, np.zeros(1), t=channels.t)
+        nu0, filters0 = law_axis(channels, np.zeros(1), law.filters)
+        f0 = path_responses(filters0, nu0, t=channels.t)
         l0 = complex(
             f0["command"][0]
             * (
