@@ -373,8 +373,9 @@ def sampling_model(ctl: ControllerSpec, choice: bool | str = True) -> str:
         return "continuous"
     if choice == "exact" and _is_multirate(ctl):
         raise ModelError(
-            f"multi-rate law (attitude path at {ctl.attitude_sample_rate:g} Hz, rate path at"
-            f" {ctl.sample_rate:g} Hz): the exact sampled-data model supports a single-rate"
+            f"multi-rate law ([controller] attitude_sample_rate = {ctl.attitude_sample_rate:g} Hz"
+            f" for the attitude path, sample_rate = {ctl.sample_rate:g} Hz for the rate path):"
+            " the exact sampled-data model (and the design against it) supports a single-rate"
             " flight computer only (a multi-rate loop is periodic and needs lifting over the"
             " common frame, not provided); use sampling = 'half_period', which gives each"
             " path its own hold delay, or declare one rate"

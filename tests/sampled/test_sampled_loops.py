@@ -137,6 +137,7 @@ def _reference_loop(vehicle, s, axis, period, delay_quarters):
             out.append(-(k @ p)[0, 0])
         return np.array(out)
 
+    response.matrices = (pa, pb, pcm, ka, kb, kc, kd)  # the discrete loop, for closed loops
     return response, law_c, (a, b, c, d)
 
 
@@ -227,18 +228,6 @@ def test_roll_loop_exact_with_pitch_and_yaw_closed():
     assert loop.sampling == "exact" and loop.delay == pytest.approx(0.02)
     # pitch and yaw closed inside L: their whole-frame delays are shift registers
     assert any(name.startswith("cmd.pitch.frame") for name in loop.system.states)
-
-
-def test_design_channels_use_the_half_period_model_under_exact_sampling():
-    """The channel split is continuous; with sampling='exact' it is the half-period model's
-    (the design is then verified on the exact loop by check_design with the same options)."""
-    from rocketlin.design import loop_channels
-
-    v = _vehicle(50.0)
-    exact = loop_channels(v, MAXQ, options=LoopOptions(sampling="exact"))
-    half = loop_channels(v, MAXQ, options=LoopOptions(sampling="half_period"))
-    assert exact.delay == half.delay == pytest.approx(0.01 + 0.01)
-    np.testing.assert_array_equal(exact.A, half.A)
 
 
 def test_multirate_half_period_delays_the_slower_attitude_path():
