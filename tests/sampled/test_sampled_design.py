@@ -124,8 +124,8 @@ def test_warped_frequency_is_where_tustin_evaluates_the_prototype():
 def test_sampled_stability_equals_the_reference_closed_loop_eigenvalues():
     """The surrogate's stability on sampled channels (the exact bilinear prototype) equals the
     eigenvalues of the cont2discrete closed loop at 25 Hz with a quarter-frame delay, and of
-    the exact loop's own matrices with a whole-frame delay (heavy launcher, 50 Hz), over gains
-    from far too low to far too high."""
+    the exact loop's own matrices with whole frames (heavy launcher, 50 Hz, one frame; quick
+    start, 50 Hz, 70 ms = 3.5 frames), over gains from far too low to far too high."""
     v = _vehicle(25.0, sampling="exact", discretisation="tustin")
     period = 1 / 25.0
     verdicts = []
@@ -140,13 +140,15 @@ def test_sampled_stability_equals_the_reference_closed_loop_eigenvalues():
             verdicts.append((grown, unstable))
     h = dataclasses.replace(HEAVY, controller=dataclasses.replace(HEAVY.controller,
                                                                   sampling="exact"))  # fmt: skip
-    for s in HEAVY.slices[:4]:
-        ch = loop_channels(h, s)
-        assert ch.delay == pytest.approx(0.02)
-        law = _law(h, s)
-        for k in (0.3, 1.0, 3.0, 6.0):
+    q = _vehicle(50.0, delay=0.07, sampling="exact")  # 3.5 frames: 3 whole ones
+    cases = [(h, x, 0.02) for x in HEAVY.slices[:4]] + [(q, x, 0.06) for x in QUICKSTART.slices]
+    for veh, s, frames in cases:
+        ch = loop_channels(veh, s)
+        assert ch.delay == pytest.approx(frames)
+        law = _law(veh, s)
+        for k in (0.3, 0.6, 1.0, 1.5, 2.2, 3.0):
             g = dataclasses.replace(law.gains, kp=k * law.gains.kp, kd=k * law.gains.kd)
-            loop = tvc_loop(_flying(h, s, g, filters=law.filters), s)
+            loop = tvc_loop(_flying(veh, s, g, filters=law.filters), s)
             unstable = np.abs(_exact_loop_eigenvalues(loop)).max() > 1 + 1e-9
             grown = closed_loop_growth(ch, DesignLaw(g, law.filters), 100.0) > 0
             verdicts.append((grown, unstable))
@@ -202,12 +204,13 @@ def _design(channels, filters):
 
 
 def test_design_on_the_exact_loop_meets_its_margins_where_the_half_period_design_does_not():
-    """Quick start at max-q flown at 21 Hz with no delay: bend2 (99.3 rad/s, above the Nyquist
-    frequency 66 rad/s) folds to 2π·21 − 99.3 = 32.6 rad/s, next to bend1 (34.5 rad/s), where the
-    T/2 model sees nothing. Designed on the exact loop, the law meets every criterion on the
-    exact loop (engine) and the folded lobes stay below −6 dB in a brute-force cont2discrete
-    evaluation; designed on the T/2 model, it meets them on the T/2 model but not on the exact
-    loop, and the brute force sees the lobes above −6 dB."""
+    """Quick start at max-q flown at 21 Hz with no delay: bend2 (loaded resonance 90.8 rad/s,
+    above the Nyquist frequency 66 rad/s) folds to 2π·21 − 90.8 = 41.2 rad/s, beside bend1's
+    lobe (32.2 rad/s), where the T/2 model has nothing. Designed on the exact loop, the law meets
+    every criterion on the exact loop (engine) and the lobes between 25 and 45 rad/s stay below
+    −6 dB in a brute-force cont2discrete evaluation; designed on the T/2 model, it meets every
+    criterion on the T/2 model but not on the exact loop (bend1 5.4 dB, rigid GM 5.8 dB when
+    measured), and the brute force sees the lobe above −6 dB."""
     from rocketlin.design import check_point
 
     rate = 21.0
