@@ -42,7 +42,8 @@ from ..vehicle.model import Criteria, FilterSpec
 from ._bands import mode_bands
 from ._results import ToDict
 from .channels import LoopChannels
-from .law import DesignLaw, filter_response, loop_response
+from .law import DesignLaw, loop_response
+from .sampled import discrete_s_poles, filter_on
 from .surrogate import grid_margins
 
 __all__ = [
@@ -117,10 +118,10 @@ def _crossover(ch: LoopChannels, law: DesignLaw, criteria: Criteria) -> float:
     return float(wc) if np.isfinite(wc) else np.nan
 
 
-def _phase_loss(spec: FilterSpec, wc: float, t: float) -> float:
+def _phase_loss(spec: FilterSpec, wc: float, ch: LoopChannels) -> float:
     if not np.isfinite(wc):
         return np.nan
-    return float(-np.degrees(np.angle(filter_response(spec, np.array([wc]), t=t)[0])))
+    return float(-np.degrees(np.angle(filter_on(ch, spec, np.array([wc]))[0])))
 
 
 def _band_peaks(ch: LoopChannels, lv: np.ndarray, select) -> list[tuple[str, float, float, float]]:
@@ -210,12 +211,16 @@ def design_lowpass(
         spec = spec_at(wf)
         out = []
         for ch, lv in zip(channels, base, strict=True):
-            f = filter_response(spec, ch.omega, t=ch.t)
+            f = filter_on(ch, spec, ch.omega)
             for n, peak, _, _ in _band_peaks(ch, lv * f, lambda m: m.frequency >= above):
                 out.append((-peak - _required(criteria, n, ch) - reserve_db, n, -peak, ch))
         return min(out, key=lambda x: x[0]) if out else (np.inf, "", np.inf, None)
 
     lo, hi = np.log(above / 20.0), np.log(above * 4.0)
+    periods = [ch.sample_period for ch in channels if ch.sample_period is not None]
+    if periods:  # a digital filter's corner stays below the Nyquist frequency
+        hi = min(hi, np.log(0.9 * np.pi / min(periods)))
+        lo = min(lo, hi - np.log(2.0))
     if worst(np.exp(hi))[0] >= 0:
         wf = np.exp(hi)
     elif worst(np.exp(lo))[0] < 0:
@@ -233,11 +238,13 @@ def design_lowpass(
 
         def loss(w):
             spec = spec_at(w)
-            vals = [_phase_loss(spec, wc, ch.t) for wc, ch in zip(crossings, channels, strict=True)]
+            vals = [_phase_loss(spec, wc, ch) for wc, ch in zip(crossings, channels, strict=True)]
             return max((x for x in vals if np.isfinite(x)), default=0.0)
 
         if loss(wf) > max_phase_loss_deg:
             lo, hi = np.log(wf), np.log(wf * 1e3)
+            if periods:
+                hi = max(lo, min(hi, np.log(0.9 * np.pi / min(periods))))
             for _ in range(40):
                 mid = 0.5 * (lo + hi)
                 if loss(np.exp(mid)) > max_phase_loss_deg:
@@ -253,17 +260,17 @@ def _result(spec, channels, laws, criteria, select, max_loss, modes_ok, note="")
     effects = []
     for ch, law in zip(channels, laws, strict=True):
         wc = _crossover(ch, law, criteria)
-        lv = loop_response(ch, law) * filter_response(spec, ch.omega, t=ch.t)
+        lv = loop_response(ch, law) * filter_on(ch, spec, ch.omega)
         peaks = _band_peaks(ch, lv, select)
         if peaks:
             n, p, _, _ = max(peaks, key=lambda x: x[1])
             effects.append(
-                FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch.t), n, -p)
+                FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch), n, -p)
             )
         else:
             effects.append(
                 FilterSliceEffect(
-                    ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch.t), "", np.inf
+                    ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch), "", np.inf
                 )
             )
     losses = [e.phase_loss_deg for e in effects if np.isfinite(e.phase_loss_deg)]
@@ -300,7 +307,8 @@ def coupled_frequency(channels: LoopChannels, mode: str) -> float:
             f"{channels.slice_name} {channels.axis}: no mode {mode!r};"
             f" modes {[x.name for x in channels.modes.modes]}"
         )
-    poles = np.linalg.eigvals(np.asarray(channels.A))
+    poles = (np.linalg.eigvals(np.asarray(channels.A)) if channels.sample_period is None
+             else discrete_s_poles(channels.A, channels.sample_period))  # fmt: skip
     osc = poles[(poles.imag > 0) & (-poles.real < 0.2 * np.abs(poles))]
     if osc.size == 0:
         return float(m.frequency)
@@ -466,7 +474,7 @@ def design_lead_lag(
             req = {"gain": criteria.flex_gain_margin_db, "phase": criteria.flex_phase_margin_deg}
             ok = ok and margin >= req[mm[1]]
         effects.append(
-            FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch.t), mode, margin)
+            FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch), mode, margin)
         )
     losses = [e.phase_loss_deg for e in effects if np.isfinite(e.phase_loss_deg)]
     worst_loss = max(losses, default=0.0)

@@ -5,7 +5,7 @@ When the vehicle's ``[controller] sampling = "exact"`` (or ``LoopOptions(samplin
 :func:`rocketlin.loops.tvc_loop`: the analog part (actuator, plant, sensor dynamics,
 anti-aliasing filters) discretised exactly behind the zero-order hold, with the fractional
 computation delay inside the discrete state space and the whole frames m left as z^(−m)
-(docs/theory/sampling.md). The channels H_k(z) are then discrete (``LoopChannels.sample_period``
+(docs/theory/blocks.md). The channels H_k(z) are then discrete (``LoopChannels.sample_period``
 = T) and the law is the one the flight computer runs: its filters are realised by the Tustin map
 (prewarped at their characteristic frequencies unless ``discretisation = "tustin"``), the
 integrators by the trapezoidal rule.
@@ -42,7 +42,7 @@ z = (c + λ_s)/(c − λ_s) (checked against the exact loop's eigenvalues in the
 
 References: Franklin, Powell & Workman, *Digital Control of Dynamic Systems*, 3rd ed., 1998,
 §6.3 (Tustin, prewarping); Åström & Wittenmark, *Computer-Controlled Systems*, 3rd ed., 1997,
-§2.3 and §8.2; docs/theory/design.md, docs/theory/sampling.md.
+§2.3 and §8.2; docs/theory/design.md, docs/theory/blocks.md.
 """
 
 from __future__ import annotations
@@ -63,6 +63,7 @@ from ..vehicle.model import FilterSpec
 
 __all__ = [
     "warped_frequency",
+    "filter_on",
     "prototype_filters",
     "law_axis",
     "prototype_channels",
@@ -182,6 +183,25 @@ def law_axis(channels, omega: np.ndarray, filters: Sequence[FilterSpec]):
     if T is None:
         return w, tuple(filters)
     return warped_frequency(w, T), prototype_filters(filters, channels.t, T, channels.prewarp)
+
+
+def filter_on(channels, spec: FilterSpec, omega: np.ndarray) -> np.ndarray:
+    """One filter's response on ``channels``' frequency axis, shape (m,).
+
+    F(jω) for continuous channels; for sampled ones the filter as flown at z = e^(jωT), i.e.
+    its prototype at jν(ω) (module docstring).
+
+    Parameters
+    ----------
+    channels : LoopChannels
+    spec : FilterSpec
+    omega : ndarray, shape (m,)
+        Frequencies, rad/s (below π/T for sampled channels).
+    """
+    from .law import filter_response
+
+    nu, (proto,) = law_axis(channels, omega, (spec,))
+    return filter_response(proto, nu, t=channels.t)
 
 
 def discrete_s_poles(A: np.ndarray, period: float) -> np.ndarray:

@@ -62,6 +62,7 @@ def design_summary(design) -> str:
         f" {len(v.slices)} slices, schedule {opt.interpolation} ({design.elapsed:.1f} s,"
         f" {design.rounds} verification round(s))",
         "filters: " + ("; ".join(filter_text(f) for f in design.filters) or "none"),
+        _sampling_line(design),
     ]
     lines += [f"  {n}" for n in design.notes]
     gains = {(s.slice_name, s.axis): s.gains for s in design.slices}
@@ -103,3 +104,17 @@ def design_summary(design) -> str:
             f" (required {_fmt(b.binding_required)})"
         )
     return "\n".join(lines)
+
+
+def _sampling_line(design) -> str:
+    """Which flight-computer model the design was made and verified on."""
+    from ..loops import LoopOptions, sampling_model
+
+    ctl = design.vehicle.controller
+    model = sampling_model(ctl, (design.options.loop or LoopOptions()).sampling)
+    if model == "exact":
+        return (f"sampling: exact sampled loop at {ctl.sample_rate:g} Hz (designed at"
+                " z = e^(jωT) and verified in z)")  # fmt: skip
+    if model == "half_period":
+        return f"sampling: half-period model (hold T/2 = {500.0 / ctl.sample_rate:.1f} ms)"
+    return "sampling: continuous (no flight-computer rate)"
