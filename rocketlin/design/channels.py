@@ -188,8 +188,13 @@ class LoopChannels:
         cached = self.__dict__.get("_prepared_cache")
         if cached is None:
             cached = tuple(
-                (k, prepare_loop((self.A, self.B[:, None], self.C[k][None, :], [[self.D[k]]]),
-                                 dt=self.sample_period))  # fmt: skip
+                (
+                    k,
+                    prepare_loop(
+                        (self.A, self.B[:, None], self.C[k][None, :], [[self.D[k]]]),
+                        dt=self.sample_period,
+                    ),
+                )  # fmt: skip
                 for k, name in enumerate(CHANNELS)
                 if name in self.available
             )

@@ -56,8 +56,8 @@ from ..errors import ModelError
 from ..vehicle.model import Criteria, FilterSpec
 from ._bands import mode_bands
 from .law import DesignLaw, path_responses
-from .sampled import law_axis
 from .refine import DesignPoint, RefineResult, placement_slacks
+from .sampled import law_axis
 from .surrogate import grid_margins
 from .tuning import FilterParameters, GainStructure
 

@@ -269,9 +269,7 @@ def _result(spec, channels, laws, criteria, select, max_loss, modes_ok, note="")
             )
         else:
             effects.append(
-                FilterSliceEffect(
-                    ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch), "", np.inf
-                )
+                FilterSliceEffect(ch.slice_name, ch.axis, wc, _phase_loss(spec, wc, ch), "", np.inf)
             )
     losses = [e.phase_loss_deg for e in effects if np.isfinite(e.phase_loss_deg)]
     worst_loss = max(losses, default=0.0)
