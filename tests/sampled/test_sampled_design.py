@@ -88,6 +88,10 @@ def test_sampled_channels_equal_the_cont2discrete_reference_with_a_folded_mode()
     lv = loop_response(ch, _law(v, MAXQ))
     lr = ref(ch.omega)
     np.testing.assert_allclose(lv, lr, rtol=1e-7, atol=1e-9 * np.abs(lr).max())
+    # H_k(z = 1): the loop at ω → 0 (the lowpass and the notch have unit DC gain)
+    g = _law(v, MAXQ).gains
+    l0 = g.kp * ch.H0[0] + g.kd * ch.H0[1]
+    assert l0 == pytest.approx(ref(np.array([1e-9]))[0].real, rel=1e-6)
     # the T/2 channels are a different loop there: the folded bend2 lobe is missing
     lh = loop_response(loop_channels(v, MAXQ, options=HALF), _law(v, MAXQ), ch.omega)
     near = np.abs(ch.omega - folded["bend2.pitch"]) < 0.05 * folded["bend2.pitch"]
