@@ -69,9 +69,12 @@ class FilterParameters:
         return cls(tuple(filters))
 
     @classmethod
-    def tune_all(cls, filters: Sequence[FilterSpec], *, span: float = 3.0) -> FilterParameters:
+    def tune_all(
+        cls, filters: Sequence[FilterSpec], *, span: float = 3.0, omega_max: float | None = None
+    ) -> FilterParameters:
         """Every numeric parameter of ``lowpass2``, ``butterworth``, ``notch`` and ``leadlag``
-        filters free (frequencies within ×/÷ ``span``)."""
+        filters free (frequencies within ×/÷ ``span``, and at most ``omega_max`` rad/s when given:
+        a digital filter's frequencies stay below the Nyquist frequency)."""
         if not span > 1.0:
             raise ModelError(f"FilterParameters.tune_all: span must be > 1; got {span!r}")
         free, lo, hi = [], [], []
@@ -83,8 +86,10 @@ class FilterParameters:
                 free.append((i, name))
                 rng = _ZETA_RANGE.get((f.kind, name))
                 if rng is None:
+                    top = value * span if omega_max is None else min(value * span, omega_max)
+                    top = max(top, value)
                     lo.append(np.log(value / span))
-                    hi.append(np.log(value * span))
+                    hi.append(np.log(top))
                 else:
                     lo.append(np.log(min(rng[0], value)))
                     hi.append(np.log(max(rng[1], value)))

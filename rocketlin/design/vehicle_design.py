@@ -500,7 +500,7 @@ def _search_starts(ctx: _Context, start_filters) -> list[_Run]:
     table, merits = _start_gains(ctx, first)
     if opt.tune_filters and first and merits.min() < opt.reserve:
         k = int(np.argmin(merits))
-        fde = global_filters(ctx.flat[k], FilterParameters.tune_all(first), ctx.structure,
+        fde = global_filters(ctx.flat[k], _tunable(ctx, first), ctx.structure,
                              ctx.crit, table[k], min_frequency=t_.min_frequency,
                              zeta_range=t_.zeta_range)  # fmt: skip
         queue.append((fde, f"{'; '.join(first_notes)}; then searched globally on"
@@ -524,10 +524,17 @@ def _search_starts(ctx: _Context, start_filters) -> list[_Run]:
     return runs
 
 
+def _tunable(ctx: _Context, filters) -> FilterParameters:
+    """Every filter parameter free; below 0.9·π/T on sampled channels (digital filters)."""
+    periods = [ch.sample_period for ch in ctx.flat if ch.sample_period is not None]
+    top = 0.9 * np.pi / min(periods) if periods else None
+    return FilterParameters.tune_all(filters, omega_max=top)
+
+
 def _new_run(ctx: _Context, filters, table, *, what: str = "", merits=None) -> _Run:
     filters = tuple(filters)
     table = np.asarray(table)
-    fparams = (FilterParameters.tune_all(filters) if ctx.opt.tune_filters
+    fparams = (_tunable(ctx, filters) if ctx.opt.tune_filters
                else FilterParameters.fixed(filters))  # fmt: skip
     return _Run(
         filters=filters,

@@ -248,3 +248,19 @@ def test_design_on_the_exact_loop_meets_its_margins_where_the_half_period_design
         modes = engine[model]["exact"].margins.report.classified.modes
         gm = min(m.margin for m in modes if m.name.startswith("bend") and m.stabilisation == "gain")
         assert gm == pytest.approx(-lobes[model], abs=0.02)
+
+
+def test_tuned_digital_filter_frequencies_stay_below_the_nyquist_frequency():
+    """A design on sampled channels tunes its filters' frequencies below 0.9·π/T (a prewarped
+    digital filter cannot have its characteristic frequency above the Nyquist frequency)."""
+    from rocketlin.design import FilterParameters
+    from rocketlin.vehicle.model import FilterSpec
+
+    notch = FilterSpec(kind="notch", params={"omega": 60.0, "zeta_num": 0.02, "zeta_den": 0.5})
+    lp = FilterSpec(kind="lowpass2", params={"omega": 10.0, "zeta": 0.7})
+    top = 0.9 * np.pi * 25.0
+    fp = FilterParameters.tune_all((notch, lp), omega_max=top)
+    omega = {(i, n): hi for (i, n), hi in zip(fp.free, fp.upper, strict=True)}
+    assert np.exp(omega[(0, "omega")]) == pytest.approx(top)  # 3 × 60 would be above Nyquist
+    assert np.exp(omega[(1, "omega")]) == pytest.approx(30.0)  # 3 × 10 is below: unchanged
+    assert FilterParameters.tune_all((notch,)).upper[0] == pytest.approx(np.log(180.0))
