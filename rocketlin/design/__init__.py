@@ -9,7 +9,8 @@ Typical use::
 
 Building blocks: rigid placement and closed-form margins (:mod:`.rigid`), drift-minimum and
 load-relief laws (:mod:`.variants`), the loop split into sensor channels (:mod:`.channels`) with
-fast candidate evaluation (:mod:`.law`, :mod:`.surrogate`), numerical refinement (:mod:`.refine`),
+fast candidate evaluation (:mod:`.law`, :mod:`.surrogate`; on the exact sampled loop at
+z = e^(jωT), :mod:`.sampled`), numerical refinement (:mod:`.refine`),
 filter design helpers (:mod:`.filter_design`), mid-interval plants (:mod:`.midpoints`), schedules
 and the smoothing QP (:mod:`.schedule`), convex multi-slice design (:mod:`.convex`) and engine
 verification (:mod:`.verify`). Every design returned is verified by the margins engine.
@@ -45,6 +46,7 @@ from .rigid import (
     rigid_margins,
     rigid_plant,
 )
+from .sampled import filter_on, prototype_channels, prototype_filters, warped_frequency
 from .schedule import (
     build_schedule,
     configuration_breaks,
@@ -96,6 +98,10 @@ __all__ = [
     "loop_response",
     "loop_state_space",
     "with_drift",
+    "warped_frequency",
+    "prototype_filters",
+    "prototype_channels",
+    "filter_on",
     "GridMargins",
     "GridVerdict",
     "grid_margins",

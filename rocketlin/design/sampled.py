@@ -205,10 +205,22 @@ def filter_on(channels, spec: FilterSpec, omega: np.ndarray) -> np.ndarray:
 
 
 def discrete_s_poles(A: np.ndarray, period: float) -> np.ndarray:
-    """s-plane equivalents log(z)/T of the eigenvalues z of a discrete ``A`` (shape (n, n)).
+    """s-plane equivalents log(z)/T of the eigenvalues z of a discrete ``A``.
 
     Poles at z = 0 (hold and frame states) have no s equivalent and are left out; the result
     lies in the primary strip |Im s| ≤ π/T (folded).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        State matrix of a discrete system.
+    period : float
+        Sample period T, s.
+
+    Returns
+    -------
+    ndarray of complex, shape (k,)
+        Poles in rad/s, k ≤ n.
     """
     z = np.linalg.eigvals(np.asarray(A)) if np.asarray(A).size else np.zeros(0, complex)
     z = z[np.abs(z) > 1e-12]
