@@ -34,7 +34,7 @@ from ..errors import ModelError
 from ..vehicle.model import AxisGains, ControllerSpec, FilterSpec, Vehicle
 from ._results import ToDict
 from .channels import CHANNELS, LoopChannels
-from .sampled import law_axis
+from .sampled import law_axis, prototype_channels
 
 __all__ = [
     "DesignLaw",
@@ -275,6 +275,11 @@ def loop_state_space(channels: LoopChannels, law: DesignLaw):
     integrators (∫ of the filtered attitude when ki ≠ 0, of the filtered accelerometer when
     kv ≠ 0) and the command filter's. The held navigation row adds to v directly.
 
+    For sampled channels (:mod:`rocketlin.design.sampled`) it is the continuous *bilinear
+    prototype* of the sampled loop — channels with their whole frames, the law's filter
+    prototypes — whose plain Tustin map at T is the loop as flown: same stability, eigenvalues
+    mapped by z = (2/T + λ)/(2/T − λ).
+
     Parameters
     ----------
     channels : LoopChannels
@@ -282,6 +287,9 @@ def loop_state_space(channels: LoopChannels, law: DesignLaw):
     law : DesignLaw
         Gains and filters of the law.
     """
+    if channels.sample_period is not None:
+        filters = law_axis(channels, np.zeros(1), law.filters)[1]
+        channels, law = prototype_channels(channels), replace(law, filters=filters)
     g = with_drift(channels, law.gains)
     _check_gains(channels, g)
     A_h, B_h, C_h, D_h = channels.A, channels.B, channels.C, channels.D

@@ -264,3 +264,30 @@ def test_tuned_digital_filter_frequencies_stay_below_the_nyquist_frequency():
     assert np.exp(omega[(0, "omega")]) == pytest.approx(top)  # 3 × 60 would be above Nyquist
     assert np.exp(omega[(1, "omega")]) == pytest.approx(30.0)  # 3 × 10 is below: unchanged
     assert FilterParameters.tune_all((notch,)).upper[0] == pytest.approx(np.log(180.0))
+
+
+def test_sampled_loop_state_space_is_the_bilinear_prototype_of_the_exact_closed_loop():
+    """The design's closed loop on sampled channels (channels + law prototypes + frames) has the
+    exact sampled closed loop's eigenvalues under z = (c + λ)/(c − λ): quick start at 25 Hz
+    (quarter-frame delay), heavy launcher at 50 Hz (one frame), quick start at 50 Hz with 3.5
+    frames; prewarped filters."""
+    from rocketlin.design import loop_state_space
+
+    heavy = dataclasses.replace(HEAVY, controller=dataclasses.replace(HEAVY.controller,
+                                                                      sampling="exact"))  # fmt: skip
+    cases = [
+        (_vehicle(25.0, sampling="exact"), MAXQ),
+        (heavy, HEAVY.slices[3]),
+        (_vehicle(50.0, delay=0.07, sampling="exact"), QUICKSTART.slices[2]),
+    ]
+    for veh, s in cases:
+        ch = loop_channels(veh, s)
+        law = _law(veh, s)
+        A, b, c, d = loop_state_space(ch, law)
+        lam = np.linalg.eigvals(A - np.outer(b, c) / (1.0 + d))
+        k = 2.0 / ch.sample_period
+        z_design = (k + lam) / (k - lam)
+        z_exact = _exact_loop_eigenvalues(tvc_loop(_flying(veh, s, law.gains), s))
+        assert z_design.size == z_exact.size
+        dist = np.abs(z_design[:, None] - z_exact[None, :])
+        assert dist.min(axis=1).max() < 1e-9 and dist.min(axis=0).max() < 1e-9
