@@ -208,13 +208,15 @@ def _design(channels, filters):
 
 
 def test_design_on_the_exact_loop_meets_its_margins_where_the_half_period_design_does_not():
-    """Quick start at max-q flown at 21 Hz with no delay: bend2 (loaded resonance 90.8 rad/s,
-    above the Nyquist frequency 66 rad/s) folds to 2π·21 − 90.8 = 41.2 rad/s, beside bend1's
-    lobe (32.2 rad/s), where the T/2 model has nothing. Designed on the exact loop, the law meets
-    every criterion on the exact loop (engine) and the lobes between 25 and 45 rad/s stay below
-    −6 dB in a brute-force cont2discrete evaluation; designed on the T/2 model, it meets every
-    criterion on the T/2 model but not on the exact loop (bend1 5.4 dB, rigid GM 5.8 dB when
-    measured), and the brute force sees the lobe above −6 dB."""
+    """Quick start at max-q flown at 21 Hz with no delay: bend1's lobe (32.2 rad/s) lies at 0.49
+    of the Nyquist frequency (66 rad/s) and bend2 (loaded 90.8 rad/s, above it) folds to
+    2π·21 − 90.8 = 41.2 rad/s. The T/2 model misjudges bend1 there by 1.8 dB (measured: the same
+    1.85 dB with bend2 damped to ζ = 0.7, so it is the sampling of bend1's own band, not the fold).
+    Designed on the exact loop, the law meets every criterion on the exact loop (engine) and the
+    lobes between 25 and 45 rad/s stay below −6 dB in a brute-force cont2discrete evaluation;
+    designed on the T/2 model, it meets every criterion on the T/2 model but not on the exact
+    loop (bend1 5.4 dB, rigid GM 5.8 dB when measured), and the brute force sees the lobe above
+    −6 dB."""
     from rocketlin.design import check_point
 
     rate = 21.0
@@ -227,7 +229,7 @@ def test_design_on_the_exact_loop_meets_its_margins_where_the_half_period_design
     assert alias == pytest.approx(2 * np.pi * rate - 99.3, abs=0.2)
     designs = {"exact": _design(exact_ch, filters), "half_period": _design(half_ch, filters)}
     engine, lobes = {}, {}
-    w = np.linspace(25.0, 45.0, 4001)  # both lobes (bend1 34.5, folded bend2 32.6 rad/s)
+    w = np.linspace(25.0, 45.0, 4001)  # bend1's lobe (32.2) and folded bend2 (41.2 rad/s)
     for model, gains in designs.items():
         flown = _flying(v, MAXQ, gains, filters)
         engine[model] = {m: check_point(flown, MAXQ, options=LoopOptions(sampling=m))
