@@ -15,9 +15,10 @@ import pkgutil
 import re
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from .. import __version__
-from ..errors import RocketlinError
+from ..errors import ModelError, RocketlinError, VehicleDataError
 from . import commands
 from ._common import EXIT_BAD_INPUT, EXIT_CRITERIA, EXIT_OK
 
@@ -62,6 +63,16 @@ class _PlainParsers(argparse._SubParsersAction):
         return parser
 
 
+def _naming_the_file(exc: RocketlinError, args) -> str:
+    """The error's text, led by the vehicle file when the error is about the vehicle's data or
+    model (not an output, a selection or a store) and its text does not name the file."""
+    text = str(exc)
+    source = getattr(args, "vehicle", None)
+    if isinstance(exc, VehicleDataError | ModelError) and source and str(source) not in text and Path(str(source)).name not in text:
+        return f"{source}: {text}"
+    return text
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code.
 
@@ -78,7 +89,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.func(args)
     except RocketlinError as exc:
-        sys.stderr.write(f"rocketlin: error: {exc}\n")
+        sys.stderr.write(f"rocketlin: error: {_naming_the_file(exc, args)}\n")
         return EXIT_BAD_INPUT
     except BrokenPipeError:
         # the reader went away: stop quietly (and keep Python from complaining at exit)

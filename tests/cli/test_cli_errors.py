@@ -109,3 +109,26 @@ def test_validate_counts_read_as_english(capsys):
     out = capsys.readouterr().out
     assert "1 engine," in out and "1 engines" not in out
     assert "-0.0000" not in out
+
+
+def test_a_model_error_names_the_vehicle_file(tmp_path, capsys):
+    """A model the exact sampled-data engine refuses (multi-rate, issue 16) is a one-line error
+    that leads with the vehicle file, names the keys and exits 2."""
+    text = QUICKSTART.read_text()
+    text = text.replace(
+        "[controller]\n",
+        '[controller]\nsampling = "exact"\nsample_rate = 50.0\nattitude_sample_rate = 25.0\n',
+        1,
+    )
+    import shutil
+
+    shutil.copytree(QUICKSTART.parent / "quickstart_modes", tmp_path / "quickstart_modes")
+    vehicle = tmp_path / "multirate.toml"
+    vehicle.write_text(text)
+    code = main(["design", str(vehicle), "-o", str(tmp_path / "designed.toml")])
+    err = capsys.readouterr().err
+    assert code == EXIT_BAD_INPUT
+    assert err.startswith(f"rocketlin: error: {vehicle}: ")
+    assert "multi-rate" in err and "attitude_sample_rate" in err and "Traceback" not in err
+    assert err.count("\n") == 1
+    assert not (tmp_path / "designed.toml").exists()
