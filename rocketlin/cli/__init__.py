@@ -68,7 +68,12 @@ def _naming_the_file(exc: RocketlinError, args) -> str:
     model (not an output, a selection or a store) and its text does not name the file."""
     text = str(exc)
     source = getattr(args, "vehicle", None)
-    if isinstance(exc, VehicleDataError | ModelError) and source and str(source) not in text and Path(str(source)).name not in text:
+    if (
+        isinstance(exc, VehicleDataError | ModelError)
+        and source
+        and str(source) not in text
+        and Path(str(source)).name not in text
+    ):
         return f"{source}: {text}"
     return text
 
