@@ -8,16 +8,16 @@ and last the extra sections. Every page carries a header (vehicle, what the page
 footer (page k of n, rocketlin version).
 
 The figures are the PNG images the HTML pages embed (:mod:`rocketlin.report.render`), placed
-whole on their page: each chart is drawn once for both outputs. Tables are drawn as text, one text
-object per column and colour (fast to write, selectable in a PDF viewer), pass in green and
-violations in red.
+whole on their page: each chart is drawn once for both outputs, and its PNG data is copied into
+the PDF as it is (:mod:`rocketlin.report.pdfdoc`: no matplotlib, no re-encoding). Tables are
+text in the charts' font (searchable and selectable in a PDF viewer), columns measured from the
+font's own widths, pass in green and violations in red.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
 import hashlib
-import io
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..plot._mpl import FAIL_COLOUR, PASS_COLOUR, new_figure
+from ..plot._mpl import FAIL_COLOUR, PASS_COLOUR
+from .pdfdoc import PdfDocument
 from .tables import (
     SUMMARY_COLUMNS,
     criteria_items,
@@ -46,7 +47,7 @@ _PITCH = 1.32 * _FONT / 72.0  # in, row pitch of a table
 _TOP, _BOTTOM = 0.90, 0.07  # page fractions framing the content
 _ROWS_PER_PAGE = int((_TOP - _BOTTOM) * PAGE_SIZE[1] / _PITCH) - 2
 
-_Page = Callable[[object], None]  # draws on a Figure
+_Page = Callable[[object], None]  # draws on a PdfPage
 
 
 @dataclass(frozen=True)
@@ -72,72 +73,72 @@ def file_digest(path: str | Path | None) -> str:
         return "—"
 
 
-def _char_width(fontsize: float) -> float:
-    return 0.56 * fontsize / 72.0  # in, a mean character of DejaVu Sans
+_W_PT, _H_PT = PAGE_SIZE[0] * 72.0, PAGE_SIZE[1] * 72.0
+_GREY = (0.4, 0.4, 0.4)
+_INK = (0.13, 0.13, 0.13)
 
 
-def _draw_table(fig, table: _Table, x: float, y: float) -> float:
+def _rgb(hex_colour: str) -> tuple[float, float, float]:
+    h = hex_colour.lstrip("#")
+    return tuple(int(h[k : k + 2], 16) / 255.0 for k in (0, 2, 4))  # type: ignore[return-value]
+
+
+def _text(page, xf: float, yf: float, text: str, size: float, *, bold: bool = False,
+          colour=(0.0, 0.0, 0.0), align: str = "left") -> None:  # fmt: skip
+    """One line with its top at page fractions (xf, yf) (matplotlib's ``va='top'``)."""
+    face = "bold" if bold else "regular"
+    page.text(xf * _W_PT, yf * _H_PT - page.ascent(size, face), text, size, face=face,
+              colour=colour, align=align)  # fmt: skip
+
+
+def _draw_table(page, table: _Table, x: float, y: float) -> float:
     """Draw ``table`` with its top-left corner at page fractions (x, y); returns the new y."""
-    w_in, h_in = fig.get_size_inches()
-    pitch = _PITCH / h_in
-    fig.text(x, y, table.title, fontsize=_FONT + 1.5, weight="bold", va="top")
+    pitch = _PITCH * 72.0 / _H_PT  # page fraction per row
+    _text(page, x, y, table.title, _FONT + 1.5, bold=True)
     y -= 1.2 * pitch
     n_cols = len(table.columns)
-    widths = [
-        max([len(table.columns[j])] + [len(r[j]) for r in table.rows]) + 2 for j in range(n_cols)
-    ]
-    cw = _char_width(_FONT) / w_in
-    xs = np.concatenate([[x], x + np.cumsum(widths) * cw])
-    total = float(xs[-1] - x)
-    fig.add_artist(_rule(fig, x, y - 1.05 * pitch, total))
+    pad = page.text_width("   ", _FONT)
+    widths = []
+    for j in range(n_cols):
+        w = page.text_width(table.columns[j], _FONT, "bold")
+        for i, r in enumerate(table.rows):
+            bold = bool(table.verdicts) and table.verdicts[i][j] is False
+            w = max(w, page.text_width(r[j], _FONT, "bold" if bold else "regular"))
+        widths.append(w + pad)
+    xs = np.concatenate([[x * _W_PT], x * _W_PT + np.cumsum(widths)])
+    total = float(xs[-1] - xs[0])
+    y_rule = (y - 1.05 * pitch) * _H_PT
+    page.line(xs[0], y_rule, xs[0] + total, y_rule)
     for j, head in enumerate(table.columns):
         left = j in table.left
-        fx = xs[j] if left else xs[j + 1] - 2 * cw
-        fig.text(
-            fx, y, head, fontsize=_FONT, weight="bold", va="top", ha="left" if left else "right"
-        )
-        for colour, want in (("#212121", None), (PASS_COLOUR, True), (FAIL_COLOUR, False)):
-            lines = []
-            for i, row in enumerate(table.rows):
-                v = table.verdicts[i][j] if table.verdicts else None
-                lines.append(row[j] if v is want else "")
-            if any(lines):
-                fig.text(fx, y - pitch, "\n".join(lines), fontsize=_FONT, va="top",
-                         ha="left" if left else "right", color=colour, linespacing=1.32,
-                         weight="bold" if want is False else "normal")  # fmt: skip
+        fx = (xs[j] if left else xs[j + 1] - pad) / _W_PT
+        align = "left" if left else "right"
+        _text(page, fx, y, head, _FONT, bold=True, align=align)
+        for i, row in enumerate(table.rows):
+            v = table.verdicts[i][j] if table.verdicts else None
+            colour = _INK if v is None else _rgb(PASS_COLOUR if v else FAIL_COLOUR)
+            _text(page, fx, y - (i + 1) * pitch, row[j], _FONT, bold=v is False, colour=colour,
+                  align=align)  # fmt: skip
     return y - (len(table.rows) + 2.0) * pitch
 
 
-def _rule(fig, x: float, y: float, width: float):
-    from matplotlib.lines import Line2D
-
-    return Line2D([x, x + width], [y, y], transform=fig.transFigure, color="0.55", lw=0.5)
-
-
-def _frame(fig, header: str, page: int, n_pages: int, vehicle_name: str) -> None:
-    fig.text(0.03, 0.965, vehicle_name, fontsize=9, weight="bold", va="top")
-    fig.text(0.97, 0.965, header, fontsize=9, va="top", ha="right")
-    fig.add_artist(_rule(fig, 0.03, 0.94, 0.94))
-    fig.add_artist(_rule(fig, 0.03, 0.045, 0.94))
-    fig.text(0.03, 0.03, f"rocketlin {__version__} stability margin report", fontsize=7, va="top",
-             color="0.4")  # fmt: skip
-    fig.text(0.97, 0.03, f"page {page} of {n_pages}", fontsize=7, va="top", ha="right", color="0.4")
+def _frame(page, header: str, number: int, n_pages: int, vehicle_name: str) -> None:
+    _text(page, 0.03, 0.965, vehicle_name, 9, bold=True)
+    _text(page, 0.97, 0.965, header, 9, align="right")
+    page.line(0.03 * _W_PT, 0.94 * _H_PT, 0.97 * _W_PT, 0.94 * _H_PT)
+    page.line(0.03 * _W_PT, 0.045 * _H_PT, 0.97 * _W_PT, 0.045 * _H_PT)
+    _text(page, 0.03, 0.03, f"rocketlin {__version__} stability margin report", 7, colour=_GREY)
+    _text(page, 0.97, 0.03, f"page {number} of {n_pages}", 7, colour=_GREY, align="right")
 
 
 def _image_page(png: bytes) -> _Page:
-    def draw(fig) -> None:
-        from PIL import Image
-
-        # opaque 8-bit RGB: the PDF stores one image stream (no alpha mask to encode)
-        img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
-        h, w = img.shape[:2]
-        fw, fh = fig.get_size_inches()
-        box_w, box_h = 0.94 * fw, (_TOP - _BOTTOM + 0.02) * fh
+    def draw(page) -> None:
+        w, h = page.doc.image_size(png)
+        box_w, box_h = 0.94 * _W_PT, (_TOP - _BOTTOM + 0.02) * _H_PT
         scale = min(box_w / w, box_h / h)
-        ww, hh = w * scale / fw, h * scale / fh
-        ax = fig.add_axes((0.5 - ww / 2, _BOTTOM + (_TOP + 0.02 - _BOTTOM - hh) / 2, ww, hh))
-        ax.imshow(img, interpolation="none")
-        ax.set_axis_off()
+        ww, hh = w * scale, h * scale
+        page.image(png, (_W_PT - ww) / 2, _BOTTOM * _H_PT + ((_TOP + 0.02 - _BOTTOM) * _H_PT - hh) / 2,
+                   ww, hh)  # fmt: skip
 
     return draw
 
@@ -168,15 +169,15 @@ def _tables_pages(tables: Sequence[_Table], intro: Sequence[str] = ()) -> list[_
     out = []
     for k, group in enumerate(pages):
 
-        def draw(fig, group=group, first=(k == 0)) -> None:
+        def draw(page, group=group, first=(k == 0)) -> None:
             y = _TOP
             if first and intro:
                 for line in intro:
-                    fig.text(0.03, y, line, fontsize=_FONT + 1, va="top")
-                    y -= 1.4 * _PITCH / fig.get_size_inches()[1]
-                y -= _PITCH / fig.get_size_inches()[1]
+                    _text(page, 0.03, y, line, _FONT + 1)
+                    y -= 1.4 * _PITCH * 72.0 / _H_PT
+                y -= _PITCH * 72.0 / _H_PT
             for t in group:
-                y = _draw_table(fig, t, 0.03, y)
+                y = _draw_table(page, t, 0.03, y)
 
         out.append(draw)
     return out
@@ -254,15 +255,14 @@ def _title_page(vehicle, results, created: str) -> _Page:
     counts = status_counts(results)
     ok = bool(results) and counts["pass"] == len(results)
 
-    def draw(fig) -> None:
-        fig.text(0.06, 0.80, f"{vehicle.name}", fontsize=26, weight="bold", va="top")
-        fig.text(0.06, 0.72, "TVC stability margin report", fontsize=16, va="top")
+    def draw(page) -> None:
+        _text(page, 0.06, 0.80, f"{vehicle.name}", 26, bold=True)
+        _text(page, 0.06, 0.72, "TVC stability margin report", 16)
         if getattr(vehicle, "description", ""):
-            fig.text(0.06, 0.665, vehicle.description[:160], fontsize=9, va="top", color="0.3")
+            _text(page, 0.06, 0.665, vehicle.description[:160], 9, colour=(0.3, 0.3, 0.3))
         verdict = (f"{counts['pass']} of {len(results)} loops meet every criterion"
                    + ("" if ok else " — criteria violated"))  # fmt: skip
-        fig.text(0.06, 0.60, verdict, fontsize=13, weight="bold", va="top",
-                 color=PASS_COLOUR if ok else FAIL_COLOUR)  # fmt: skip
+        _text(page, 0.06, 0.60, verdict, 13, bold=True, colour=_rgb(PASS_COLOUR if ok else FAIL_COLOUR))
         facts = (
             ("vehicle file", str(vehicle.source or "—")),
             ("SHA-256", file_digest(vehicle.source)),
@@ -270,9 +270,9 @@ def _title_page(vehicle, results, created: str) -> _Page:
             ("created", created),
             ("loops", ", ".join(f"{k} {n}" for k, n in counts.items())),
         )
-        y = _draw_table(fig, _facts_table("Provenance", facts), 0.06, 0.53)
+        y = _draw_table(page, _facts_table("Provenance", facts), 0.06, 0.53)
         crit = tuple((k.replace("_", " "), v) for k, v in criteria_items(vehicle.criteria))
-        _draw_table(fig, _facts_table("Criteria (dB, deg, s)", crit), 0.06, y - 0.02)
+        _draw_table(page, _facts_table("Criteria (dB, deg, s)", crit), 0.06, y - 0.02)
 
     return draw
 
@@ -302,8 +302,6 @@ def write_pdf(
     created : str, optional
         Creation time shown on the title page (default: now, UTC, to the second).
     """
-    from matplotlib.backends.backend_pdf import PdfPages
-
     created = created or _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
     plan: list[tuple[str, _Page]] = [("title", _title_page(vehicle, results, created))]
     plan += [("summary", p) for p in _tables_pages([_summary_table(results)])]
@@ -327,12 +325,10 @@ def write_pdf(
         plan.append((title, _tables_pages([], intro=(title,))[0]))
         plan += [(title, _image_page(png)) for png in pngs]
     n = len(plan)
-    meta = {"Title": f"{vehicle.name} stability margins", "Creator": f"rocketlin {__version__}"}
-    with PdfPages(path, metadata=meta) as pdf:
-        for k, (header, draw) in enumerate(plan, start=1):
-            fig = new_figure(figsize=PAGE_SIZE, layout=None)
-            _frame(fig, header, k, n, vehicle.name)
-            draw(fig)
-            pdf.savefig(fig)
-            fig.clear()
+    doc = PdfDocument((_W_PT, _H_PT))
+    for k, (header, draw) in enumerate(plan, start=1):
+        page = doc.new_page()
+        _frame(page, header, k, n, vehicle.name)
+        draw(page)
+    doc.save(path, title=f"{vehicle.name} stability margins", creator=f"rocketlin {__version__}")
     return n

@@ -21,7 +21,7 @@ import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
-__all__ = ["FigureJob", "render_figures", "default_workers"]
+__all__ = ["FigureJob", "render_figures", "default_workers", "figure_png"]
 
 
 @dataclass(frozen=True)
@@ -52,13 +52,22 @@ def default_workers(n_jobs: int) -> int:
     return max(1, min(cores, 8, n_jobs))
 
 
-def _png(job: FigureJob, dpi: float) -> bytes:
-    fig = job.builder(*job.args)
+def figure_png(fig, dpi: float) -> bytes:
+    """PNG bytes of a matplotlib Figure: opaque 8-bit RGB (the PDF embeds such data as it is),
+    fast zlib level (the encoder was a third of the report's time at the default level 6)."""
+    from PIL import Image
+
+    fig.set_dpi(dpi)
+    fig.canvas.draw()
+    rgba = fig.canvas.buffer_rgba()
+    img = Image.frombuffer("RGBA", (rgba.shape[1], rgba.shape[0]), rgba, "raw", "RGBA", 0, 1)
     buf = io.BytesIO()
-    # fast zlib level: the encoder is a third of the report's time at the default level 6
-    fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": 1})
-    fig.clear()
+    img.convert("RGB").save(buf, format="png", compress_level=1)
     return buf.getvalue()
+
+
+def _png(job: FigureJob, dpi: float) -> bytes:
+    return figure_png(job.builder(*job.args), dpi)
 
 
 _JOBS: Sequence[FigureJob] = ()  # set in each forked worker by its initializer only

@@ -264,9 +264,12 @@ def _write_all(
             ),  # fmt: skip
             ("Nyquist and s-plane", FigureJob(f"{k}.nyquist", F.nyquist_figure, (v,))),
         ]
+    section_jobs = [(s.title, [FigureJob(f"section.{k}.{j}", _given, (fig,)) for j, fig in enumerate(s.figures)])
+                    for k, s in enumerate(sections)]  # fmt: skip
     jobs = [j for _, j in index_jobs] + [j for js in loop_jobs.values() for _, j in js]
+    jobs += [j for _, js in section_jobs for j in js]
     png = render_figures(jobs, dpi=dpi, workers=workers)
-    section_pngs = [(s.title, [_figure_png(fig, dpi) for fig in s.figures]) for s in sections]
+    section_pngs = [(title, [png[j.key] for j in js]) for title, js in section_jobs]
 
     slice_parts = []
     for name in slice_names:
@@ -313,9 +316,6 @@ def _write_all(
     return tuple(files), tuple(links.values()) if html_on else ()
 
 
-def _figure_png(fig, dpi: float) -> bytes:
-    import io
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    return buf.getvalue()
+def _given(fig):
+    """A figure that is already built (an extra section's), as a render job's builder."""
+    return fig
