@@ -25,6 +25,7 @@ from .baseline import (
     read_baseline,
     write_baseline,
 )
+from .cache import FigureCache, default_cache_folder
 from .errors import BaselineError, ReportError
 from .export import margins_csv, margins_document, margins_json
 from .multiloop import multiloop_section, three_axis_text
@@ -42,6 +43,8 @@ __all__ = [
     "three_axis_text",
     "FORMATS",
     "default_report_folder",
+    "FigureCache",
+    "default_cache_folder",
     "ReportError",
     "BaselineError",
     "LoopView",

@@ -15,7 +15,8 @@ import math
 import numpy as np
 
 from ..plot.flight import flight_figure
-from .html import esc, facts_table, figure_img
+from .html import esc, facts_table, png_img
+from .render import figure_png
 from .section import ReportSection
 
 __all__ = ["flight_section", "flight_json"]
@@ -68,6 +69,7 @@ def flight_section(flight, *, criteria=None, seconds: float | None = None) -> Re
         Wall time of the analysis, shown in the facts.
     """
     fig = flight_figure(flight, criteria)
+    png = figure_png(fig, 100)  # drawn once, for the HTML and the PDF
     n_t = flight.times.size
     n_i = len({p.t for p in flight.points if p.interpolated})
     w = flight.worst
@@ -109,7 +111,7 @@ def flight_section(flight, *, criteria=None, seconds: float | None = None) -> Re
         "are large markers, interpolated points small ones; a cross marks an interpolated "
         "slice that kept a mode with no match in the other delivery.</p>",
         facts_table(facts),
-        figure_img(fig, alt="margins over the flight"),
+        png_img(png, alt="margins over the flight"),
         "<h3>Worst margin of each criterion over the flight</h3>",
         _worst_table(flight),
     ]
@@ -124,4 +126,4 @@ def flight_section(flight, *, criteria=None, seconds: float | None = None) -> Re
                     items.append(f"<li>{esc(n)} (e.g. t = {p.t:g} s)</li>")
         body += ["<h3>Flagged interpolated slices</h3>", f"<ul>{''.join(items)}</ul>"]
     return ReportSection(title=f"Margins over the flight — {flight.vehicle}", html="\n".join(body),
-                         figures=(fig,))  # fmt: skip
+                         figures=(fig,), pngs=(png,))  # fmt: skip

@@ -9,7 +9,9 @@ from this one (they inherit the jobs' data: nothing is pickled but the PNG bytes
 Where ``fork`` is unavailable (Windows, macOS' default), or ``workers=1``, they are drawn here;
 a worker that dies (killed, out of memory) costs nothing but time: what it had not returned is
 drawn here.
-Identical jobs (same builder, same arguments) are drawn once: the cache is keyed by the job key.
+Identical jobs (same builder, same arguments) are drawn once: they are keyed by the job key.
+With a :class:`~rocketlin.report.cache.FigureCache`, a figure drawn by an earlier run from the
+same data and the same code is taken from it instead of being drawn.
 """
 
 from __future__ import annotations
@@ -36,11 +38,14 @@ class FigureJob:
         Returns a matplotlib Figure from ``args``.
     args : tuple
         Positional arguments of ``builder``.
+    cacheable : bool
+        Whether the figure may be taken from (and stored in) a cross-run figure cache.
     """
 
     key: str
     builder: Callable
     args: tuple = field(default=())
+    cacheable: bool = True
 
 
 def default_workers(n_jobs: int) -> int:
@@ -89,6 +94,7 @@ def render_figures(
     dpi: float = 100.0,
     workers: int | None = None,
     on_done: Callable[[str], None] | None = None,
+    cache=None,
 ) -> dict[str, bytes]:
     """PNG bytes of every job, by key (module docstring).
 
@@ -101,6 +107,8 @@ def render_figures(
         Worker processes (default :func:`default_workers`); 1 draws in this process.
     on_done : callable, optional
         Called with each key as its figure is finished.
+    cache : FigureCache, optional
+        Figures found there are not drawn; those drawn are stored there.
 
     Returns
     -------
@@ -109,12 +117,38 @@ def render_figures(
     unique: dict[str, FigureJob] = {}
     for job in jobs:
         unique.setdefault(job.key, job)
-    todo = list(unique.values())
+    out: dict[str, bytes] = {}
+    digests: dict[str, str | None] = {}
+    if cache is not None:
+        from .cache import job_digest, source_fingerprint
+
+        fingerprint = source_fingerprint()
+        for job in unique.values():
+            if not job.cacheable:
+                continue
+            digests[job.key] = job_digest(job.builder, job.args, dpi, fingerprint)
+            hit = cache.get(digests[job.key])
+            if hit is not None:
+                out[job.key] = hit
+                if on_done is not None:
+                    on_done(job.key)
+    todo = [job for job in unique.values() if job.key not in out]
+    drawn = _draw(todo, dpi, workers, on_done)
+    if cache is not None:
+        for key, png in drawn.items():
+            cache.put(digests.get(key), png)
+        cache.prune()
+    return {**out, **drawn}
+
+
+def _draw(todo, dpi, workers, on_done) -> dict[str, bytes]:
     n = default_workers(len(todo)) if workers is None else max(1, min(int(workers), len(todo) or 1))
     can_fork = (
         sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
     )
     out: dict[str, bytes] = {}
+    if not todo:
+        return out
     if n <= 1 or not can_fork:
         for job in todo:
             out[job.key] = _png(job, dpi)

@@ -30,11 +30,15 @@ class ReportSection:
         or inline SVG, no scripts fetching anything.
     figures : tuple of matplotlib Figure
         Pages for the PDF, in order (may be empty).
+    pngs : tuple of bytes
+        The figures already rendered as PNG (same order, e.g. those the section's ``html``
+        embeds): the PDF uses them instead of drawing the figures again. Empty: drawn.
     """
 
     title: str
     html: str
     figures: tuple = ()
+    pngs: tuple = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.title, str) or not isinstance(self.html, str):
@@ -43,3 +47,9 @@ class ReportSection:
                 f" and {type(self.html).__name__}"
             )
         object.__setattr__(self, "figures", tuple(self.figures))
+        object.__setattr__(self, "pngs", tuple(self.pngs))
+        if self.pngs and len(self.pngs) != len(self.figures):
+            raise ReportError(
+                f"ReportSection {self.title!r}: {len(self.pngs)} PNG images for"
+                f" {len(self.figures)} figures (give one per figure, or none)"
+            )

@@ -25,6 +25,7 @@ from .. import __version__
 from .._frozen import value_object
 from ..vehicle.model import Vehicle
 from . import figures as F
+from .cache import FigureCache
 from .errors import ReportError
 from .export import margins_csv, margins_json
 from .html import index_body, page, png_img, slice_body
@@ -138,6 +139,7 @@ def write_report(
     progress: Callable[[str], None] | None = None,
     dpi: int = 100,
     workers: int | None = None,
+    cache=None,
 ) -> ReportFiles:
     """Write the margin report of ``vehicle`` into the folder ``out``.
 
@@ -158,6 +160,9 @@ def write_report(
         Resolution of the charts (PNG, embedded in the HTML pages and placed on the PDF pages).
     workers : int, optional
         Processes drawing the charts (default: the usable cores; 1: this process only).
+    cache : FigureCache or path, optional
+        A cross-run figure cache (:mod:`rocketlin.report.cache`; a path names its folder):
+        charts drawn before from the same data and code are taken from it. Default: none.
 
     Returns
     -------
@@ -203,7 +208,8 @@ def write_report(
     except OSError as exc:
         raise ReportError(f"cannot write the report folder {str(out)!r}: {_why(exc)}") from None
     try:
-        files, pages = _write_all(vehicle, results, tmp, fmts, sections, progress, dpi, workers)
+        files, pages = _write_all(vehicle, results, tmp, fmts, sections, progress, dpi, workers,
+                                  cache)  # fmt: skip
         (tmp / MARKER).write_text(f"rocketlin {__version__} margin report of {vehicle.name}\n")
         os.chmod(tmp, _folder_mode(out))
         _move_into_place(tmp, out)
@@ -218,7 +224,7 @@ def write_report(
 
 
 def _write_all(
-    vehicle, results, tmp: Path, fmts, sections, progress, dpi, workers
+    vehicle, results, tmp: Path, fmts, sections, progress, dpi, workers, cache
 ) -> tuple[tuple[str, ...], tuple[str, ...]]:
     files: list[str] = []
     if "json" in fmts:
@@ -264,12 +270,21 @@ def _write_all(
             ),  # fmt: skip
             ("Nyquist and s-plane", FigureJob(f"{k}.nyquist", F.nyquist_figure, (v,))),
         ]
-    section_jobs = [(s.title, [FigureJob(f"section.{k}.{j}", _given, (fig,)) for j, fig in enumerate(s.figures)])
-                    for k, s in enumerate(sections)]  # fmt: skip
+    section_jobs = [
+        (s.title, [FigureJob(f"section.{k}.{j}", _given, (fig,), cacheable=False)
+                   for j, fig in enumerate(s.figures)])
+        for k, s in enumerate(sections)
+        if not s.pngs
+    ]  # fmt: skip
     jobs = [j for _, j in index_jobs] + [j for js in loop_jobs.values() for _, j in js]
     jobs += [j for _, js in section_jobs for j in js]
-    png = render_figures(jobs, dpi=dpi, workers=workers)
-    section_pngs = [(title, [png[j.key] for j in js]) for title, js in section_jobs]
+    if cache is not None and not isinstance(cache, FigureCache):
+        cache = FigureCache(cache)
+    png = render_figures(jobs, dpi=dpi, workers=workers, cache=cache)
+    drawn = iter(section_jobs)
+    section_pngs = [
+        (s.title, list(s.pngs) if s.pngs else [png[j.key] for j in next(drawn)[1]]) for s in sections
+    ]
 
     slice_parts = []
     for name in slice_names:

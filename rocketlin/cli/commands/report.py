@@ -68,6 +68,10 @@ def register(sub) -> None:
         help="add a section with every loop in the half-period (T/2) and the exact sampled-data"
         " model side by side (the vehicle's own model is the one the margins above use)",
     )
+    p.add_argument("--no-cache", action="store_true",
+                   help="draw every chart anew (default: charts whose data and code are unchanged"
+                        " since an earlier run are taken from the figure cache, $ROCKETLIN_CACHE_DIR"
+                        " or ~/.cache/rocketlin/figures)")  # fmt: skip
     p.add_argument("--format", default="html,pdf,json,csv",
                    help="comma-separated outputs: html, pdf, json, csv (default all)")  # fmt: skip
     add_selection_arguments(p)
@@ -77,7 +81,7 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     """Compute, write, print a summary; exit code from the criteria."""
     from ...errors import SelectionError
-    from ...report import FORMATS, default_report_folder, write_report
+    from ...report import FORMATS, default_cache_folder, default_report_folder, write_report
     from ...report.progress import progress_bar
     from ...report.tables import status_counts
     from ...vehicle import load_vehicle
@@ -112,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
             formats=formats,
             progress=advance,
             extra_sections=flight_sections + _extra_sections(vehicle, args, results),
+            cache=None if getattr(args, "no_cache", False) else default_cache_folder(),
         )
     if flight is not None:
         from ...report.flight import flight_json
