@@ -262,7 +262,8 @@ def _title_page(vehicle, results, created: str) -> _Page:
             _text(page, 0.06, 0.665, vehicle.description[:160], 9, colour=(0.3, 0.3, 0.3))
         verdict = (f"{counts['pass']} of {len(results)} loops meet every criterion"
                    + ("" if ok else " — criteria violated"))  # fmt: skip
-        _text(page, 0.06, 0.60, verdict, 13, bold=True, colour=_rgb(PASS_COLOUR if ok else FAIL_COLOUR))
+        colour = _rgb(PASS_COLOUR if ok else FAIL_COLOUR)
+        _text(page, 0.06, 0.60, verdict, 13, bold=True, colour=colour)
         facts = (
             ("vehicle file", str(vehicle.source or "—")),
             ("SHA-256", file_digest(vehicle.source)),

@@ -283,7 +283,8 @@ def _write_all(
     png = render_figures(jobs, dpi=dpi, workers=workers, cache=cache)
     drawn = iter(section_jobs)
     section_pngs = [
-        (s.title, list(s.pngs) if s.pngs else [png[j.key] for j in next(drawn)[1]]) for s in sections
+        (s.title, list(s.pngs) if s.pngs else [png[j.key] for j in next(drawn)[1]])
+        for s in sections
     ]
 
     slice_parts = []
