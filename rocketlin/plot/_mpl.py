@@ -52,3 +52,34 @@ def plain_log_ticks(axis) -> None:
 
     axis.set_major_formatter(FuncFormatter(lambda x, _pos: f"{x:g}"))
     axis.set_minor_formatter(NullFormatter())
+
+
+def light_log_grid(ax, axis: str = "x", *, lw: float = 0.3, alpha: float = 0.6) -> None:
+    """Minor grid lines of a log-scaled ``axis`` ('x' or 'y') of ``ax`` without minor ticks.
+
+    The lines at 2…9 × 10ᵏ inside the current limits are drawn as one LineCollection and the
+    minor ticks are turned off: the same grid as ``grid(which='both')``, without the dozens of
+    matplotlib Tick objects (two lines and two texts each) that made up most of a Bode chart's
+    drawing time. Call it after the axis limits are final.
+    """
+    import numpy as np
+    from matplotlib import rcParams
+    from matplotlib.collections import LineCollection
+    from matplotlib.ticker import NullLocator
+
+    lo, hi = sorted(ax.get_xlim() if axis == "x" else ax.get_ylim())
+    if not (lo > 0 and np.isfinite(hi) and hi > lo):
+        return
+    decades = np.arange(np.floor(np.log10(lo)), np.ceil(np.log10(hi)) + 1)
+    v = (np.arange(2.0, 10.0)[None, :] * 10.0 ** decades[:, None]).ravel()
+    v = v[(v > lo) & (v < hi)]
+    if axis == "x":
+        segs = [((x, 0.0), (x, 1.0)) for x in v]
+        transform = ax.get_xaxis_transform()
+        ax.xaxis.set_minor_locator(NullLocator())
+    else:
+        segs = [((0.0, y), (1.0, y)) for y in v]
+        transform = ax.get_yaxis_transform()
+        ax.yaxis.set_minor_locator(NullLocator())
+    ax.add_collection(LineCollection(segs, transform=transform, colors=rcParams["grid.color"], linewidths=lw,
+                                     alpha=alpha, zorder=0.5), autolim=False)  # fmt: skip

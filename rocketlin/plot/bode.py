@@ -18,6 +18,7 @@ from ._mpl import (
     SLOSH_COLOUR,
     ZONE_COLOUR,
     colour_cycle,
+    light_log_grid,
     new_figure,
     plain_log_ticks,
 )
@@ -125,7 +126,7 @@ def bode_plot(
                  "axes": (ax_m, ax_p), "offset": offset, "window": window,
                  "wrapped": wrapped}  # fmt: skip
     for a in (ax_m, ax_p):
-        a.grid(True, which="both", lw=0.3, alpha=0.6)
+        a.grid(True, which="major", lw=0.3, alpha=0.6)
     ax_m.axhline(0.0, color=ZONE_COLOUR, lw=0.8, alpha=0.7)
     for c in -180.0 + 360.0 * np.arange(np.ceil((offset + 180.0) / 360.0),
                                         np.floor((offset + window + 180.0) / 360.0) + 1):  # fmt: skip
@@ -186,6 +187,8 @@ def bode_plot(
     plain_log_ticks(ax_m.xaxis)
     plain_log_ticks(sec.xaxis)
     sec.minorticks_off()
+    for a in (ax_m, ax_p):  # minor grid without minor ticks (fast to draw)
+        light_log_grid(a, "x")
     sec.set_xlabel("frequency [Hz]", fontsize=8)
     sec.tick_params(labelsize=7)
     return out

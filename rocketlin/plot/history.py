@@ -109,7 +109,7 @@ def margin_history_plot(
     if times:
         pad = 0.03 * (max(times) - min(times)) or 1.0
         ax.set_xlim(min(times) - pad, max(times) + pad)
-    ax.set_title(q.label, fontsize=9)
+    ax.set_title(q.label, fontsize=9, y=1.0)  # fixed: no tick-label extents to measure
     ax.set_xlabel("flight time [s]", fontsize=8)
     ax.set_ylabel("[count]" if count else f"[{unit}]", fontsize=8)
     ax.tick_params(labelsize=7)

@@ -158,11 +158,14 @@ def pole_map_plot(poles, *, ax=None, dt: float | None = None, colour: str | None
         wn[~bad], zeta[~bad], "o", ms=4, color=colour or PASS_COLOUR, label="stable"
     )
     (un,) = ax.semilogx(wn[bad], zeta[bad], "x", ms=7, mew=2, color=FAIL_COLOUR, label="unstable")
+    from matplotlib.ticker import NullLocator
+
     zl = ax.axhline(0.0, color=FAIL_COLOUR, lw=0.8, alpha=0.7)
     ax.set_yscale("symlog", linthresh=1e-3, linscale=0.5)
     ax.set_ylim(min(-1e-2, 2.0 * float(zeta.min(initial=0.0))), 1.2)
-    ax.grid(True, which="both", lw=0.3, alpha=0.6)
+    ax.grid(True, which="major", lw=0.3, alpha=0.6)
     plain_log_ticks(ax.xaxis)
+    ax.yaxis.set_minor_locator(NullLocator())
     ax.set_xlabel("natural frequency |s| [rad/s]")
     ax.set_ylabel("damping ratio ζ")
     if bad.any():
@@ -250,10 +253,11 @@ def _power_label(x: float, _pos=None) -> str:
 
 def _power_ticks(axis, linthresh: float) -> None:
     """Symlog decades, at most 9 labelled, as plain-text powers of ten."""
-    from matplotlib.ticker import FuncFormatter, NullFormatter, SymmetricalLogLocator
+    from matplotlib.ticker import FuncFormatter, NullFormatter, NullLocator, SymmetricalLogLocator
 
     locator = SymmetricalLogLocator(base=10.0, linthresh=linthresh, subs=[1.0])
     locator.set_params(numticks=9)
     axis.set_major_locator(locator)
     axis.set_major_formatter(FuncFormatter(_power_label))
     axis.set_minor_formatter(NullFormatter())
+    axis.set_minor_locator(NullLocator())  # no unlabelled minor Tick objects to build

@@ -87,7 +87,7 @@ def nyquist_figure(view):
     ax_n, ax_p = fig.subplots(1, 2, width_ratios=[1.0, 1.2])
     colour = AXIS_COLOURS.get(view.result.axis)
     nyquist_plot(view.response, view.result.report, ax=ax_n, colour=colour)
-    ax_n.set_title("Nyquist", fontsize=9)
+    ax_n.set_title("Nyquist", fontsize=9, y=1.0)
     rep = view.result.report
     loop = getattr(view.result, "loop", None)
     if rep is not None and loop is not None:
@@ -98,10 +98,10 @@ def nyquist_figure(view):
                      ax=ax_p)  # fmt: skip
         pade = rep.certificate.pade_order
         ax_p.set_title("s-plane" + (f" (closed loop incl. {pade} Padé states of the delay)" if pade else ""),
-                       fontsize=9)  # fmt: skip
+                       fontsize=9, y=1.0)  # fmt: skip
     elif rep is not None:
         pole_map_plot(rep, ax=ax_p)
-        ax_p.set_title("closed-loop poles", fontsize=9)
+        ax_p.set_title("closed-loop poles", fontsize=9, y=1.0)
     else:
         ax_p.set_axis_off()
     fig.suptitle(f"Nyquist and s-plane — {_title(view)}", fontsize=10)
