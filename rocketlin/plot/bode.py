@@ -6,7 +6,12 @@ panel shows the whole continuous (unwrapped) phase, as MATLAB's ``bode`` does: s
 turns so that the rigid crossover's phase lies in [−360°, 0°) (:func:`rocketlin.plot.anchor_phase`),
 its axis spanning the phase's full range, so no excursion (a notch's phase spike, a lobe) is ever
 cut or clipped. Pass ``window=`` or ``offset=`` to wrap it instead into a window of
-:mod:`rocketlin.plot.phase`. A secondary axis gives the frequency in Hz.
+:mod:`rocketlin.plot.phase` (MATLAB's ``PhaseWrapping``), or those and ``wrap_beyond=`` to wrap
+only a phase whose unwrapped range exceeds ``wrap_beyond`` degrees: a loop with many flexible
+modes (a phase of −4700° at 1500 rad/s) is then drawn in, say, its Nichols chart's window, the
+crossings on the window's critical lines, instead of a panel where 0…−360° is a sliver. A wrapped
+panel says so on its axis label and states the unwrapped extent. A secondary axis gives the
+frequency in Hz.
 """
 
 from __future__ import annotations
@@ -76,6 +81,7 @@ def bode_plot(
     mark_crossings: bool = True,
     colour: str | None = None,
     min_db: float = -80.0,
+    wrap_beyond: float | None = None,
 ) -> dict:
     """Draw the Bode plot of one loop.
 
@@ -90,6 +96,9 @@ def bode_plot(
         Wrap the phase into the window [offset, offset + window), degrees (the width 720° when
         only ``offset`` is given, the cheapest offset when only ``window`` is). Default: no
         wrapping, the whole unwrapped phase (module docstring).
+    wrap_beyond : float, optional
+        With ``window`` or ``offset``: wrap only when the unwrapped phase spans more than this,
+        degrees (else draw it unwrapped). Default: always wrap when a window is given.
     mark_modes, mark_crossings : bool
     colour : str, optional
     min_db : float
@@ -110,12 +119,16 @@ def bode_plot(
     colour = colour or colour_cycle(0)
     w, mdb = response.omega, response.magnitude_db
     ph = anchor_phase(w, response.phase_deg, anchor_frequency(report))
-    wrapped = window is not None or offset is not None
+    span = float(ph.max() - ph.min()) if ph.size else 0.0
+    wrapped = (window is not None or offset is not None) and (
+        wrap_beyond is None or span > wrap_beyond
+    )
     if wrapped:
         window = 720.0 if window is None else window
         if offset is None:
             offset = choose_phase_offset([(ph, np.abs(response.values))], window=window)
     else:  # the whole phase: one "window" from its minimum to its maximum, nothing wraps
+        window = offset = None
         lo, hi = (float(ph.min()), float(ph.max())) if ph.size else (-360.0, 0.0)
         offset = np.floor(lo / 90.0) * 90.0 - 45.0
         window = max(360.0 * np.ceil((np.ceil(hi / 90.0) * 90.0 + 45.0 - offset) / 360.0), 360.0)
@@ -178,7 +191,16 @@ def bode_plot(
     ax_p.set_ylim(offset, top)
     ax_m.set_xlim(w[0], w[-1])
     ax_m.set_ylabel("gain [dB]")
-    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_ylabel("phase [deg], wrapped" if wrapped else "phase [deg]")
+    if wrapped and ph.size:
+        j_lo = int(np.argmin(ph))
+        out["note"] = ax_p.text(
+            0.005, 0.02,
+            (f"phase wrapped into [{offset:g}°, {offset + window:g}°): unwrapped it spans"
+             f" {ph.max():.0f}° … {ph.min():.0f}° (reached at {w[j_lo]:.4g} rad/s)").replace("-", "−"),
+            transform=ax_p.transAxes, fontsize=7, va="bottom", color="0.15", zorder=8,
+            bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.6", "lw": 0.5},
+        )  # fmt: skip
     ax_p.set_xlabel("frequency [rad/s]")
     sec = ax_m.secondary_xaxis(
         "top", functions=(lambda x: x / (2 * np.pi), lambda f: f * 2 * np.pi)

@@ -52,13 +52,25 @@ def _title(view) -> str:
     return f"{r.vehicle} · {r.slice_name} (t = {r.t:g} s) · {r.axis}"
 
 
-def bode_figure(view):
-    """Bode plot of one loop view, crossings and modes marked."""
+BODE_UNWRAPPED_MAX_DEG = 1440.0
+"""deg: a slice's Bode phase spanning more than this (four turns) is drawn wrapped into its
+Nichols chart's window (:func:`bode_figure`)."""
+
+
+def bode_figure(view, offset: float | None = None, window: float | None = None):
+    """Bode plot of one loop view, crossings and modes marked.
+
+    The phase is the whole unwrapped phase, unless it spans more than
+    :data:`BODE_UNWRAPPED_MAX_DEG` and the phase window (``offset``, ``window``, deg: the
+    Nichols chart's, :func:`overlay_window`) is given: it is then wrapped into that window,
+    which the panel states (:func:`rocketlin.plot.bode_plot`, ``wrap_beyond``).
+    """
     fig = new_figure(figsize=(9.0, 6.5), layout=None)
     fig.subplots_adjust(left=0.09, right=0.98, top=0.86, bottom=0.09, hspace=0.08)
     ax_m, ax_p = fig.subplots(2, 1, sharex=True)
+    wrap = {"offset": offset, "window": window, "wrap_beyond": BODE_UNWRAPPED_MAX_DEG}
     bode_plot(view.response, view.result.report, ax=(ax_m, ax_p),
-              colour=AXIS_COLOURS.get(view.result.axis))  # fmt: skip
+              colour=AXIS_COLOURS.get(view.result.axis), **(wrap if offset is not None else {}))  # fmt: skip
     fig.suptitle(f"Bode — {_title(view)}", fontsize=10)
     return fig
 

@@ -261,7 +261,7 @@ def _write_all(
             continue
         k = f"{v.result.slice_name}.{v.result.axis}"
         loop_jobs[i] = [
-            ("Bode", FigureJob(f"{k}.bode", F.bode_figure, (v,))),
+            ("Bode", FigureJob(f"{k}.bode", F.bode_figure, (v, *windows[v.result.axis]))),
             (
                 "Nichols",
                 FigureJob(
