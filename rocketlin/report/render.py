@@ -158,6 +158,9 @@ def _draw(todo, dpi, workers, on_done) -> dict[str, bytes]:
     from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
 
+    import matplotlib.backends.backend_agg  # noqa: F401 - imported once here, not in every worker
+    import matplotlib.figure  # noqa: F401
+
     ctx = multiprocessing.get_context("fork")
     # heaviest first keeps the cores busy to the end (the history and overlay figures)
     order = sorted(range(len(todo)), key=lambda i: -_weight(todo[i]))
