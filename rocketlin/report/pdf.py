@@ -107,7 +107,9 @@ def _draw_table(page, table: _Table, x: float, y: float) -> float:
         widths.append(w + pad)
     xs = np.concatenate([[x * _W_PT], x * _W_PT + np.cumsum(widths)])
     total = float(xs[-1] - xs[0])
-    y_rule = (y - 1.05 * pitch) * _H_PT
+    header = any(table.columns)
+    first = 1.25 if header else 0.25  # rows start below the header and its rule
+    y_rule = (y - (1.12 if header else 0.12) * pitch) * _H_PT
     page.line(xs[0], y_rule, xs[0] + total, y_rule)
     for j, head in enumerate(table.columns):
         left = j in table.left
@@ -117,9 +119,9 @@ def _draw_table(page, table: _Table, x: float, y: float) -> float:
         for i, row in enumerate(table.rows):
             v = table.verdicts[i][j] if table.verdicts else None
             colour = _INK if v is None else _rgb(PASS_COLOUR if v else FAIL_COLOUR)
-            _text(page, fx, y - (i + 1) * pitch, row[j], _FONT, bold=v is False, colour=colour,
-                  align=align)  # fmt: skip
-    return y - (len(table.rows) + 2.0) * pitch
+            _text(page, fx, y - (i + first) * pitch, row[j], _FONT, bold=v is False,
+                  colour=colour, align=align)  # fmt: skip
+    return y - (len(table.rows) + first + 1.0) * pitch
 
 
 def _frame(page, header: str, number: int, n_pages: int, vehicle_name: str) -> None:
