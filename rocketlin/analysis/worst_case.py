@@ -36,7 +36,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
-from scipy.stats import qmc
 
 from .._frozen import frozen_mapping, value_object
 from ..errors import AnalysisError
@@ -278,6 +277,8 @@ def _search_1d(f: _Counter, lo: float, hi: float, n: int, xatol: float) -> None:
 def _search_nd(f: _Counter, lo, hi, starts: int, k: int, seed: int, xatol: float) -> None:
     d = lo.size
     m = int(2 ** np.ceil(np.log2(max(starts, 2))))
+    from scipy.stats import qmc  # scipy.stats costs ~1 s to import: only where it is used
+
     u = qmc.Sobol(d, scramble=True, seed=seed).random(m)
     pts = np.vstack([0.5 * (lo + hi), lo + u * (hi - lo)])
     vals = np.array([f(p) for p in pts])
