@@ -80,6 +80,7 @@ from .._frozen import value_object
 from ..errors import AnalysisError
 from ..vehicle.model import Criteria, ModeSet
 from ._results import ToDict
+from ._local import LocalResponse, WindowBatch
 from .crossings import Crossing, Crossings
 from .response import PreparedLoop
 
@@ -554,6 +555,97 @@ def _dominance_edge(resp, term, w0: float, limit: float) -> float:
     return float(w[i[0]]) if i.size else float(limit)
 
 
+# ---- the same searches for many modes at once (one evaluation per step for all of them;
+# row by row they follow exactly the rules of _zoom_max, _local_peak, _valley, _dominance_edge)
+def _zoom_max_rows(fun, a, b, rounds: int = 7, n: int = 33) -> tuple[np.ndarray, np.ndarray]:
+    """Row-wise :func:`_zoom_max`: ``fun(x, rows)`` evaluates rows ``rows`` at x (k, n)."""
+    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+    best_x, best_f = a.copy(), np.full(a.shape, -np.inf)
+    active = np.ones(a.shape, dtype=bool)
+    for _ in range(rounds):
+        rows = np.flatnonzero(active)
+        if rows.size == 0:
+            break
+        x = np.linspace(a[rows], b[rows], n, axis=1)
+        f = fun(x, rows)
+        j = np.argmax(f, axis=1)
+        k = np.arange(rows.size)
+        fj, xj = f[k, j], x[k, j]
+        better = fj > best_f[rows]
+        best_x[rows[better]], best_f[rows[better]] = xj[better], fj[better]
+        a[rows], b[rows] = x[k, np.maximum(j - 1, 0)], x[k, np.minimum(j + 1, n - 1)]
+        done = b[rows] - a[rows] <= 1e-15 * np.maximum(np.abs(b[rows]), 1e-300)
+        active[rows[done]] = False
+    return best_x, best_f
+
+
+def _local_peaks(pl: PreparedLoop, w0: np.ndarray, half: np.ndarray) -> list:
+    """:func:`_local_peak` of the exact L for every (ω0, half): list of (ω, |L|) or None."""
+    w0, half = np.asarray(w0, dtype=float), np.asarray(half, dtype=float)
+    out: list = [None] * w0.size
+    if w0.size == 0:
+        return out
+    lo, hi = w0 * (1 - half), w0 * (1 + half)
+    batch = WindowBatch(pl, lo, hi)
+    w = np.linspace(lo, hi, 801, axis=1)
+    mag = np.abs(batch(w))
+    inner = (mag[:, 1:-1] >= mag[:, :-2]) & (mag[:, 1:-1] >= mag[:, 2:])
+    rows = np.flatnonzero(inner.any(axis=1))
+    if rows.size == 0:
+        return out
+    j = np.empty(rows.size, dtype=int)
+    for k, i in enumerate(rows):
+        idx = np.flatnonzero(inner[i]) + 1
+        j[k] = idx[np.argmin(np.abs(w[i, idx] - w0[i]))]
+    wp, mp = _zoom_max_rows(lambda x, r: np.abs(batch(x, rows[r])), w[rows, j - 1], w[rows, j + 1])
+    for k, i in enumerate(rows):
+        if mp[k] < mag[i, j[k]]:
+            out[i] = (float(w[i, j[k]]), float(mag[i, j[k]]))
+        else:
+            out[i] = (float(wp[k]), float(mp[k]))
+    return out
+
+
+def _valleys(pl: PreparedLoop, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`_valley` of the exact L on every [aᵢ, bᵢ], shape (M,)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    out = a.copy()
+    rows = np.flatnonzero(b > a)
+    if rows.size == 0:
+        return out
+    start = np.maximum(a[rows], 1e-12)
+    batch = WindowBatch(pl, start, b[rows])
+    w = np.geomspace(start, b[rows], 401, axis=1)
+    mag = np.abs(batch(w))
+    j = np.argmin(mag, axis=1)
+    k = np.arange(rows.size)
+    out[rows] = w[k, j]
+    inner = np.flatnonzero((j > 0) & (j < w.shape[1] - 1))
+    if inner.size:
+        x, _ = _zoom_max_rows(lambda x, r: -np.abs(batch(x, inner[r])),
+                              w[inner, j[inner] - 1], w[inner, j[inner] + 1], rounds=4)  # fmt: skip
+        out[rows[inner]] = x
+    return out
+
+
+def _dominance_edges(pl, lam: np.ndarray, r: np.ndarray, w0: np.ndarray, limit: np.ndarray):
+    """:func:`_dominance_edge` for every mode (pair term λ, r in x) at once, shape (M,)."""
+    w0, limit = np.asarray(w0, dtype=float), np.asarray(limit, dtype=float)
+    out = limit.copy()
+    rows = np.flatnonzero(limit != w0)
+    if rows.size == 0:
+        return out
+    batch = WindowBatch(pl, np.minimum(w0[rows], limit[rows]), np.maximum(w0[rows], limit[rows]))
+    w = np.geomspace(w0[rows], limit[rows], 401, axis=1)
+    lv = batch(w)
+    t = _pair_term(pl, np.asarray(lam)[rows, None], np.asarray(r)[rows, None], w)
+    off = (np.abs(t) <= np.abs(lv - t)) & (np.abs(lv) < 1.0)
+    first = np.argmax(off, axis=1)
+    hit = off.any(axis=1)
+    out[rows[hit]] = w[np.flatnonzero(hit), first[hit]]
+    return out
+
+
 def _roots(fun, w: np.ndarray, f: np.ndarray) -> list[float]:
     idx = np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)
     out = []
@@ -595,12 +687,14 @@ def _arc_margin(resp, a: float, b: float) -> tuple[float, float]:
     return best, bw
 
 
-def _lobe(resp, lo: float, hi: float, w0: float, half: float, gains, phases) -> _Lobe | None:
+def _lobe(resp, lo: float, hi: float, w0: float, half: float, gains, phases,
+          peak: tuple[float, float] | None = None) -> _Lobe | None:  # fmt: skip
     """Margins of the lobe on [lo, hi] around the peak nearest ω0 (module docstring).
 
     ``gains``/``phases``: exact crossing frequencies in the lobe (None: find them here).
+    ``peak``: the result of ``_local_peak(resp, w0, half)`` when already known.
     """
-    pk = _local_peak(resp, w0, half)
+    pk = _local_peak(resp, w0, half) if peak is None else peak
     if pk is None or not (lo <= pk[0] <= hi):
         return None
     wp, mp = pk
@@ -758,8 +852,7 @@ def classify_margins(
     drift = modes.drift_frequency
     notes: list[str] = []
 
-    def resp(w):
-        return pl.response(np.asarray(w, dtype=float))
+    resp = LocalResponse(pl)  # exact L(jω), fast on the narrow windows searched below
 
     terms = {name: (md.lam_x[r.index], md.res[r.index]) for name, r in ident.items()}
 
@@ -779,40 +872,33 @@ def classify_margins(
     ref = _rigid_reference(resp_bg, drift, top)
     # ---- lobes: peaks, then valleys between neighbouring peaks
     peaks: dict[str, tuple[float, float]] = {}
-    for m in modes.modes:
-        if m.name not in ident:
-            continue
-        lam = md.lam_s[ident[m.name].index]
-        zeta = -lam.real / abs(lam)
-        half = min(max(8 * abs(zeta), 0.03), 0.3)
-        pk = _local_peak(resp, float(lam.imag), half)
+    searched = [m.name for m in modes.modes if m.name in ident]
+    lam_all = np.array([md.lam_s[ident[n].index] for n in searched], dtype=complex)
+    half_all = np.minimum(np.maximum(8 * np.abs(-lam_all.real / np.abs(lam_all)), 0.03), 0.3)
+    found = dict(zip(searched, _local_peaks(pl, lam_all.imag, half_all), strict=True))
+    for name, pk in found.items():
         if pk is not None and not (drift > 0 and pk[0] < drift):
-            peaks[m.name] = pk
+            peaks[name] = pk
     peaks, shared = _own_peaks(pl, peaks, terms, {n: r.share for n, r in ident.items()})
     feats = sorted((w, name) for name, (w, _) in peaks.items())
     lobe_iv: dict[str, tuple[float, float]] = {}
-    for i, (w, name) in enumerate(feats):
-        lo_lim = max(w / _LOBE_SPAN, drift)
-        hi_lim = w * _LOBE_SPAN
-        if i > 0:
-            lo_lim = max(lo_lim, feats[i - 1][0])
-        if i + 1 < len(feats):
-            hi_lim = min(hi_lim, feats[i + 1][0])
-        lam, r = terms[name]
-
-        def term(x, lam=lam, r=r):
-            return _pair_term(pl, lam, r, np.asarray(x, dtype=float))
-
-        lam_s = md.lam_s[ident[name].index]  # s-plane (folded for a discrete loop)
-        zeta = abs(lam_s.real) / abs(lam_s)
-        near = 1.0 + min(2.0 * zeta, 0.1)  # the lobe spans at least the half-power width
-        lo = max(
-            _valley(resp, lo_lim, w),
-            min(_dominance_edge(resp, term, max(w / near, lo_lim), lo_lim), w / near),
-        )
-        hi = min(_valley(resp, w, hi_lim),
-                 max(_dominance_edge(resp, term, min(w * near, hi_lim), hi_lim), w * near))  # fmt: skip
-        lobe_iv[name] = (lo, hi)
+    if feats:
+        fw = np.array([w for w, _ in feats])
+        lo_lim = np.maximum(fw / _LOBE_SPAN, drift)
+        hi_lim = fw * _LOBE_SPAN
+        lo_lim[1:] = np.maximum(lo_lim[1:], fw[:-1])
+        hi_lim[:-1] = np.minimum(hi_lim[:-1], fw[1:])
+        lam_x = np.array([terms[name][0] for _, name in feats], dtype=complex)
+        res_x = np.array([terms[name][1] for _, name in feats], dtype=complex)
+        lam_f = np.array([md.lam_s[ident[name].index] for _, name in feats], dtype=complex)
+        zeta = np.abs(lam_f.real) / np.abs(lam_f)  # s-plane (folded for a discrete loop)
+        near = 1.0 + np.minimum(2.0 * zeta, 0.1)  # the lobe spans at least the half-power width
+        lo_edge = _dominance_edges(pl, lam_x, res_x, np.maximum(fw / near, lo_lim), lo_lim)
+        hi_edge = _dominance_edges(pl, lam_x, res_x, np.minimum(fw * near, hi_lim), hi_lim)
+        lo = np.maximum(_valleys(pl, lo_lim, fw), np.minimum(lo_edge, fw / near))
+        hi = np.minimum(_valleys(pl, fw, hi_lim), np.maximum(hi_edge, fw * near))
+        for k, (_, name) in enumerate(feats):
+            lobe_iv[name] = (float(lo[k]), float(hi[k]))
 
     def in_lobe(f):
         return any(lo <= f <= hi for lo, hi in lobe_iv.values())
@@ -921,7 +1007,8 @@ def classify_margins(
         half = min(max(8 * abs(lz), 0.03), 0.3)
         lb = _lobe(resp, lo, hi, float(lam.imag), half,
                    [c.frequency for c in mine if c.kind == "gain"],
-                   [c.frequency for c in mine if c.kind == "phase"])  # fmt: skip
+                   [c.frequency for c in mine if c.kind == "phase"],
+                   peak=found[m.name])  # fmt: skip
         if lb is None:  # pragma: no cover - the peak was found above
             lb = _Lobe(peaks[m.name][0], peaks[m.name][1], "gain", np.nan, np.nan, np.nan)
         worst, worst_s = lb.margin, 1.0
