@@ -79,8 +79,8 @@ from scipy.optimize import brentq, minimize_scalar
 from .._frozen import value_object
 from ..errors import AnalysisError
 from ..vehicle.model import Criteria, ModeSet
-from ._results import ToDict
 from ._local import LocalResponse, WindowBatch
+from ._results import ToDict
 from .crossings import Crossing, Crossings
 from .response import PreparedLoop
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rocketlin.analysis import prepare_loop
 from rocketlin.analysis import classify as cl
+from rocketlin.analysis import prepare_loop
 from rocketlin.analysis._local import LocalResponse, WindowBatch
 
 from .flexloops import dense_response, flex_loop, random_flex_loop
