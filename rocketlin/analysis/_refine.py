@@ -61,13 +61,19 @@ def refine_roots(
         b[act] = np.where(left, b[act], x[act])
         fb[act] = np.where(left, fb[act], f)
         with np.errstate(divide="ignore", invalid="ignore"):
-            xn = x[act] - f / df
+            step = f / df
+        xn = x[act] - step
         aa, bb = a[act], b[act]
         bisect = ~np.isfinite(xn) | (xn <= aa) | (xn >= bb) | (np.abs(f) > 0.5 * fprev[act])
         xn = np.where(bisect, 0.5 * (aa + bb), xn)
         tol = rtol * np.maximum(np.abs(xn), 1e-300)
-        conv = zero | (np.abs(xn - x[act]) <= tol) | ((bb - aa) <= 2 * tol)
+        # converged: the bracket is closed, or the Newton correction itself is below the
+        # tolerance (at the rounding floor |f| stops halving, so the safeguard would otherwise
+        # bisect a bracket that Newton has already resolved down to 2·tol)
+        newton = np.abs(step) <= tol  # False where df = 0 (step inf or nan)
+        conv = zero | (np.abs(xn - x[act]) <= tol) | ((bb - aa) <= 2 * tol) | newton
         fprev[act] = np.abs(f)
-        x[act] = np.where(zero, x[act], xn)
+        polish = np.clip(x[act] - np.where(newton, step, 0.0), aa, bb)
+        x[act] = np.where(zero, x[act], np.where(newton, polish, xn))
         done[act] = conv
     return x, done

@@ -465,16 +465,25 @@ def _identify(modes: LoopModes, md: _Modal, n_states: int) -> dict[str, _Resonan
             out[name] = _Resonance(j, sh)
             used.add(j)
         return out
-    pairs = []
-    for m in modes.modes:
-        d = np.abs(np.log(np.abs(ls[cand]) / m.frequency))
-        pairs += [(float(di), m.name, int(j)) for di, j in zip(d, cand, strict=True)]
+    # every (mode, pole) pair by increasing distance (ties: by name, then pole index, as a
+    # sort of (distance, name, index) tuples), assigned greedily
+    names = [m.name for m in modes.modes]
+    dist = np.abs(np.log(np.abs(ls[cand])[None, :] / np.array([m.frequency for m in modes.modes],
+                                                              dtype=float)[:, None]))  # fmt: skip
+    rank = np.argsort(np.argsort(np.array(names, dtype=object), kind="stable"), kind="stable")
+    mi, ci = np.meshgrid(np.arange(len(names)), np.arange(cand.size), indexing="ij")
+    keep = dist.ravel() <= np.log(1.5)
+    mi, ci, d = mi.ravel()[keep], ci.ravel()[keep], dist.ravel()[keep]
+    order = np.lexsort((cand[ci], rank[mi], d))
     used = set()
-    for d, name, j in sorted(pairs):
-        if d > np.log(1.5) or name in out or j in used:
+    for k in order:
+        name, j = names[mi[k]], int(cand[ci[k]])
+        if name in out or j in used:
             continue
         out[name] = _Resonance(j, float("nan"))
         used.add(j)
+        if len(out) == len(names):
+            break
     return out
 
 
@@ -856,11 +865,14 @@ def classify_margins(
 
     terms = {name: (md.lam_x[r.index], md.res[r.index]) for name, r in ident.items()}
 
+    lam_t = np.array([t[0] for t in terms.values()], dtype=complex)
+    res_t = np.array([t[1] for t in terms.values()], dtype=complex)
+
     def resp_bg(w):
-        v = resp(w)
-        for lam, r in terms.values():
-            v = v - _pair_term(pl, lam, r, w)
-        return v
+        w = np.asarray(w, dtype=float)
+        if not lam_t.size:
+            return resp(w)
+        return resp(w) - _pair_term(pl, lam_t[None, :], res_t[None, :], w[:, None]).sum(axis=1)
 
     # ---- integrator at DC
     integrator = bool(np.any(np.abs(md.lam_s) <= 1e-9 * max(1.0, float(np.max(np.abs(md.lam_s),
