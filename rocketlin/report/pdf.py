@@ -105,6 +105,10 @@ def _draw_table(page, table: _Table, x: float, y: float) -> float:
             bold = bool(table.verdicts) and table.verdicts[i][j] is False
             w = max(w, page.text_width(r[j], _FONT, "bold" if bold else "regular"))
         widths.append(w + pad)
+    # a table wider than the page (long notes) is set in a smaller type, never cut at the edge
+    size = _FONT * min(1.0, (1.0 - 2.0 * x) * _W_PT / sum(widths))
+    widths = [w * size / _FONT for w in widths]
+    pad *= size / _FONT
     xs = np.concatenate([[x * _W_PT], x * _W_PT + np.cumsum(widths)])
     total = float(xs[-1] - xs[0])
     header = any(table.columns)
@@ -115,11 +119,11 @@ def _draw_table(page, table: _Table, x: float, y: float) -> float:
         left = j in table.left
         fx = (xs[j] if left else xs[j + 1] - pad) / _W_PT
         align = "left" if left else "right"
-        _text(page, fx, y, head, _FONT, bold=True, align=align)
+        _text(page, fx, y, head, size, bold=True, align=align)
         for i, row in enumerate(table.rows):
             v = table.verdicts[i][j] if table.verdicts else None
             colour = _INK if v is None else _rgb(PASS_COLOUR if v else FAIL_COLOUR)
-            _text(page, fx, y - (i + first) * pitch, row[j], _FONT, bold=v is False,
+            _text(page, fx, y - (i + first) * pitch, row[j], size, bold=v is False,
                   colour=colour, align=align)  # fmt: skip
     return y - (len(table.rows) + first + 1.0) * pitch
 

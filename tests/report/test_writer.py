@@ -276,3 +276,24 @@ def test_heavy_launcher_report_covers_every_slice_and_axis(tmp_path):
     assert {(r["slice"], r["axis"]) for r in rows} == {
         (s.name, a) for s in v.slices for a in ("pitch", "yaw")
     }
+
+
+def test_a_table_wider_than_the_page_is_set_smaller_not_cut(tmp_path):
+    """A long note (lobe ranges, loaded frequencies) must not run off the page: poppler drops
+    what lies outside the page, so every word of the note must come back."""
+    pdftotext = shutil.which("pdftotext")
+    if pdftotext is None:
+        pytest.skip("pdftotext (poppler-utils) not installed")
+    from rocketlin.report.pdf import _H_PT, _W_PT, _draw_table, _Table
+    from rocketlin.report.pdfdoc import PdfDocument
+
+    words = [f"w{k:02d}" for k in range(90)]
+    table = _Table("wide", ("item", "margin", "note"),
+                   (("bend1.pitch", "13.05 dB", " ".join(words)),), left=(0, 2))  # fmt: skip
+    doc = PdfDocument((_W_PT, _H_PT))
+    _draw_table(doc.new_page(), table, 0.03, 0.9)
+    doc.save(tmp_path / "wide.pdf")
+    text = subprocess.run([pdftotext, str(tmp_path / "wide.pdf"), "-"], capture_output=True,
+                          text=True, check=True).stdout  # fmt: skip
+    assert all(w in text.split() for w in words)
+    assert "13.05" in text and "bend1.pitch" in text
