@@ -33,7 +33,7 @@ from .law import (
     path_responses,
     with_drift,
 )
-from .midpoints import Midpoint, interpolate_slice, midpoints, same_configuration
+from .midpoints import Midpoint, floor_steps, interpolate_slice, midpoints, same_configuration
 from .refine import DesignPoint, RefineResult, initial_gains, placement_slacks, refine
 from .rigid import (
     RigidMargins,
@@ -119,6 +119,7 @@ __all__ = [
     "Midpoint",
     "interpolate_slice",
     "midpoints",
+    "floor_steps",
     "same_configuration",
     "build_schedule",
     "with_schedule",

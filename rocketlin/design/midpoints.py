@@ -10,6 +10,11 @@ mid-point verification sees the same plant as the flight-wide margins and the si
 
 Slices of different configurations (different thrusting engines or slosh tanks: staging) have
 no meaningful plant in between; :func:`midpoints` skips those intervals and reports them.
+
+The minimum rigid crossover of the vehicle's criteria (``Criteria.min_crossover``) is a step
+function of flight time; a step between two evenly spaced points would be checked by neither.
+:func:`midpoints` therefore also returns a point at every phase boundary of the floor that lies
+inside an interval (:func:`floor_steps`), where the stricter neighbouring floor applies.
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ from ..vehicle.model import TimeSlice, Vehicle
 from ..vehicle.tracking import ModeTrackingWarning
 from ._results import ToDict
 
-__all__ = ["Midpoint", "interpolate_slice", "midpoints", "same_configuration"]
+__all__ = ["Midpoint", "floor_steps", "interpolate_slice", "midpoints", "same_configuration"]
 
 
 @value_object
@@ -152,17 +157,56 @@ def interpolate_slice(vehicle: Vehicle, t: float, *, label: str | None = None) -
     return _at(_interpolator(vehicle), float(t), label)
 
 
-def midpoints(vehicle: Vehicle, *, per_interval: int = 1) -> tuple[Midpoint, ...]:
+def floor_steps(vehicle: Vehicle) -> tuple[float, ...]:
+    """Flight times (s) at which the minimum rigid crossover floor of ``vehicle``'s criteria
+    changes value, strictly inside the slices' span, sorted.
+
+    A phase boundary where the floor is the same on both sides (adjacent phases with equal
+    ``omega``) is no step and is left out.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle whose ``criteria.min_crossover`` phases are read.
+
+    Returns
+    -------
+    tuple of float
+        The step times, s.
+    """
+    crit = vehicle.criteria
+    times = np.asarray(vehicle.times, dtype=float)
+    edges = sorted({float(t) for f in crit.min_crossover for t in (f.start, f.end)})
+    out = []
+    for t in edges:
+        if not (times[0] < t < times[-1]):
+            continue
+        eps = 1e-6 * max(1.0, abs(t))
+        before, at, after = (crit.min_crossover_at(t - eps), crit.min_crossover_at(t),
+                             crit.min_crossover_at(t + eps))  # fmt: skip
+        if before != at or after != at:
+            out.append(t)
+    return tuple(out)
+
+
+def midpoints(
+    vehicle: Vehicle, *, per_interval: int = 1, include_floor_steps: bool = True
+) -> tuple[Midpoint, ...]:
     """Verification points between consecutive slices: ``per_interval`` evenly spaced ones
-    (λ = i/(per_interval + 1)); intervals across a configuration change are skipped (their
-    points come back with ``time_slice=None`` and the reason).
+    (λ = i/(per_interval + 1)) and, with ``include_floor_steps``, one at every time the
+    crossover floor changes (:func:`floor_steps`, module docstring) that is not already a
+    point; intervals across a configuration change are skipped (their evenly spaced points
+    come back with ``time_slice=None`` and the reason; a floor step there has no plant and is
+    left out).
 
     Parameters
     ----------
     vehicle : Vehicle
         The vehicle whose slice intervals are sampled.
     per_interval : int
-        Number of points inside each interval (≥ 0).
+        Number of evenly spaced points inside each interval (≥ 1).
+    include_floor_steps : bool
+        Also a point at each floor step inside an interval.
 
     Returns
     -------
@@ -175,12 +219,19 @@ def midpoints(vehicle: Vehicle, *, per_interval: int = 1) -> tuple[Midpoint, ...
         )
     out = []
     interp = _interpolator(vehicle)
+    steps = floor_steps(vehicle) if include_floor_steps else ()
     for k in range(len(vehicle.slices) - 1):
         s0, s1 = vehicle.slices[k], vehicle.slices[k + 1]
         reason = same_configuration(s0, s1)
-        for i in range(1, int(per_interval) + 1):
-            lam = i / (per_interval + 1)
-            t = s0.t + lam * (s1.t - s0.t)
+        span = s1.t - s0.t
+        pts = [(lam, s0.t + lam * span)
+               for lam in (i / (per_interval + 1) for i in range(1, int(per_interval) + 1))]
+        if reason is None:
+            tol = 1e-9 * max(1.0, abs(s1.t))
+            for t in steps:
+                if s0.t + tol < t < s1.t - tol and all(abs(t - x) > tol for _, x in pts):
+                    pts.append(((t - s0.t) / span, t))
+        for lam, t in sorted(pts):
             ts = None if reason else _at(interp, float(t), None)
             out.append(Midpoint(float(t), k, k + 1, float(lam), ts, reason))
     return tuple(out)

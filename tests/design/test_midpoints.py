@@ -61,3 +61,43 @@ def test_configuration_change_has_no_plant(heavy):
     assert "thrusting engines" in skipped[0].skipped
     with pytest.raises(ModelError, match="outside"):
         interpolate_slice(heavy, heavy.slices[-1].t + 1.0)
+
+
+def test_floor_steps_are_points_and_a_step_between_midpoints_is_checked():
+    """A crossover-floor step between the evenly spaced points is checked at the step itself.
+
+    A narrow phase (19.9–20.1 s, between the 18 s and 26.5 s points of three per interval)
+    whose floor lies 10 % above the committed loop's own rigid crossover at 20 s: the evenly
+    spaced points alone miss it, the design layer's points catch it.
+    """
+    from dataclasses import replace
+
+    from rocketlin.design import check_design, check_point, floor_steps
+    from rocketlin.vehicle.model import CrossoverFloor
+
+    v = load_vehicle("vehicles/quickstart.toml")
+    assert floor_steps(v) == (10.0,)  # the quick start's 1.0 → 1.5 rad/s step
+    mids = midpoints(v, per_interval=3)
+    at10 = [m for m in mids if m.t == 10.0]
+    assert len(at10) == 1 and (at10[0].left, at10[0].right) == (0, 1)
+    assert at10[0].fraction == pytest.approx((10.0 - 1.0) / (35.0 - 1.0))
+    assert at10[0].time_slice.t == 10.0
+    without = midpoints(v, per_interval=3, include_floor_steps=False)
+    assert [m.t for m in without] == [9.5, 18.0, 26.5, 42.5, 50.0, 57.5]
+    assert sorted(m.t for m in mids) == sorted([*(m.t for m in without), 10.0])
+
+    w20 = check_point(v, interpolate_slice(v, 20.0), axis="pitch",
+                      drift_frequency=0.05).rigid_crossover
+    assert np.isfinite(w20)
+    narrow = CrossoverFloor(19.9, 20.1, 1.1 * w20, "narrow")
+    crit = replace(v.criteria, min_crossover=(*v.criteria.min_crossover, narrow))
+    v2 = replace(v, criteria=crit)
+    assert floor_steps(v2) == (10.0, 19.9, 20.1)
+    checks = check_design(v2, axes=("pitch",), per_interval=3, drift_frequency=0.05)
+    low = [c for c in checks if not c.passed]
+    assert {round(c.t, 6) for c in low} <= {19.9, 20.0, 20.1} and low
+    assert all(c.binding == "rigid_crossover" and c.binding_required == 1.1 * w20 for c in low)
+    assert all(c.kind == "midpoint" for c in low)
+    # the evenly spaced points alone (no step points) pass the same vehicle
+    step_t = {10.0, 19.9, 20.1}
+    assert all(c.passed for c in checks if round(c.t, 6) not in step_t)
