@@ -39,6 +39,8 @@ def fractions(path: str, spec_path: str | None, cases: int, seed: int, axes) -> 
         vehicle, spec = load_vehicle(path), load_dispersion_spec(spec_path)
     else:
         vehicle, spec = load_vehicle_with_dispersions(path)
+        if spec is None:
+            raise SystemExit(f"{path}: no dispersion specification beside it (give --spec FILE)")
     spec = replace(spec, seed=seed, sampling="random")
     res = run_dispersions(vehicle, spec, cases=cases, axes=axes, executor=SerialExecutor(),
                           nichols=NicholsGrid(enabled=False))  # fmt: skip

@@ -268,6 +268,9 @@ def controller_table(vehicle: Vehicle, *, length_m: float = 1.0) -> dict:
     return table
 
 
+_NOTE_HEAD = "controller designed by"
+
+
 def write_design(
     source: str | os.PathLike, vehicle: Vehicle, out: str | os.PathLike, *, note: str = ""
 ) -> Path:
@@ -283,7 +286,9 @@ def write_design(
     out : str or path-like
         The TOML file to write.
     note : str
-        Text appended to the written vehicle's description (e.g. how it was designed).
+        Text appended to the written vehicle's description (e.g. how it was designed). A note
+        beginning "controller designed by" replaces the part of the description that begins
+        so (an earlier design's note) instead of being chained to it.
 
     Returns
     -------
@@ -312,7 +317,11 @@ def write_design(
     if note:
         meta = doc.setdefault("metadata", {})
         desc = meta.get("description", "")
-        meta["description"] = (desc + " — " if desc else "") + note
+        # one design note: a note of an earlier design of the same file is replaced, not chained
+        redesign = note.startswith(_NOTE_HEAD)
+        kept = [part for part in desc.split(" — ")
+                if part and not (redesign and part.startswith(_NOTE_HEAD))]  # fmt: skip
+        meta["description"] = " — ".join([*kept, note])
     dst.parent.mkdir(parents=True, exist_ok=True)
     header = f"# Written by rocketlin design from {src.name}.\n"
     dst.write_text(header + tomli_w.dumps(doc), encoding="utf-8")

@@ -24,6 +24,12 @@ def test_design_writes_a_vehicle_that_meets_the_criteria(tmp_path, capsys):
     assert v.controller.schedule is not None and v.controller.filters
     assert all(c.passed for c in check_design(v, axes=("pitch",), drift_frequency=0.05))
     assert (tmp_path / "d.json").read_text().startswith("{")
+    # the file says how to regenerate it: every option of the command, one design note
+    assert v.description.endswith(
+        "controller designed by rocketlin design --method pd --objective bandwidth"
+        " --midpoints 1 --axes pitch"
+    )
+    assert v.description.count("controller designed by") == 1
 
 
 def test_unmet_criteria_exit_1(tmp_path, capsys):

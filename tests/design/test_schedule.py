@@ -68,3 +68,15 @@ def test_written_vehicle_loads_back_with_the_design(tmp_path):
         assert g.ka == pytest.approx(1e-3 * k, rel=1e-12)  # ka in the file's units, back in SI
     assert back.controller.axes["roll"] == v.controller.axes["roll"]
     assert [s.modes.count for s in back.slices] == [s.modes.count for s in v.slices]
+
+
+def test_a_redesign_replaces_the_earlier_design_note(tmp_path):
+    src = "vehicles/heavy_launcher.toml"
+    v = load_vehicle(src)
+    first = write_design(src, v, tmp_path / "a.toml", note="controller designed by A")
+    second = write_design(first, v, tmp_path / "b.toml", note="controller designed by B")
+    desc = load_vehicle(second).description
+    assert desc.endswith(" — controller designed by B") and "designed by A" not in desc
+    assert desc.startswith(v.description.split(" — controller designed by")[0])
+    third = write_design(second, v, tmp_path / "c.toml", note="other remark")
+    assert load_vehicle(third).description.endswith("designed by B — other remark")

@@ -114,6 +114,15 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         how = [f"--method {args.method}", f"--objective {args.objective}"]
         how += [f"--notch {m}" for m in args.notch]
+        how.append(f"--midpoints {args.midpoints}")
+        if args.axes != "pitch,yaw":
+            how.append(f"--axes {args.axes}")
+        if args.interpolation != "linear":
+            how.append(f"--interpolation {args.interpolation}")
+        if args.no_filter_schedule:
+            how.append("--no-filter-schedule")
+        if args.smooth:
+            how.append("--smooth")
         if args.robust:
             how.append(
                 f"--robust --robust-pool {args.robust_pool} --robust-cases {args.robust_cases}"
