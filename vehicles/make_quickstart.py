@@ -189,27 +189,41 @@ def build(out: Path) -> Path:
     return out
 
 
+# The design a GN&C engineer would fly, by rocketlin's own tools; the same as the command
+#   rocketlin design vehicles/quickstart.toml --method pd --objective margin --notch bend1 \
+#       --notch bend2 --midpoints 3 --robust --robust-pool 40 -o vehicles/quickstart.toml
+# (the design ignores the file's own controller, so re-running it on the committed file
+# regenerates the committed controller).
+DESIGN = {"method": "pd", "objective": "margin", "notches": ("bend1", "bend2"), "per_interval": 3}
+ROBUST_POOL = 40  # dispersed design cases per slice (seed: the specification's + 7919)
+
+
 def build_designed(out: Path) -> Path:
     """:func:`build`, then replace the preliminary controller by ``rocketlin design``'s schedule
-    and filters (so the quick start shows a vehicle that meets its criteria)."""
-    from rocketlin.design import design_vehicle, write_design
+    and filters, designed robustly over the dispersions of ``quickstart.dispersions.toml``
+    (so the quick start shows a vehicle that meets its nominal criteria everywhere and its
+    dispersed criteria in a fresh Monte Carlo set)."""
+    from rocketlin.design import DesignOptions, design_vehicle, write_design
+    from rocketlin.dispersions import design_cases, load_dispersion_spec
     from rocketlin.vehicle import load_vehicle
 
     build(out)
-    from rocketlin.design import DesignOptions
-
-    options = DesignOptions(method="convex", notches=("bend1",))
-    design = design_vehicle(load_vehicle(out), options=options)
+    vehicle = load_vehicle(out)
+    spec = load_dispersion_spec(Path(out).with_name("quickstart.dispersions.toml"))
+    dispersed = design_cases(vehicle, spec, cases=ROBUST_POOL)
+    design = design_vehicle(vehicle, options=DesignOptions(**DESIGN), dispersed=dispersed)
     if not design.passed:
         raise RuntimeError(
             f"the quick-start design does not meet its criteria:\n{design.summary()}"
         )
+    how = " ".join(f"--notch {m}" for m in DESIGN["notches"])
     return write_design(
         out,
         design.vehicle,
         out,
-        note="controller designed by rocketlin design --method convex --notch bend1"
-        " (make_quickstart.py)",
+        note=f"controller designed by rocketlin design --method {DESIGN['method']} --objective"
+        f" {DESIGN['objective']} {how} --midpoints {DESIGN['per_interval']} --robust"
+        f" --robust-pool {ROBUST_POOL} --robust-cases 8",  # the CLI's note, word for word
     )
 
 
