@@ -224,8 +224,10 @@ def midpoints(
         s0, s1 = vehicle.slices[k], vehicle.slices[k + 1]
         reason = same_configuration(s0, s1)
         span = s1.t - s0.t
-        pts = [(lam, s0.t + lam * span)
-               for lam in (i / (per_interval + 1) for i in range(1, int(per_interval) + 1))]
+        pts = [
+            (lam, s0.t + lam * span)
+            for lam in (i / (per_interval + 1) for i in range(1, int(per_interval) + 1))
+        ]
         if reason is None:
             tol = 1e-9 * max(1.0, abs(s1.t))
             for t in steps:

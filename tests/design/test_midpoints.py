@@ -86,8 +86,9 @@ def test_floor_steps_are_points_and_a_step_between_midpoints_is_checked():
     assert [m.t for m in without] == [9.5, 18.0, 26.5, 42.5, 50.0, 57.5]
     assert sorted(m.t for m in mids) == sorted([*(m.t for m in without), 10.0])
 
-    w20 = check_point(v, interpolate_slice(v, 20.0), axis="pitch",
-                      drift_frequency=0.05).rigid_crossover
+    w20 = check_point(
+        v, interpolate_slice(v, 20.0), axis="pitch", drift_frequency=0.05
+    ).rigid_crossover
     assert np.isfinite(w20)
     narrow = CrossoverFloor(19.9, 20.1, 1.1 * w20, "narrow")
     crit = replace(v.criteria, min_crossover=(*v.criteria.min_crossover, narrow))
