@@ -8,6 +8,9 @@ continuously in between. :func:`flight_margins` analyses each loop (as
 - a grid t = k·``step`` (s) inside each interval of one configuration,
 - flight events found from the slice data (:func:`~rocketlin.vehicle.interpolation.flight_events`:
   max q̄, max μ_α, Mach 1),
+- every time the criteria's minimum rigid crossover steps from one flight phase's floor to the
+  next (:meth:`~rocketlin.vehicle.model.Criteria.crossover_floor_steps`; the floor there is the
+  larger of the two, so a loop between grid points cannot pass a step unchecked),
 
 with the slices between deliveries given by the vehicle layer's one interpolation rule
 (:mod:`rocketlin.vehicle.interpolation`). Every point says whether it is delivered or
@@ -360,7 +363,8 @@ def flight_margins(
         Grid step, s (grid times are multiples of it).
     axes : sequence of {'pitch', 'yaw', 'roll'}
     events : bool
-        Add the flight events (max q̄, max μ_α, Mach 1) found from the slice data.
+        Add the flight events (max q̄, max μ_α, Mach 1) found from the slice data. The times
+        at which the criteria's crossover floor steps are points in any case.
     options : LoopOptions, optional
     unmatched : {'keep', 'raise'}
         Interpolation policy for modes without a match (keep the nearer delivery's, flagged;
@@ -401,6 +405,11 @@ def flight_margins(
         for e in found:
             if interp.can_interpolate(e.t):
                 plan[_snap(e.t, times)] = ("event", e.name.replace("_", "-"))
+    for t in vehicle.criteria.crossover_floor_steps():
+        # the crossover floor changes value here: the loop must meet the larger one (the
+        # criteria's own reading at the step), so the step is a point of the flight
+        if times[0] < t < times[-1] and interp.can_interpolate(t):
+            plan.setdefault(_snap(t, times), ("event", "crossover-floor-step"))
     for s in slices:
         plan[float(s.t)] = ("slice", s.name)
     known = {(r.slice_name, r.axis): r for r in results}

@@ -174,19 +174,9 @@ def floor_steps(vehicle: Vehicle) -> tuple[float, ...]:
     tuple of float
         The step times, s.
     """
-    crit = vehicle.criteria
     times = np.asarray(vehicle.times, dtype=float)
-    edges = sorted({float(t) for f in crit.min_crossover for t in (f.start, f.end)})
-    out = []
-    for t in edges:
-        if not (times[0] < t < times[-1]):
-            continue
-        eps = 1e-6 * max(1.0, abs(t))
-        before, at, after = (crit.min_crossover_at(t - eps), crit.min_crossover_at(t),
-                             crit.min_crossover_at(t + eps))  # fmt: skip
-        if before != at or after != at:
-            out.append(t)
-    return tuple(out)
+    steps = vehicle.criteria.crossover_floor_steps()
+    return tuple(t for t in steps if times[0] < t < times[-1])
 
 
 def midpoints(

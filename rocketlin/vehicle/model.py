@@ -579,6 +579,23 @@ class Criteria:
             default=0.0,
         )
 
+    def crossover_floor_steps(self) -> tuple[float, ...]:
+        """Flight times (s), sorted, at which :meth:`min_crossover_at` changes value.
+
+        A phase boundary where the floor is the same on both sides (adjacent phases with
+        equal ``omega``) is no step and is left out. At a step both phases contain the time,
+        so the floor there is the larger one: a loop checked at the step meets both sides.
+        """
+        edges = sorted({float(t) for f in self.min_crossover for t in (f.start, f.end)})
+        out = []
+        for t in edges:
+            eps = 1e-6 * max(1.0, abs(t))
+            before, at, after = (self.min_crossover_at(t - eps), self.min_crossover_at(t),
+                                 self.min_crossover_at(t + eps))  # fmt: skip
+            if before != at or after != at:
+                out.append(t)
+        return tuple(out)
+
 
 @value_object
 @dataclass(frozen=True)

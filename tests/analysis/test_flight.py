@@ -213,3 +213,33 @@ def test_bad_step_is_refused():
     v = load_vehicle(ROOT / "vehicles" / "quickstart.toml")
     with pytest.raises(AnalysisError, match="positive time"):
         flight_margins(v, step=0.0)
+
+
+def test_crossover_floor_steps_are_where_the_floor_changes():
+    from rocketlin.vehicle.model import CrossoverFloor, Criteria
+
+    two = Criteria(min_crossover=(CrossoverFloor(0.0, 10.0, 1.0), CrossoverFloor(10.0, 65.0, 1.5)))
+    assert two.crossover_floor_steps() == (0.0, 10.0, 65.0)  # 0 → 1, 1 → 1.5, 1.5 → 0
+    same = Criteria(min_crossover=(CrossoverFloor(0.0, 10.0, 1.0), CrossoverFloor(10.0, 65.0, 1.0)))
+    assert same.crossover_floor_steps() == (0.0, 65.0)  # equal floors meet: no step at 10 s
+    narrow = Criteria(min_crossover=(CrossoverFloor(0.0, 65.0, 1.0), CrossoverFloor(19.9, 20.1, 3.0)))
+    assert narrow.crossover_floor_steps() == (0.0, 19.9, 20.1, 65.0)
+    assert narrow.min_crossover_at(19.9) == 3.0  # at a step the larger floor applies
+
+
+def test_a_crossover_floor_step_between_grid_points_is_a_point_of_the_flight():
+    """A floor that rises at 13.3 s — between the 20 s grid's points — is checked there, with
+    the larger floor, against the loop's own crossover at that time."""
+    from rocketlin.vehicle.model import CrossoverFloor
+
+    v = load_vehicle(ROOT / "vehicles" / "quickstart.toml")
+    floors = (CrossoverFloor(0.0, 13.3, 0.5), CrossoverFloor(13.3, 65.0, 0.9))
+    v = replace(v, criteria=replace(v.criteria, min_crossover=floors))
+    fm = flight_margins(v, step=20.0, axes=("pitch",), events=False)
+    step = [p for p in fm.points if p.label == "crossover-floor-step"]
+    assert [p.t for p in step] == [13.3] and step[0].kind == "event" and step[0].interpolated
+    verdict = next(x for x in step[0].margins.report.verdicts if x.name == "rigid_crossover")
+    assert verdict.required == pytest.approx(0.9)
+    ref = slice_margins(v, slice_interpolator(v).at(13.3), axis="pitch").report
+    wc = next(x for x in ref.verdicts if x.name == "rigid_crossover").value
+    assert verdict.value == pytest.approx(wc, rel=1e-9) and verdict.value > 0.9
