@@ -216,13 +216,15 @@ def test_bad_step_is_refused():
 
 
 def test_crossover_floor_steps_are_where_the_floor_changes():
-    from rocketlin.vehicle.model import CrossoverFloor, Criteria
+    from rocketlin.vehicle.model import Criteria, CrossoverFloor
 
     two = Criteria(min_crossover=(CrossoverFloor(0.0, 10.0, 1.0), CrossoverFloor(10.0, 65.0, 1.5)))
     assert two.crossover_floor_steps() == (0.0, 10.0, 65.0)  # 0 → 1, 1 → 1.5, 1.5 → 0
     same = Criteria(min_crossover=(CrossoverFloor(0.0, 10.0, 1.0), CrossoverFloor(10.0, 65.0, 1.0)))
     assert same.crossover_floor_steps() == (0.0, 65.0)  # equal floors meet: no step at 10 s
-    narrow = Criteria(min_crossover=(CrossoverFloor(0.0, 65.0, 1.0), CrossoverFloor(19.9, 20.1, 3.0)))
+    narrow = Criteria(
+        min_crossover=(CrossoverFloor(0.0, 65.0, 1.0), CrossoverFloor(19.9, 20.1, 3.0))
+    )
     assert narrow.crossover_floor_steps() == (0.0, 19.9, 20.1, 65.0)
     assert narrow.min_crossover_at(19.9) == 3.0  # at a step the larger floor applies
 
