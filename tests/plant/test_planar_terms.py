@@ -181,3 +181,23 @@ def test_fixed_and_idle_engines_are_structure():
     pitch = build_plant(v, ts)
     k_ztheta = -(2.0e6 - ts.drag) - ts.aero.n_alpha
     assert pitch.K[0, 1] == pytest.approx(k_ztheta, rel=1e-12)
+
+
+@pytest.mark.parametrize("x_cp, end", [(44.0, "nose"), (-2.0, "gimbal")])
+def test_aero_on_modes_beyond_the_mode_stations_uses_the_rigid_end_transfer(case, x_cp, end):
+    """A centre of pressure outside the mode stations (ahead of the nose at 40 m, aft of the
+    gimbal at 0 m) moves with the end station as a rigid extension: w(x_cp) = w_end + σ_end
+    (x_cp − x_end), by hand from the planar shape (w, σ = dw/dx). The quadratic shape makes
+    this differ from a continuation of the shape itself."""
+    v0, w, dw = case
+    v = make_vehicle(modes=v0.slices[0].modes, x_cp=x_cp)
+    ts = v.slices[0]
+    base = build_plant(v, ts)
+    aero = build_plant(v, ts, options=PlantOptions(aero_on_modes=True))
+    phi_cp = w[end] + dw[end] * (x_cp - STATIONS[end])
+    n_a = ts.aero.n_alpha
+    wind = aero.B[:, aero.inputs.index("wind.pitch.alpha")]
+    assert np.all(np.isfinite(aero.K)) and np.all(np.isfinite(aero.C))
+    assert wind[2] == pytest.approx(n_a * phi_cp, rel=1e-12)
+    assert (aero.K - base.K)[2, 1] == pytest.approx(-n_a * phi_cp, rel=1e-12)
+    assert (aero.C - base.C)[2, 0] == pytest.approx(n_a * phi_cp / ts.velocity, rel=1e-12)
