@@ -116,3 +116,26 @@ def test_airspeed_is_needed_only_where_there_is_an_aerodynamic_slope():
         _axis_plant(_at_speed(v, 0, 0.0), 0, "pitch")
     slow = _axis_plant(_at_speed(v, 0, 0.5), 0, "pitch")
     assert np.all(np.isfinite(slow.poles()))
+
+
+def test_aerodynamic_terms_of_both_planes_superpose():
+    """The aerodynamic damping and stiffness are linear in the slopes and each plane adds its
+    own: C(X, Y) = C(X, 0) + C(0, Y) − C(0, 0), same for K, with distinct non-zero X = N_α and
+    Y = N_β (a plane's terms must add to the other's, not replace them)."""
+    from rocketlin.plant import PlantOptions
+
+    v = load_vehicle(REPO / "vehicles" / "quickstart.toml")
+    x = v.slices[1].aero.n_alpha
+    opts = PlantOptions(plane="three_axis", aero_on_modes=True)
+
+    def plant(na, nb):
+        vv = _with_aero(v, 1, n_alpha=na, n_beta=nb)
+        return build_plant(vv, vv.slices[1], options=opts)
+
+    both, pitch, yaw, none = plant(x, 1.7 * x), plant(x, 0.0), plant(0.0, 1.7 * x), plant(0, 0)
+    for m in ("C", "K"):
+        want = getattr(pitch, m) + getattr(yaw, m) - getattr(none, m)
+        scale = np.max(np.abs(getattr(both, m)))
+        np.testing.assert_allclose(getattr(both, m), want, rtol=0, atol=1e-12 * scale)
+        assert np.max(np.abs(getattr(pitch, m) - getattr(none, m))) > 1e-6 * scale
+        assert np.max(np.abs(getattr(yaw, m) - getattr(none, m))) > 1e-6 * scale
