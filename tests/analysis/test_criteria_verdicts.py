@@ -187,7 +187,7 @@ def test_rigid_gain_margin_without_a_rigid_phase_crossover(above, value, status,
     assert (v.required, v.unit, v.status, v.note) == (4.5, "dB", status, note)
     assert v.value == value or (math.isnan(v.value) and math.isnan(value))
     a = got["aero_gain_margin"]
-    assert (a.status, math.isnan(a.value), a.required) == ("n/a", True, 5.5)
+    assert (a.status, math.isnan(a.value), a.required, a.unit) == ("n/a", True, 5.5, "dB")
     assert a.note == ("n/a: no phase crossover with |L| > 1 below the rigid crossover (no gain"
                       " reduction destabilises the loop)")  # fmt: skip
 
