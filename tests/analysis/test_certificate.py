@@ -121,3 +121,18 @@ def test_a_too_coarse_pade_is_tightened_before_a_disagreement_is_declared():
     assert reference.eigen_unstable == reference.nyquist_unstable == 2
     assert (coarse.eigen_unstable, coarse.nyquist_unstable, coarse.stable) == (2, 2, False)
     assert any("tightened" in n for n in coarse.notes)
+
+
+def test_a_slow_closed_loop_pole_beside_a_fast_one_is_stable_not_marginal():
+    """Hand-placed closed loop: D = (s + 1)(s + 2), N = p_cl − D with p_cl = (s + 1e-6)(s + 1e3),
+    so 1 + N/D = p_cl/D has its roots at −1e-6 and −1e3 rad/s. −1e-6 is far from the boundary
+    relative to its own size (the band is 1e-8 × max(|λ|, 1e-3 max|λ|) = 1e-8 rad/s): stable,
+    nothing marginal. A band scaled with the largest pole (1e-8 × 1e3 = 1e-5) would call it
+    marginal."""
+    a, b = 1e-6, 1e3
+    p_cl = np.array([1.0, a + b, a * b])
+    den = np.array([1.0, 3.0, 2.0])
+    num = p_cl - den
+    cert = nyquist_certificate(control.tf(num[1:], den))
+    assert cert.marginal == 0 and cert.eigen_unstable == 0 and cert.stable
+    np.testing.assert_allclose(np.sort(cert.closed_loop_poles.real), [-b, -a], rtol=1e-6)
