@@ -159,7 +159,9 @@ def stability_margins(
     delay : float
         Exact delay τ in s.
     modes : LoopModes, optional
-        Bending/slosh modes and the drift frequency, for the engineer classification.
+        Bending/slosh modes and the drift frequency, for the engineer classification. With
+        ``criteria`` and no ``modes`` the loop is classified with no listed mode (its rigid
+        margins are judged; crossings above the rigid crossover are high-frequency flex).
     criteria : Criteria, optional
         Requirements; gives pass/fail verdicts.
     dispersed : bool
@@ -200,6 +202,8 @@ def stability_margins(
     dm, dm_w = delay_margin(crossings) if stable else (np.nan, np.nan)
     disk = disk_from_scan(pl, scan, skew=disk_skew) if stable else None
     classified = None
+    if modes is None and criteria is not None:
+        modes = LoopModes(())  # judged loops are always classified: rigid, no listed modes
     if modes is not None:
         names = loop.states if isinstance(loop, LinearSystem) else ()  # python-control's: a count
         if modes.states is None and len(names) == pl.nstates:

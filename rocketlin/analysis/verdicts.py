@@ -128,7 +128,14 @@ def evaluate_criteria(
     items.append(("closed_loop_stable", 1.0 if stable else 0.0, 1.0, "-",
                   "" if stable else "closed loop unstable: the other numbers are descriptive",
                   None))  # fmt: skip
-    if classified is not None:
+    if classified is None:
+        for name, req, unit in (
+            ("aero_gain_margin", pick(gm_req, criteria.aero_gain_margin_db), "dB"),
+            ("rigid_gain_margin", pick(gm_req, criteria.rigid_gain_margin_db), "dB"),
+            ("rigid_phase_margin", pick(pm_req, criteria.phase_margin_deg), "deg"),
+        ):
+            items.append((name, np.nan, req, unit, "not classified: no margin to judge", "fail"))
+    else:
         c = classified
         has_x = c.rigid_crossover is not None
         aero_req = pick(gm_req, criteria.aero_gain_margin_db)

@@ -210,18 +210,25 @@ def test_integrator_states_an_infinite_aero_margin():
 )
 def test_delay_margin_verdict(value, status, note):
     got = evaluate_criteria(None, CRIT, stable=True, delay_margin=value)
-    assert [v.name for v in got] == ["closed_loop_stable", "delay_margin"]
-    v = got[1]
+    assert [v.name for v in got][-1] == "delay_margin"
+    v = got[-1]
     assert (v.required, v.unit, v.status, v.note) == (0.04, "s", status, note)
 
 
-def test_missing_disk_margin_fails_and_absent_criteria_are_not_listed():
+def test_without_classified_margins_every_margin_criterion_fails_as_absent():
+    """No false pass: margins that were never classified fail; criteria without a value given
+    (delay, disk) are not listed."""
+    absent = "not classified: no margin to judge"
     got = evaluate_criteria(None, CRIT, stable=True, disk_gain_margin_db=NAN)
-    assert [(v.name, v.status, v.note) for v in got] == [
-        ("closed_loop_stable", "pass", ""),
-        ("disk_gain_margin", "fail", "margin not found"),
-    ]
-    assert [v.name for v in evaluate_criteria(None, CRIT, stable=True)] == ["closed_loop_stable"]
+    _same(_rows(got), [
+        ("closed_loop_stable", 1.0, 1.0, "-", "pass", ""),
+        ("aero_gain_margin", NAN, 5.5, "dB", "fail", absent),
+        ("rigid_gain_margin", NAN, 4.5, "dB", "fail", absent),
+        ("rigid_phase_margin", NAN, 31.0, "deg", "fail", absent),
+        ("disk_gain_margin", NAN, 2.5, "dB", "fail", "margin not found"),
+    ])  # fmt: skip
+    dispersed = evaluate_criteria(None, CRIT, stable=True, dispersed=True)
+    assert [v.required for v in dispersed] == [1.0, 2.0, 2.0, 17.0]
 
 
 def test_a_missing_mode_margin_fails_with_its_reason():

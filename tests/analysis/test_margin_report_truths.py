@@ -114,3 +114,42 @@ def test_delay_margin_of_a_crossover_below_one_rad_per_second():
     report = stability_margins(ct.ss(ct.tf([0.5], [1.0, 0.0])))
     assert report.delay_margin == pytest.approx(np.pi, rel=1e-9)
     assert report.delay_margin_frequency == pytest.approx(0.5, rel=1e-9)
+
+
+def _cubic_truth():
+    """L = 4/(s + 1)³ by hand: phase crossover at √3 rad/s with |L| = 1/2 (GM 20 log10 2 dB);
+    gain crossover where (1 + ω²)^(3/2) = 4, PM = 180° − 3 atan ω; delay margin PM/ω."""
+    w_c = np.sqrt(4 ** (2 / 3) - 1)
+    pm = 180.0 - 3 * np.degrees(np.arctan(w_c))
+    return 20 * np.log10(2.0), np.sqrt(3.0), pm, w_c, np.radians(pm) / w_c
+
+
+def test_report_repr_and_table_state_the_loop_s_own_margins():
+    gm, w_p, pm, w_c, dm = _cubic_truth()
+    a, b, c, d = ct.ssdata(CUBIC)
+    plain = stability_margins(LinearSystem(a, b, c, d, states=("x1", "x2", "x3"), inputs=("u",),
+                                           outputs=("y",), name="cubic"))  # fmt: skip
+    assert repr(plain) == (f"MarginReport('cubic': stable, passes, GM [{gm:.3g}] dB,"
+                           f" PM [{pm:.3g}] deg, delay margin {dm:.3g} s, 0 verdicts)")  # fmt: skip
+    suffix, rows, header = plain._html_rows()
+    assert suffix == " — stable, passes"
+    assert header == ("margin", "value", "frequency [rad/s]")
+    assert rows == [("GM [dB]", f"{gm:.4g}", f"{w_p:.4g}"), ("PM [deg]", f"{pm:.4g}", f"{w_c:.4g}"),
+                    ("delay margin [s]", f"{dm:.4g}", "")]  # fmt: skip
+    # PM 27.1° < 30° required: the report fails (the rigid margins are judged without listed
+    # modes), and its table lists the verdicts
+    judged = stability_margins(CUBIC, criteria=Criteria(phase_margin_deg=30.0))
+    assert " UNSTABLE" not in repr(judged) and ", FAILS, " in repr(judged)
+    assert repr(judged).endswith(f"{len(judged.verdicts)} verdicts)")
+    suffix, rows, header = judged._html_rows()
+    assert suffix == " — stable, FAILS"
+    assert header == ("criterion", "value", "required", "unit", "status", "note")
+    assert ("rigid_phase_margin", f"{pm:.4g}", "30", "deg", "fail", "") in rows
+    assert ("closed_loop_stable", "1", "1", "-", "pass", "") in rows
+
+
+def test_unstable_report_says_so():
+    """4.5 × 4/(s + 1)³ = 18/(s + 1)³ has |L(j√3)| = 18/8 > 1: closed loop unstable."""
+    rep = stability_margins(ct.ss(ct.tf([18.0], [1.0, 3.0, 3.0, 1.0])))
+    assert ": UNSTABLE, FAILS, GM [" in repr(rep)
+    assert rep._html_rows()[0] == " — UNSTABLE, FAILS"
