@@ -94,3 +94,55 @@ def test_the_comparison_sees_a_changed_field(quickstart):
     v2 = dataclasses.replace(quickstart, slices=(quickstart.slices[0], changed,
                                                  *quickstart.slices[2:]))  # fmt: skip
     assert differences(quickstart, v2, rtol=1e-12) == ["vehicle.slices[1].aero.n_beta"]
+
+
+def _rich(v):
+    """The quick start with the optional forms the example files do not use: planar mass data
+    (I_yy ≠ I_zz) at every slice, a sampled flight computer with the plain Tustin
+    discretisation, and a filter parameter scheduled by a :class:`Scheduled` object (as the
+    design layer produces it)."""
+    from rocketlin.blocks.filters import Scheduled
+
+    slices = []
+    for k, s in enumerate(v.slices):
+        i_yy, i_zz = s.mass.inertia[1, 1], 1.3 * s.mass.inertia[2, 2] + k
+        inertia = np.diag([i_yy + i_zz, i_yy, i_zz])
+        mass = dataclasses.replace(s.mass, inertia=inertia, planar=True)
+        slices.append(dataclasses.replace(s, mass=mass))
+    f0 = v.controller.filters[0]
+    omega = f0.params["omega"]
+    sched = Scheduled(np.asarray(omega["times"]), np.asarray(omega["values"]) * 1.01, "pchip",
+                      "hold")  # fmt: skip
+    filters = (dataclasses.replace(f0, params={**f0.params, "omega": sched}),
+               *v.controller.filters[1:])  # fmt: skip
+    ctl = dataclasses.replace(v.controller, sample_rate=50.0, discretisation="tustin",
+                              filters=filters)  # fmt: skip
+    return dataclasses.replace(v, slices=tuple(slices), controller=ctl), sched
+
+
+@pytest.mark.parametrize("units", ["SI", "in-slinch-s"])
+def test_optional_forms_survive_write_and_reload(quickstart, tmp_path, units):
+    rich, sched = _rich(quickstart)
+    back = load_vehicle(write_vehicle(rich, tmp_path / "v.toml", units=units))
+    for s, b in zip(rich.slices, back.slices, strict=True):
+        assert b.mass.planar
+        np.testing.assert_allclose(b.mass.inertia, s.mass.inertia, rtol=1e-12)
+    assert back.controller.sample_rate == pytest.approx(50.0, rel=1e-12)
+    assert back.controller.discretisation == "tustin"
+    omega = back.controller.filters[0].params["omega"]
+    assert dict(omega, times=None, values=None) == {"times": None, "values": None,
+                                                    "interpolation": "pchip", "outside": "hold"}  # fmt: skip
+    np.testing.assert_allclose(omega["times"], sched.times, rtol=0)
+    np.testing.assert_allclose(omega["values"], sched.values, rtol=1e-15)
+
+
+def test_flight_computer_keys_at_their_defaults_are_not_written(quickstart):
+    """The written file states only what differs from the defaults (a reader sees the choices
+    made): the quick start's flight computer uses every default."""
+    from rocketlin.vehicle import vehicle_document
+
+    doc = vehicle_document(quickstart, modes_tables=[{}] * len(quickstart.slices))
+    ctl = doc["controller"]
+    for key in ("sampling", "computation_delay", "discretisation", "attitude_sample_rate",
+                "anti_aliasing", "sample_rate"):  # fmt: skip
+        assert key not in ctl
