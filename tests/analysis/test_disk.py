@@ -75,3 +75,42 @@ def test_discrete_loop_matches_python_control():
         dm, _, _ = control.disk_margins(dsys, w)
         assert ours.certified
         assert ours.alpha == pytest.approx(dm, rel=1e-9)
+
+
+def test_the_highest_of_several_sensitivity_peaks_is_refined():
+    """L = 2/(s + 1)² + a lightly damped bending term at 50 rad/s (ζ = 0.01) whose lobe swings
+    towards −1: |S − 1/2| has a low-frequency local maximum and its highest peak at the lobe.
+    α is 1/max|S − 1/2| from a dense numpy sweep of L written here, refined by a bounded
+    scalar search (not rocketlin's). The Schur path (the double pole makes the modal form
+    defective) refines the scan's highest local maxima."""
+    from scipy.optimize import minimize_scalar
+
+    zeta, w0 = 0.01, 50.0
+    p = complex(-zeta * w0, w0 * np.sqrt(1 - zeta**2))
+    r = 0.6 * np.exp(1j * np.radians(100.0))
+
+    def loop(w):
+        s = 1j * np.asarray(w, dtype=float)
+        return 2 / (s + 1) ** 2 + r / (s - p) + np.conj(r) / (s - np.conj(p))
+
+    def f(w):
+        return np.abs(1 / (1 + loop(w)) - 0.5)
+
+    w = np.concatenate([np.linspace(1e-3, 45.0, 200001), np.linspace(45.0, 60.0, 400001)])
+    v = f(w)
+    k = int(np.argmax(v))
+    res = minimize_scalar(lambda x: -f(x), bounds=(w[k - 1], w[k + 1]), method="bounded",
+                          options={"xatol": 1e-13})  # fmt: skip
+    peak = max(-res.fun, v[k])
+    low = v[w < 5.0]
+    assert 40 < w[k] < 60 and low.max() > low[0] and low.max() < 0.9 * peak  # two peaks
+    a_r = np.array([[-1.0, 0.0], [1.0, -1.0]])
+    a_m = np.array([[p.real, p.imag], [-p.imag, p.real]])
+    a = np.block([[a_r, np.zeros((2, 2))], [np.zeros((2, 2)), a_m]])
+    b = np.array([[1.0], [0.0], [1.0], [0.0]])
+    c = np.array([[0.0, 2.0, 2 * r.real, 2 * r.imag]])
+    pl = prepare_loop(control.ss(a, b, c, 0.0), path="schur")
+    np.testing.assert_allclose(pl.response(np.array([1.0, 50.0])), loop([1.0, 50.0]), rtol=1e-12)
+    dm = disk_margin(pl)
+    assert dm.alpha == pytest.approx(1 / peak, rel=1e-9)
+    assert dm.frequency == pytest.approx(res.x, rel=1e-6)
