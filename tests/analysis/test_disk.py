@@ -77,12 +77,13 @@ def test_discrete_loop_matches_python_control():
         assert ours.alpha == pytest.approx(dm, rel=1e-9)
 
 
-def test_the_highest_of_several_sensitivity_peaks_is_refined():
-    """L = 2/(s + 1)² + a lightly damped bending term at 50 rad/s (ζ = 0.01) whose lobe swings
+@pytest.mark.parametrize("path", ["schur", "modal"])
+def test_the_highest_of_several_sensitivity_peaks_is_refined(path):
+    """L = 3/((s + 1)(s + 1.5)) + a lightly damped bending term at 50 rad/s (ζ = 0.01) whose lobe swings
     towards −1: |S − 1/2| has a low-frequency local maximum and its highest peak at the lobe.
     α is 1/max|S − 1/2| from a dense numpy sweep of L written here, refined by a bounded
-    scalar search (not rocketlin's). The Schur path (the double pole makes the modal form
-    defective) refines the scan's highest local maxima."""
+    scalar search (not rocketlin's), to 1e-9: the Schur path refines the scan's highest local
+    maxima, the modal path's branch and bound ends with a polish of its best cell."""
     from scipy.optimize import minimize_scalar
 
     zeta, w0 = 0.01, 50.0
@@ -91,7 +92,7 @@ def test_the_highest_of_several_sensitivity_peaks_is_refined():
 
     def loop(w):
         s = 1j * np.asarray(w, dtype=float)
-        return 2 / (s + 1) ** 2 + r / (s - p) + np.conj(r) / (s - np.conj(p))
+        return 3 / ((s + 1) * (s + 1.5)) + r / (s - p) + np.conj(r) / (s - np.conj(p))
 
     def f(w):
         return np.abs(1 / (1 + loop(w)) - 0.5)
@@ -104,13 +105,13 @@ def test_the_highest_of_several_sensitivity_peaks_is_refined():
     peak = max(-res.fun, v[k])
     low = v[w < 5.0]
     assert 40 < w[k] < 60 and low.max() > low[0] and low.max() < 0.9 * peak  # two peaks
-    a_r = np.array([[-1.0, 0.0], [1.0, -1.0]])
+    a_r = np.array([[-1.0, 0.0], [1.0, -1.5]])
     a_m = np.array([[p.real, p.imag], [-p.imag, p.real]])
     a = np.block([[a_r, np.zeros((2, 2))], [np.zeros((2, 2)), a_m]])
     b = np.array([[1.0], [0.0], [1.0], [0.0]])
-    c = np.array([[0.0, 2.0, 2 * r.real, 2 * r.imag]])
-    pl = prepare_loop(control.ss(a, b, c, 0.0), path="schur")
+    c = np.array([[0.0, 3.0, 2 * r.real, 2 * r.imag]])
+    pl = prepare_loop(control.ss(a, b, c, 0.0), path=path)
     np.testing.assert_allclose(pl.response(np.array([1.0, 50.0])), loop([1.0, 50.0]), rtol=1e-12)
     dm = disk_margin(pl)
-    assert dm.alpha == pytest.approx(1 / peak, rel=1e-9)
+    assert dm.alpha == pytest.approx(1 / peak, rel=1e-12)
     assert dm.frequency == pytest.approx(res.x, rel=1e-6)
