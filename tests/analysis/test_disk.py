@@ -115,3 +115,17 @@ def test_the_highest_of_several_sensitivity_peaks_is_refined(path):
     dm = disk_margin(pl)
     assert dm.alpha == pytest.approx(1 / peak, rel=1e-12)
     assert dm.frequency == pytest.approx(res.x, rel=1e-6)
+
+
+def test_disk_from_scan_defaults_to_the_balanced_disk():
+    """Without a skew the disk is the balanced one (σ = 0): α = 1/max|S − 1/2|, the same as
+    disk_margin's default, and different from the S-based disk (σ = 1: α = 1/max|S|)."""
+    from rocketlin.analysis.crossings import crossings_and_scan
+    from rocketlin.analysis.disk import disk_from_scan
+
+    pl = prepare_loop(control.tf([4.0], [1.0, 3.0, 3.0, 1.0]))
+    _, scan = crossings_and_scan(pl, nyquist=False)
+    balanced = disk_from_scan(pl, scan)
+    assert balanced.skew == 0.0
+    assert balanced.alpha == pytest.approx(disk_margin(pl, skew=0.0).alpha, rel=1e-12)
+    assert abs(balanced.alpha - disk_from_scan(pl, scan, skew=1.0).alpha) > 1e-3
