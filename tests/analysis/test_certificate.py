@@ -136,3 +136,15 @@ def test_a_slow_closed_loop_pole_beside_a_fast_one_is_stable_not_marginal():
     cert = nyquist_certificate(control.tf(num[1:], den))
     assert cert.marginal == 0 and cert.eigen_unstable == 0 and cert.stable
     np.testing.assert_allclose(np.sort(cert.closed_loop_poles.real), [-b, -a], rtol=1e-6)
+
+
+def test_a_closed_loop_pole_pair_within_the_relative_band_is_on_the_boundary():
+    """p_cl = s² + 2e-7 s + 1e4 (a pair at −1e-7 ± j100 rad/s, ζ = 1e-9) from D = (s + 1)(s + 2)
+    and N = p_cl − D: |Re λ| = 1e-7 lies inside the documented band 1e-8·|λ| = 1e-6, so the
+    pair is on the stability boundary and the loop is not certified stable."""
+    p_cl = np.array([1.0, 2e-7, 1e4])
+    den = np.array([1.0, 3.0, 2.0])
+    cert = nyquist_certificate(control.tf((p_cl - den)[1:], den))
+    assert cert.marginal == 2 and not cert.stable
+    np.testing.assert_allclose(np.sort(np.abs(cert.closed_loop_poles.imag)), [100.0, 100.0],
+                               rtol=1e-9)  # fmt: skip

@@ -129,3 +129,9 @@ def test_disk_from_scan_defaults_to_the_balanced_disk():
     assert balanced.skew == 0.0
     assert balanced.alpha == pytest.approx(disk_margin(pl, skew=0.0).alpha, rel=1e-12)
     assert abs(balanced.alpha - disk_from_scan(pl, scan, skew=1.0).alpha) > 1e-3
+
+
+def test_unit_static_loop_has_an_unbounded_disk():
+    """L ≡ 1: S − T = (1 − L)/(1 + L) ≡ 0, so α = 2/‖S − T‖∞ is unbounded."""
+    dm = disk_margin(control.tf([1.0], [1.0]))
+    assert dm.alpha == np.inf and dm.gain_margin_db == np.inf
