@@ -74,6 +74,8 @@ def table(status: dict[str, str], population: dict[str, int], equivalent: set[st
     for mod in sorted(groups):
         names = groups[mod]
         checked = [n for n in names if status[n] != "not checked"]
+        if not checked:
+            continue
         eq = [n for n in checked if n in equivalent]
         killed = sum(status[n] in KILLED for n in checked)
         tested = len(checked) - len(eq)
