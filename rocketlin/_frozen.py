@@ -160,6 +160,16 @@ def html_table(
     return "".join(out)
 
 
+def _generated(method) -> bool:
+    """True for a method @dataclass wrote (compiled from generated source, not a file); a
+    class's own method stays its own even when a decorator wraps it (``__wrapped__``)."""
+    inner = method
+    while hasattr(inner, "__wrapped__"):
+        inner = inner.__wrapped__
+    code = getattr(inner, "__code__", None)
+    return code is not None and code.co_filename == "<string>"
+
+
 def value_object(cls):
     """Class decorator (over ``@dataclass``): array-aware ``==``, compact ``repr`` and HTML.
 
@@ -200,7 +210,7 @@ def value_object(cls):
 
     cls.__eq__ = __eq__
     own = cls.__dict__.get("__repr__")
-    if own is None or hasattr(own, "__wrapped__"):  # none, or the one @dataclass generated
+    if own is None or _generated(own):  # none, or the one @dataclass generated
         cls.__repr__ = __repr__
     if "_repr_html_" not in cls.__dict__:
         cls._repr_html_ = _repr_html_
