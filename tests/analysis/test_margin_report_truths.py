@@ -153,3 +153,13 @@ def test_unstable_report_says_so():
     rep = stability_margins(ct.ss(ct.tf([18.0], [1.0, 3.0, 3.0, 1.0])))
     assert ": UNSTABLE, FAILS, GM [" in repr(rep)
     assert rep._html_rows()[0] == " — UNSTABLE, FAILS"
+
+
+def test_report_repr_lists_every_margin():
+    """4/(s + 1)³ with a 2 s delay has phase crossovers where 3 atan ω + 2ω = π, 3π, … (several
+    below the phase floor): the repr lists each GM (and each PM), comma separated, in order."""
+    rep = stability_margins(CUBIC, delay=2.0)
+    assert len(rep.crossings.phase) >= 2
+    gm = ", ".join(f"{c.margin:.3g}" for c in rep.crossings.phase)
+    pm = ", ".join(f"{c.margin:.3g}" for c in rep.crossings.gain)
+    assert f"GM [{gm}] dB, PM [{pm}] deg" in repr(rep)
