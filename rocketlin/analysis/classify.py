@@ -60,7 +60,7 @@ The **rigid crossover** is the gain crossover of L nearest the 0 dB crossing of 
 identified mode terms removed (the highest falling one below the first bending resonance), so a
 slosh lobe at or below it never swallows it.
 
-**No false pass** (:func:`~rocketlin.analysis.verdicts.evaluate_criteria`, re-exported here): each verdict has a ``status`` 'pass', 'fail' or
+**No false pass** (:func:`~rocketlin.analysis.evaluate_criteria`, in `verdicts.py`, re-exported here): each verdict has a ``status`` 'pass', 'fail' or
 'n/a'. A required margin that is absent or not finite fails with its reason; 'n/a' is used only
 where the criterion cannot apply, and the note names the rule. An unstable closed loop fails
 ``closed_loop_stable`` and the others are marked descriptive; :func:`explain_instability` names
