@@ -163,3 +163,10 @@ def test_report_repr_lists_every_margin():
     gm = ", ".join(f"{c.margin:.3g}" for c in rep.crossings.phase)
     pm = ", ".join(f"{c.margin:.3g}" for c in rep.crossings.gain)
     assert f"GM [{gm}] dB, PM [{pm}] deg" in repr(rep)
+    # the lobe loop of test_verdict_truths: three gain crossovers (rigid and both lobe sides)
+    from .test_verdict_truths import _lobe_loop
+
+    lobe = stability_margins(_lobe_loop())
+    assert len(lobe.crossings.gain) >= 2
+    pm = ", ".join(f"{c.margin:.3g}" for c in lobe.crossings.gain)
+    assert f"PM [{pm}] deg" in repr(lobe)
