@@ -75,3 +75,63 @@ def test_discrete_loop_matches_python_control():
         dm, _, _ = control.disk_margins(dsys, w)
         assert ours.certified
         assert ours.alpha == pytest.approx(dm, rel=1e-9)
+
+
+@pytest.mark.parametrize("path", ["schur", "modal"])
+def test_the_highest_of_several_sensitivity_peaks_is_refined(path):
+    """L = 3/((s + 1)(s + 1.5)) + a lightly damped bending term at 50 rad/s (ζ = 0.01) whose lobe swings
+    towards −1: |S − 1/2| has a low-frequency local maximum and its highest peak at the lobe.
+    α is 1/max|S − 1/2| from a dense numpy sweep of L written here, refined by a bounded
+    scalar search (not rocketlin's), to 1e-9: the Schur path refines the scan's highest local
+    maxima, the modal path's branch and bound ends with a polish of its best cell."""
+    from scipy.optimize import minimize_scalar
+
+    zeta, w0 = 0.01, 50.0
+    p = complex(-zeta * w0, w0 * np.sqrt(1 - zeta**2))
+    r = 0.6 * np.exp(1j * np.radians(100.0))
+
+    def loop(w):
+        s = 1j * np.asarray(w, dtype=float)
+        return 3 / ((s + 1) * (s + 1.5)) + r / (s - p) + np.conj(r) / (s - np.conj(p))
+
+    def f(w):
+        return np.abs(1 / (1 + loop(w)) - 0.5)
+
+    w = np.concatenate([np.linspace(1e-3, 45.0, 200001), np.linspace(45.0, 60.0, 400001)])
+    v = f(w)
+    k = int(np.argmax(v))
+    res = minimize_scalar(lambda x: -f(x), bounds=(w[k - 1], w[k + 1]), method="bounded",
+                          options={"xatol": 1e-13})  # fmt: skip
+    peak = max(-res.fun, v[k])
+    low = v[w < 5.0]
+    assert 40 < w[k] < 60 and low.max() > low[0] and low.max() < 0.9 * peak  # two peaks
+    a_r = np.array([[-1.0, 0.0], [1.0, -1.5]])
+    a_m = np.array([[p.real, p.imag], [-p.imag, p.real]])
+    a = np.block([[a_r, np.zeros((2, 2))], [np.zeros((2, 2)), a_m]])
+    b = np.array([[1.0], [0.0], [1.0], [0.0]])
+    c = np.array([[0.0, 3.0, 2 * r.real, 2 * r.imag]])
+    pl = prepare_loop(control.ss(a, b, c, 0.0), path=path)
+    np.testing.assert_allclose(pl.response(np.array([1.0, 50.0])), loop([1.0, 50.0]), rtol=1e-12)
+    dm = disk_margin(pl)
+    assert dm.alpha == pytest.approx(1 / peak, rel=1e-12)
+    assert dm.frequency == pytest.approx(res.x, rel=1e-6)
+
+
+def test_disk_from_scan_defaults_to_the_balanced_disk():
+    """Without a skew the disk is the balanced one (σ = 0): α = 1/max|S − 1/2|, the same as
+    disk_margin's default, and different from the S-based disk (σ = 1: α = 1/max|S|)."""
+    from rocketlin.analysis.crossings import crossings_and_scan
+    from rocketlin.analysis.disk import disk_from_scan
+
+    pl = prepare_loop(control.tf([4.0], [1.0, 3.0, 3.0, 1.0]))
+    _, scan = crossings_and_scan(pl, nyquist=False)
+    balanced = disk_from_scan(pl, scan)
+    assert balanced.skew == 0.0
+    assert balanced.alpha == pytest.approx(disk_margin(pl, skew=0.0).alpha, rel=1e-12)
+    assert abs(balanced.alpha - disk_from_scan(pl, scan, skew=1.0).alpha) > 1e-3
+
+
+def test_unit_static_loop_has_an_unbounded_disk():
+    """L ≡ 1: S − T = (1 − L)/(1 + L) ≡ 0, so α = 2/‖S − T‖∞ is unbounded."""
+    dm = disk_margin(control.tf([1.0], [1.0]))
+    assert dm.alpha == np.inf and dm.gain_margin_db == np.inf
