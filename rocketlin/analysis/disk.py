@@ -91,8 +91,10 @@ def disk_from_alpha(alpha: float, skew: float = 0.0) -> tuple[float, tuple[float
     if not np.isfinite(gmax):
         pm = 90.0
     else:
+        # the disk meets the unit circle at ±PM; cos ≥ 1: no disk (α = 0) → 0°, cos ≤ −1: the
+        # disk holds the whole circle → every phase, 180°
         cosv = (1 + gmin * gmax) / (gmin + gmax)
-        pm = float(np.degrees(np.arccos(cosv))) if abs(cosv) < 1 else np.inf
+        pm = float(np.degrees(np.arccos(np.clip(cosv, -1.0, 1.0))))
     return gm_db, (float(gmin), float(gmax)), pm
 
 

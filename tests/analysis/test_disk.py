@@ -26,6 +26,19 @@ def test_balanced_disk_formulas():
         assert pm == pytest.approx(np.degrees(2 * np.arctan(alpha / 2)))
 
 
+def test_t_based_disk_by_geometry():
+    """σ = −1: the disk is centred on 1 with radius α, so it meets the unit circle where
+    |e^{jθ} − 1| = 2·sin(θ/2) = α; a disk of size 0 tolerates no phase, one of radius ≥ 2 holds
+    the whole circle (every phase)."""
+    for alpha, pm_true in ((0.0, 0.0), (0.5, 2 * np.degrees(np.arcsin(0.25))),
+                           (1.5, 2 * np.degrees(np.arcsin(0.75))), (2.5, 180.0)):  # fmt: skip
+        gm, (gmin, gmax), pm = disk_from_alpha(alpha, -1.0)
+        assert (gmin, gmax) == pytest.approx((1 - alpha, 1 + alpha))
+        assert pm == pytest.approx(pm_true, abs=1e-9)
+    gm, (gmin, gmax), pm = disk_from_alpha(0.0, 0.0)
+    assert (gm, gmin, gmax, pm) == (0.0, 1.0, 1.0, 0.0)
+
+
 @pytest.mark.parametrize("skew", [0.0, 1.0, -1.0, 0.4])
 @pytest.mark.parametrize("seed", range(4))
 def test_matches_python_control_on_small_stable_loops(seed, skew):
