@@ -17,7 +17,10 @@ discrete choices:
    local minimum. The result is the global minimum whenever each dip of m is at least one grid
    spacing wide — the one-parameter modal cases: m(ω_i) has one dip per crossing of a lobe past
    the critical point, whose width in ω_i is set by the mode's damping. The default 65 points
-   resolve dips of 1/64 of the interval (3 % of a ±10 % frequency range);
+   resolve dips of 1/64 of the interval (3 % of a ±10 % frequency range). Where the metric
+   stops applying between two grid points (+inf on one side: a mode's lobe reaches 0 dB and
+   the mode becomes phase-stabilised, so its gain margin no longer exists), the edge is found
+   by bisection, because the margin's infimum on its side — about 0 dB — lies there;
 2. **several continuous parameters** (``method="optimised"``): all 2ᵈ vertices (d ≤ 10), the
    centre and a scrambled Sobol design of ``starts`` points (seeded: the result is
    deterministic), then bounded Nelder–Mead from the best ``local_searches`` points (Gao & Han
@@ -272,6 +275,24 @@ def _search_1d(f: _Counter, lo: float, hi: float, n: int, xatol: float) -> None:
                 method="bounded",
                 options={"xatol": xatol * (hi - lo)},
             )
+    for i in range(n - 1):
+        if np.isfinite(v[i]) != np.isfinite(v[i + 1]) and np.inf in (v[i], v[i + 1]):
+            _bisect_to_edge(f, x[i], x[i + 1], v[i], xatol * (hi - lo))
+
+
+def _bisect_to_edge(f: _Counter, a: float, b: float, fa: float, tol: float) -> None:
+    """The metric stops applying between ``a`` and ``b`` (+inf on one side: a mode's lobe
+    reaches 0 dB and it becomes phase-stabilised, so it has no gain margin there): its
+    infimum on the finite side may lie at that edge, which no grid point or bracketed
+    minimisation reaches. Bisect to the edge, to ``tol``, evaluating the metric (so the last
+    finite point is a real case of the box)."""
+    x_fin, x_na = (a, b) if np.isfinite(fa) else (b, a)
+    while abs(x_na - x_fin) > tol:
+        m = 0.5 * (x_fin + x_na)
+        if np.isfinite(f(np.array([m]))):
+            x_fin = m
+        else:
+            x_na = m
 
 
 def _search_nd(f: _Counter, lo, hi, starts: int, k: int, seed: int, xatol: float) -> None:

@@ -98,3 +98,21 @@ def test_bad_boxes():
         ParameterBox({"x": (0.0, 1.0)}, {"x": (1,)})
     with pytest.raises(AnalysisError, match="ParameterBox"):
         worst_case(lambda p: 0.0, {"x": (0, 1)})
+
+
+def test_the_infimum_at_the_edge_where_the_metric_stops_applying_is_found():
+    """A gain margin that falls to 0 dB where its mode's lobe reaches 0 dB, beyond which the mode
+    is phase-stabilised and has no gain margin (+inf): m(x) = 20·(x − e) for x ≥ e, +inf below.
+    Its infimum over [0, 1] is 0 at x = e, between two grid points; the grid alone would stop at
+    the first grid point above e (20·(0.4375 − e) = 0.116)."""
+    edge = 0.4317
+
+    def metric(p):
+        x = p["x"]
+        return 20.0 * (x - edge) if x >= edge else np.inf
+
+    res = worst_case(metric, ParameterBox({"x": (0.0, 1.0)}))
+    assert res.method == "exact-1d"
+    assert 0.0 <= res.value <= 20.0 * 2e-6  # to the search's tolerance (1e-6 of the interval)
+    assert res.point["x"] == pytest.approx(edge, abs=2e-6)
+    assert res.value == metric(res.point)  # attained at a real point

@@ -62,8 +62,18 @@ def test_worst_case_is_attained_judged_stored_and_reported(tmp_path, capsys):
         r = slice_margins(vc, sc, axis="pitch", dispersed=True)
         swept.append(margin_metric(r.report, METRIC))
     assert wc.result.value <= min(swept) + 1e-6
-    assert wc.result.value >= min(swept) - 1.0  # a 13-point sweep is within 1 dB of the minimum
-    assert 0.85 <= wc.result.point["f1[bend1.pitch]"] <= 1.15
+    x_wc = wc.result.point["f1[bend1.pitch]"]
+    assert 0.85 <= x_wc <= 1.15
+    # and no better than a fine sweep around its point (a gain margin falling towards the edge
+    # where the lobe reaches 0 dB and the mode turns phase-stabilised is steep: ~60 dB per unit)
+    fine = []
+    for x in np.clip(np.linspace(x_wc - 0.004, x_wc + 0.004, 17), 0.85, 1.15):
+        vc, sc = dispersed_case(vehicle, ts, spec, {"f1[bend1.pitch]": x})
+        fine.append(
+            margin_metric(slice_margins(vc, sc, axis="pitch", dispersed=True).report, METRIC)
+        )
+    assert wc.result.value <= min(fine) + 1e-6
+    assert wc.result.value >= 0.0  # a gain-stabilised mode's margin: its lobe peak is below 0 dB
     # the value at the reported point is the reported value (it is attained, not extrapolated)
     vc, sc = dispersed_case(vehicle, ts, spec, dict(wc.result.point))
     at = margin_metric(slice_margins(vc, sc, axis="pitch", dispersed=True).report, METRIC)
