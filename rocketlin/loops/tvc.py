@@ -208,7 +208,8 @@ def tvc_loop(
     Examples
     --------
     The quick-start vehicle's liftoff pitch loop: its delay is the controller's 10 ms transport
-    delay, and the loop is stable with the rigid crossover near 0.48 rad/s.
+    delay, and the loop is stable with its rigid crossover (the last gain crossover) near
+    1.6 rad/s, above the 1 rad/s floor of the vehicle's lift-off phase.
 
     >>> from rocketlin import load_vehicle, stability_margins, tvc_loop
     >>> vehicle = load_vehicle("vehicles/quickstart.toml")
@@ -217,7 +218,7 @@ def tvc_loop(
     ('pitch', 'liftoff', 0.01)
     >>> report = stability_margins(loop.system, delay=loop.delay)
     >>> report.stable, round(report.crossings.gain[-1].frequency, 2)
-    (True, 2.01)
+    (True, 1.64)
     """
     if axis not in (*_AXES, "all"):
         raise ModelError(f"tvc_loop: axis must be one of {(*_AXES, 'all')}, got {axis!r}")

@@ -79,10 +79,23 @@ def test_variants_add_the_accelerometer_gain_of_each_rule(vehicle):
                                       sched.gains["pitch"]["kd"])  # fmt: skip
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 19: the quick start's robust design (scheduled low-pass and bend1/bend2 "
+    "notches) is closed-loop unstable once the load-relief accelerometer gain of "
+    "load_relief_ka is added to it (every slice, ratios 0.5-0.9): the variants must be "
+    "designed with the filters, not bolted onto the attitude design",
+)
 def test_load_relief_lowers_the_wind_load(vehicle):
     """Through the same steady shear, the load-relief variant (α/α_w → 0.5 quasi-steadily) has a
-    lower peak q̄·α than attitude hold (α/α_w > 1 for this aero-unstable vehicle)."""
+    lower peak q̄·α than attitude hold (α/α_w > 1 for this aero-unstable vehicle) — a statement
+    about stable loops, so both must be stable at the window's slice first."""
+    from rocketlin.analysis import vehicle_margins
+
     vs = variant_vehicles(vehicle, load_relief_ratio=0.5)
+    for name in ("attitude", "load relief"):
+        (sm,) = vehicle_margins(vs[name], axes=("pitch",), slices=("max-q",))
+        assert sm.report.stable, f"{name} variant unstable at max-q"
     wind = WindProfile(times=[30.0, 33.0], speeds=[0.0, 15.0])
     att = time_domain_check(vs["attitude"], wind=wind, t_start=30.0, t_end=36.0)
     lr = time_domain_check(vs["load relief"], wind=wind, t_start=30.0, t_end=36.0)

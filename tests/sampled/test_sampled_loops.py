@@ -15,6 +15,7 @@ sum P_d(e^{jωT}) = (1 − e^{−jωT})/T · Σ_k e^{−jω_kτ} P(jω_k)/(jω_k
 from __future__ import annotations
 
 import dataclasses
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -26,10 +27,22 @@ from rocketlin.blocks import actuator, control_law, sensor_dynamics
 from rocketlin.errors import ModelError
 from rocketlin.loops import LoopOptions, connect, tvc_loop
 from rocketlin.loops.tvc import drop_unread_states
-from rocketlin.vehicle import load_vehicle
+from rocketlin.vehicle import load_vehicle, vehicle_from_dict
 
 ROOT = Path(__file__).resolve().parents[2]
-QUICKSTART = load_vehicle(ROOT / "vehicles" / "quickstart.toml")
+
+
+def _quickstart_flying_a_fixed_law():
+    """The quick start with the fixed law of tests/data/quickstart_controller_fixed.toml: these
+    tests check the sampled-data engine and design layer, not the example's current design
+    (a redesign of vehicles/quickstart.toml must not move what they check)."""
+    data = tomllib.loads((ROOT / "vehicles" / "quickstart.toml").read_text(encoding="utf-8"))
+    law = (ROOT / "tests" / "data" / "quickstart_controller_fixed.toml").read_text(encoding="utf-8")
+    data["controller"] = tomllib.loads(law)["controller"]
+    return vehicle_from_dict(data, source="quickstart (fixed law)", base_dir=ROOT / "vehicles")
+
+
+QUICKSTART = _quickstart_flying_a_fixed_law()
 HEAVY = load_vehicle(ROOT / "vehicles" / "heavy_launcher.toml")
 MAXQ = QUICKSTART.slices[1]
 
