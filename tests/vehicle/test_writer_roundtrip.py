@@ -146,3 +146,26 @@ def test_flight_computer_keys_at_their_defaults_are_not_written(quickstart):
     for key in ("sampling", "computation_delay", "discretisation", "attitude_sample_rate",
                 "anti_aliasing", "sample_rate"):  # fmt: skip
         assert key not in ctl
+
+
+def test_the_file_is_utf8_whatever_the_locale(tmp_path):
+    """TOML is UTF-8 (TOML 1.0 §1): a vehicle whose text holds non-ASCII characters (the quick
+    start's description has an em dash) is written as UTF-8 even where the locale's encoding is
+    ASCII (C locale, UTF-8 mode off), and reads back the same."""
+    import os
+    import subprocess
+    import sys
+
+    out = tmp_path / "written.toml"
+    code = (
+        "import sys; from rocketlin.vehicle import load_vehicle, write_vehicle;"
+        "write_vehicle(load_vehicle(sys.argv[1]), sys.argv[2])"
+    )
+    env = {**os.environ, "LC_ALL": "C", "LANG": "C", "PYTHONUTF8": "0", "PYTHONPATH": str(REPO)}
+    subprocess.run([sys.executable, "-c", code, str(REPO / "vehicles" / "quickstart.toml"),
+                    str(out)], env=env, check=True, capture_output=True)  # fmt: skip
+    text = out.read_bytes().decode("utf-8")  # raises if the file is not UTF-8
+    original = load_vehicle(REPO / "vehicles" / "quickstart.toml")
+    assert original.description and any(ord(c) > 127 for c in original.description)
+    assert original.description in text
+    assert load_vehicle(out).description == original.description
