@@ -31,10 +31,10 @@ import numpy as np
 from .._frozen import value_object
 from ..axes import PLANAR_AXES, PlanarAxis
 from ..errors import ModelError
-from ..vehicle.model import GainSchedule, Vehicle
+from ..vehicle.model import AxisGains, GainSchedule, Vehicle
 from ._results import ToDict
-from .rigid import rigid_plant
-from .variants import drift_minimum_ka, load_relief_ka
+from .rigid import rigid_margins, rigid_plant
+from .variants import accelerometer_lowpass, drift_minimum_ka, load_relief_ka
 from .verify import PointCheck, check_design
 
 __all__ = [
@@ -124,13 +124,19 @@ def variant_vehicles(
     *,
     axes: Sequence[PlanarAxis] = PLANAR_AXES,
     load_relief_ratio: float = 0.5,
+    accel_lowpass: float | None = None,
 ) -> dict[str, Vehicle]:
     """The attitude design and its drift-minimum and load-relief variants.
 
     Each variant adds, at every slice of the gain schedule, the accelerometer gain of
     :func:`rocketlin.design.variants.drift_minimum_ka` or :func:`~rocketlin.design.variants.
-    load_relief_ka` (α/α_w = ``load_relief_ratio``) computed from that slice's rigid plant and
-    the scheduled kp; kp, kd, ki and the filters are kept.
+    load_relief_ka` (α/α_w = ``load_relief_ratio``, no lower than the slice's drift-stable
+    :func:`~rocketlin.design.variants.drift_minimum_ratio`) computed from that slice's rigid plant
+    and the scheduled kp; kp, kd, ki and the filters are kept. Where the controller has no filter
+    on its ``accel`` path, the variants add :func:`~rocketlin.design.variants.
+    accelerometer_lowpass` at ``accel_lowpass`` rad/s (default: scheduled at a tenth of the
+    attitude law's rigid crossover, :func:`~rocketlin.design.rigid.rigid_margins`, at each slice;
+    the accelerometer otherwise feeds slosh and bending accelerations back unfiltered).
 
     Raises
     ------
@@ -146,6 +152,10 @@ def variant_vehicles(
     sched = ctl.schedule
     if sched is None or not np.allclose(sched.times, designed.times):
         raise ModelError("variant_vehicles: need a gain schedule tabulated at the slice times")
+    filters = ctl.filters
+    if not any(f.path == "accel" for f in filters):
+        omega = _default_accel_lowpass(designed, axes) if accel_lowpass is None else accel_lowpass
+        filters = (*filters, accelerometer_lowpass(omega))
     out = {"attitude": designed}
     rules = {
         "drift minimum": lambda p, kp: drift_minimum_ka(p, kp),
@@ -161,8 +171,33 @@ def variant_vehicles(
             ]
             gains[axis]["ka"] = np.asarray(ka)
         new = GainSchedule(times=sched.times, gains=gains, interpolation=sched.interpolation)
-        out[name] = replace(designed, controller=replace(ctl, schedule=new))
+        out[name] = replace(designed, controller=replace(ctl, schedule=new, filters=filters))
     return out
+
+
+def _default_accel_lowpass(vehicle: Vehicle, axes: Sequence[PlanarAxis]) -> dict:
+    """A tenth of the attitude law's rigid crossover at each slice (the lowest over ``axes``),
+    rad/s, as a table over the slice times: the accelerometer feedback stays a decade below the
+    attitude loop's bandwidth, where the attitude margins are set by kp and kd."""
+    sched = vehicle.controller.schedule
+    omegas = []
+    for k, s in enumerate(vehicle.slices):
+        w = []
+        for axis in axes:
+            g = AxisGains(
+                kp=float(sched.gains[axis]["kp"][k]), kd=float(sched.gains[axis]["kd"][k])
+            )
+            w.append(rigid_margins(rigid_plant(vehicle, s, axis=axis), g).crossover)
+        w = [x for x in w if np.isfinite(x) and x > 0.0]
+        if not w:
+            raise ModelError(
+                f"{vehicle.source or vehicle.name}: slice {s.label or s.t}: the attitude law has no"
+                " rigid crossover to place the accelerometer low-pass below; pass accel_lowpass"
+                " (rad/s)"
+            )
+        omegas.append(0.1 * min(w))
+    return {"times": [s.t for s in vehicle.slices], "values": omegas,
+            "interpolation": "linear", "outside": "hold"}  # fmt: skip
 
 
 @value_object

@@ -79,27 +79,54 @@ def test_variants_add_the_accelerometer_gain_of_each_rule(vehicle):
                                       sched.gains["pitch"]["kd"])  # fmt: skip
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 19: the quick start's robust design (scheduled low-pass and bend1/bend2 "
-    "notches) is closed-loop unstable once the load-relief accelerometer gain of "
-    "load_relief_ka is added to it (every slice, ratios 0.5-0.9): the variants must be "
-    "designed with the filters, not bolted onto the attitude design",
-)
 def test_load_relief_lowers_the_wind_load(vehicle):
-    """Through the same steady shear, the load-relief variant (α/α_w → 0.5 quasi-steadily) has a
-    lower peak q̄·α than attitude hold (α/α_w > 1 for this aero-unstable vehicle) — a statement
-    about stable loops, so both must be stable at the window's slice first."""
+    """Through the same steady shear, the load-relief variant (α/α_w → 0.8 quasi-steadily, above
+    the max-q slice's drift-stable bound ρ_dm ≈ 0.72, so the rule is not capped there) has a
+    lower peak q̄·α than attitude hold (α/α_w ≈ 1.87 for this aero-unstable vehicle) — a
+    statement about stable loops, so both must be stable at the window's slice first. The
+    accelerometer's low-pass (a tenth of the rigid crossover) keeps the relief from acting fully
+    on a 3 s shear: the peak is lower, not at the quasi-steady ratio."""
     from rocketlin.analysis import vehicle_margins
 
-    vs = variant_vehicles(vehicle, load_relief_ratio=0.5)
+    vs = variant_vehicles(vehicle, load_relief_ratio=0.8)
+    k = [s.label for s in vehicle.slices].index("max-q")
+    p = rigid_plant(vehicle, vehicle.slices[k], axis="pitch")
+    ka = vs["load relief"].controller.schedule.gains["pitch"]["ka"][k]
+    assert ka < drift_minimum_ka(p, float(vehicle.controller.schedule.gains["pitch"]["kp"][k]))
     for name in ("attitude", "load relief"):
         (sm,) = vehicle_margins(vs[name], axes=("pitch",), slices=("max-q",))
         assert sm.report.stable, f"{name} variant unstable at max-q"
     wind = WindProfile(times=[30.0, 33.0], speeds=[0.0, 15.0])
     att = time_domain_check(vs["attitude"], wind=wind, t_start=30.0, t_end=36.0)
     lr = time_domain_check(vs["load relief"], wind=wind, t_start=30.0, t_end=36.0)
-    assert lr.peaks["qbar_alpha"] < 0.8 * att.peaks["qbar_alpha"]
+    assert lr.peaks["qbar_alpha"] < att.peaks["qbar_alpha"]
+
+
+def test_variants_stay_drift_stable_with_the_accelerometer_filtered(vehicle):
+    """Every slice of both accelerometer variants is closed-loop stable (the uncapped load-relief
+    gain diverged in drift, and at lift-off, where N_α → 0, needed K_A ≈ 27 rad per m/s²), and
+    the added accel-path low-pass sits at a tenth of each slice's rigid crossover."""
+    from scipy.optimize import brentq
+
+    from rocketlin.analysis import vehicle_margins
+
+    vs = variant_vehicles(vehicle, load_relief_ratio=0.5)
+    sched = vehicle.controller.schedule
+    (lp,) = [f for f in vs["load relief"].controller.filters if f.path == "accel"]
+    for k, s in enumerate(vehicle.slices):
+        w = []
+        for a in ("pitch", "yaw"):  # |L| = μ_c|kp + jω kd|/(ω² + μ_α) = 1, solved here
+            p = rigid_plant(vehicle, s, axis=a)
+            kp, kd = float(sched.gains[a]["kp"][k]), float(sched.gains[a]["kd"][k])
+
+            def log_gain(x, p=p, kp=kp, kd=kd):
+                return np.log(p.mu_c * np.hypot(kp, kd * x) / (x * x + p.mu_alpha))
+
+            w.append(brentq(log_gain, 1e-3, 1e3, xtol=1e-14))
+        assert lp.params["omega"]["values"][k] == pytest.approx(0.1 * min(w), rel=1e-9)
+    for name in ("drift minimum", "load relief"):
+        for sm in vehicle_margins(vs[name], axes=("pitch",)):
+            assert sm.report.stable, (name, sm.slice_name)
 
 
 def test_variants_need_an_accelerometer():
