@@ -13,7 +13,15 @@ points between the nodes; a window that fails the check is evaluated directly. A
 K + 3 direct evaluations of the far sum once, then O(near + K) per point instead of O(n).
 
 Only continuous loops on the modal path with a conjugate pair form use it; any other loop is
-evaluated directly (identical to :meth:`PreparedLoop.response`).
+evaluated directly (identical to :meth:`PreparedLoop.response`). :class:`WindowBatch` also
+serves continuous loops on the Schur path (a nearly defective eigenvalue, e.g. the rigid double
+integrator of a vehicle in vacuum, makes the residue form of the whole loop inaccurate, not that
+of the other poles): there the near poles' residues come from the loop's eigenvectors (only
+poles with condition number ‖vᵢ‖‖wᵢ‖ ≤ ``_NEAR_KAPPA``; a window with a worse one near it is
+evaluated directly) and the far field F = G − d − (near terms) is sampled at the nodes by the
+exact Schur evaluation. Those samples carry the rounding of G and of the near terms, so the
+check there is against ``_CHECK_TOL`` × max(|F| + |near terms|) over the window: such a window is
+exact to ~1e-13 of the size of the loop's parts, not to the last bit of the direct evaluation.
 """
 
 from __future__ import annotations
@@ -22,7 +30,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as _cheb
 
 from ..errors import AnalysisError
-from .response import PreparedLoop, _add_pair_form
+from .response import PreparedLoop, _add_pair_form, _conjugate_pairs
 
 __all__ = ["LocalResponse"]
 
@@ -32,6 +40,7 @@ _MIN_POINTS = 48  # fewer points than this: a window is not worth an interpolant
 _CHECK = np.array([-0.9731, -0.4517, 0.1203, 0.6389, 0.9877])  # test points (between nodes)
 _CHECK_TOL = 1e-13  # accepted interpolation error relative to Σ|rᵢ|/|jω − λᵢ| of the far poles
 _CACHE = 6  # windows kept (most recent first)
+_NEAR_KAPPA = 1e4  # largest eigenvalue condition number of a near pole on the Schur path
 _NODES = np.cos(np.pi * (np.arange(_DEGREE + 1) + 0.5) / (_DEGREE + 1))  # Chebyshev, 1st kind
 _TO_COEF = _cheb.chebvander(_NODES, _DEGREE).T * (2.0 / _NODES.size)  # values → coefficients
 _TO_COEF[0] *= 0.5
@@ -155,8 +164,9 @@ class WindowBatch:
         Window edges in rad/s (aᵢ ≤ bᵢ).
 
     Calling it with frequencies of shape (M, m) (row i inside window i) returns L there, shape
-    (M, m). Windows are interpolated only on the continuous modal path; rows whose interpolant
-    fails its check, and every row of any other loop, are evaluated directly.
+    (M, m). Windows are interpolated on continuous loops (modal path; Schur path: module
+    docstring); rows whose interpolant fails its check, and every row of a discrete loop, are
+    evaluated directly.
     """
 
     def __init__(self, pl: PreparedLoop, a: np.ndarray, b: np.ndarray):
@@ -166,8 +176,13 @@ class WindowBatch:
         self.c, self.h = 0.5 * (a + b), 0.5 * (b - a)
         m = a.size
         self.ok = np.zeros(m, dtype=bool)
-        pairs = pl._pairs if (pl.dt is None and pl.path == "modal") else None
-        if pairs is None or m == 0:
+        if pl.dt is not None or m == 0:
+            return
+        if pl.path == "schur":
+            self._init_schur(pl)
+            return
+        pairs = pl._pairs if pl.path == "modal" else None
+        if pairs is None:
             return
         ls, rs, lu, alpha, beta, p = pairs
         c, h = self.c, self.h
@@ -201,6 +216,45 @@ class WindowBatch:
         self.near_s = _pad(near_s, ls, rs)
         self.near_u = _pad(near_u, lu, alpha, beta)
 
+    def _init_schur(self, pl: PreparedLoop) -> None:
+        """Windows of a loop on the Schur path (module docstring): the near poles' residues
+        from the eigenvectors, the far field F = G − d − (near terms) sampled exactly by the
+        Schur evaluation at the nodes. A window with an ill-conditioned pole (condition number
+        above ``_NEAR_KAPPA``: the split defective eigenvalue that sent the loop to the Schur
+        path) among its near poles is evaluated directly."""
+        form = _near_form(pl)
+        if form is None:
+            return
+        (ls, rs, lu, alpha, beta), bad = form
+        c, h = self.c, self.h
+        radius = (_NEAR * h)[:, None]
+        near_s = np.abs(ls[None, :] - 1j * c[:, None]) < radius  # (M, S)
+        near_u = np.abs(lu[None, :] - 1j * c[:, None]) < radius  # (M, P)
+        near_bad = np.any(np.abs(bad[None, :] - 1j * c[:, None]) < radius, axis=1)
+        x = 1j * (c[:, None] + h[:, None] * _T[None, :])  # (M, K + 5)
+        g = pl.rational(x.ravel()).reshape(x.shape) - pl.d
+        near = np.zeros(x.shape, dtype=complex)
+        with np.errstate(all="ignore"):
+            if ls.size:
+                inv = np.reciprocal(x[:, :, None] - ls[None, None, :])
+                near += np.einsum("mks,ms->mk", inv, np.where(near_s, rs[None, :], 0.0))
+            if lu.size:
+                iq = np.reciprocal((x[:, :, None] - lu) * (x[:, :, None] - np.conj(lu)))
+                an = np.where(near_u, alpha[None, :], 0.0)
+                bn = np.where(near_u, beta[None, :], 0.0)
+                near += x * np.einsum("mkp,mp->mk", iq, an) - np.einsum("mkp,mp->mk", iq, bn)
+            f = g - near
+            # F is G less the near terms: its samples carry the rounding of both
+            size = np.max(np.abs(f) + np.abs(near), axis=1, keepdims=True)
+        k = _NODES.size
+        coef = f[:, :k] @ _TO_COEF.T  # (M, K + 1)
+        err = np.abs(coef @ _AT_CHECK.T - f[:, k:])
+        self.ok = np.all(np.isfinite(err), axis=1) & np.all(err <= _CHECK_TOL * size, axis=1)
+        self.ok &= (h > 0) & ~near_bad & np.all(np.isfinite(f), axis=1)
+        self.coef = coef
+        self.near_s = _pad(near_s, ls, rs)
+        self.near_u = _pad(near_u, lu, alpha, beta)
+
     def __call__(self, omega: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
         """L at ``omega`` (M, m), row i inside window i; or (len(rows), m) for those rows."""
         pl = self.pl
@@ -221,12 +275,7 @@ class WindowBatch:
         wk = w[good]
         t = (wk - self.c[ok, None]) / self.h[ok, None]
         coef = self.coef[ok]
-        t2 = 2.0 * t
-        b1 = np.broadcast_to(coef[:, -1:], t.shape).astype(complex)
-        b2 = np.zeros(t.shape, dtype=complex)
-        for j in range(coef.shape[1] - 2, 0, -1):  # Clenshaw's recurrence
-            b1, b2 = t2 * b1 - b2 + coef[:, j : j + 1], b1
-        g = t * b1 - b2 + coef[:, :1]
+        g = _clenshaw_rows(t, coef)
         g += pl.d
         x = 1j * wk
         ls, rs = self.near_s
@@ -244,6 +293,52 @@ class WindowBatch:
             g = g * np.exp(-1j * wk * pl.delay)
         out[good] = g
         return out
+
+
+def _near_form(pl: PreparedLoop):
+    """((λ real, r, λ upper, α, β) of the pair form, poles not to be summed near) for a loop on
+    the Schur path, from its eigenvectors; None when the poles do not pair up exactly.
+
+    Residues rᵢ = (c vᵢ)(wᵢ b) with W = V⁻¹; a pole whose condition number ‖vᵢ‖‖wᵢ‖ exceeds
+    ``_NEAR_KAPPA`` has an inaccurate residue and is returned in the second item instead.
+    """
+    lam, V, W = pl.eigenvectors
+    if lam.size == 0:
+        return None
+    res = (np.asarray(pl.c) @ V) * (W @ np.asarray(pl.b))
+    kappa = np.linalg.norm(V, axis=0) * np.linalg.norm(W, axis=1)
+    bad = ~(kappa <= _NEAR_KAPPA)
+    keep = ~bad
+    # a conjugate pair is dropped or kept as a whole (its members' κ agree to rounding)
+    up = np.flatnonzero(keep & (lam.imag > 0))
+    partner = np.array([np.argmin(np.abs(lam - np.conj(lam[i]))) for i in up], dtype=int)
+    keep[partner[bad[partner]]] = False
+    keep[up[bad[partner]]] = False
+    pairs = _conjugate_pairs(lam[keep], res[keep])
+    if pairs is None:
+        return None
+    ls, rs, lu, alpha, beta, _ = pairs
+    return (ls, rs, lu, alpha, beta), lam[~keep]
+
+
+def _clenshaw_rows(t: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """Σₖ coef[i, k] Tₖ(t[i, j]) for real t (M, m) and complex coef (M, K + 1): Clenshaw's
+    recurrence, in place on three work arrays (the same operations, in the same order, as the
+    textbook form ``b₁, b₂ = 2t·b₁ − b₂ + cⱼ, b₁``)."""
+    t2 = 2.0 * t
+    b1 = np.empty(t.shape, dtype=complex)
+    b1[...] = coef[:, -1:]
+    b2 = np.zeros(t.shape, dtype=complex)
+    tmp = np.empty(t.shape, dtype=complex)
+    for j in range(coef.shape[1] - 2, 0, -1):
+        np.multiply(t2, b1, out=tmp)
+        tmp -= b2
+        tmp += coef[:, j : j + 1]
+        b1, b2, tmp = tmp, b1, b2
+    np.multiply(t, b1, out=tmp)
+    tmp -= b2
+    tmp += coef[:, :1]
+    return tmp
 
 
 def _pad(mask: np.ndarray, lam: np.ndarray, *coefs: np.ndarray):

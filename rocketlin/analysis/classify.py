@@ -102,6 +102,8 @@ _LIGHT = 0.3  # largest damping ratio of a pole pair that can be a mode's loaded
 _MIN_SHARE = 0.05  # smallest participation share that associates a pole with a mode
 _LOBE_SPAN = 1.5  # a lobe reaches at most this factor from its peak
 _N_LOBE = 600  # samples per lobe (then refined)
+_N_PEAK = 801  # samples of a mode's peak search window
+_BAND = 24  # first band of the outward peak search (samples each side of ω0)
 
 
 @value_object
@@ -547,8 +549,8 @@ def _local_peaks(pl: PreparedLoop, w0: np.ndarray, half: np.ndarray) -> list:
         return out
     lo, hi = w0 * (1 - half), w0 * (1 + half)
     batch = WindowBatch(pl, lo, hi)
-    w = np.linspace(lo, hi, 801, axis=1)
-    mag = np.abs(batch(w))
+    w = np.linspace(lo, hi, _N_PEAK, axis=1)
+    mag = _magnitudes_outward(batch, w, w0)
     inner = (mag[:, 1:-1] >= mag[:, :-2]) & (mag[:, 1:-1] >= mag[:, 2:])
     rows = np.flatnonzero(inner.any(axis=1))
     if rows.size == 0:
@@ -564,6 +566,49 @@ def _local_peaks(pl: PreparedLoop, w0: np.ndarray, half: np.ndarray) -> list:
         else:
             out[i] = (float(wp[k]), float(mp[k]))
     return out
+
+
+def _magnitudes_outward(batch: WindowBatch, w: np.ndarray, w0: np.ndarray) -> np.ndarray:
+    """|L| on the rows of ``w`` (M, m, each row sorted, ω0 inside) where the local maximum
+    nearest ω0 can lie: evaluated outwards from ω0 in growing bands, a row stopping once an
+    interior local maximum is found and every sample at most as far from ω0 as it, and their
+    neighbours, are known. Samples never needed are NaN (no comparison with them is true), so
+    the nearest local maximum — the only thing :func:`_local_peaks` takes from the grid — is
+    the one a full evaluation finds."""
+    m_rows, m = w.shape
+    mag = np.full(w.shape, np.nan)
+    centre = np.array([np.searchsorted(w[i], w0[i]) for i in range(m_rows)], dtype=int)
+    lo_i = np.minimum(np.maximum(centre - 1, 0), m - 1)  # known band [lo_i, hi_i)
+    hi_i = lo_i.copy()
+    active = np.ones(m_rows, dtype=bool)
+    band = _BAND
+    while np.any(active):
+        rows = np.flatnonzero(active)
+        new_lo = np.maximum(lo_i[rows] - band, 0)
+        new_hi = np.minimum(hi_i[rows] + band, m)
+        width = int(np.max(new_hi - new_lo))
+        # one rectangular evaluation per round: columns [start, start + width) of each row
+        start = np.minimum(new_lo, m - width)
+        cols = start[:, None] + np.arange(width)[None, :]
+        mag[rows[:, None], cols] = np.abs(batch(w[rows[:, None], cols], rows))
+        lo_i[rows], hi_i[rows] = start, start + width
+        for i in rows:
+            a, b = int(lo_i[i]), int(hi_i[i])
+            if a == 0 and b == m:
+                active[i] = False
+                continue
+            seg = mag[i, a:b]
+            inner = np.flatnonzero((seg[1:-1] >= seg[:-2]) & (seg[1:-1] >= seg[2:])) + 1 + a
+            if inner.size == 0:
+                continue
+            dist = float(np.min(np.abs(w[i, inner] - w0[i])))
+            # every sample within dist of ω0, and one more each side, must be known
+            need_lo = int(np.searchsorted(w[i], w0[i] - dist, side="left")) - 2
+            need_hi = int(np.searchsorted(w[i], w0[i] + dist, side="right")) + 2
+            if a <= max(need_lo, 0) and min(need_hi, m) <= b:
+                active[i] = False
+        band *= 4
+    return mag
 
 
 def _valleys(pl: PreparedLoop, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -597,12 +642,22 @@ def _dominance_edges(pl, lam: np.ndarray, r: np.ndarray, w0: np.ndarray, limit: 
         return out
     batch = WindowBatch(pl, np.minimum(w0[rows], limit[rows]), np.maximum(w0[rows], limit[rows]))
     w = np.geomspace(w0[rows], limit[rows], 401, axis=1)
-    lv = batch(w)
-    t = _pair_term(pl, np.asarray(lam)[rows, None], np.asarray(r)[rows, None], w)
-    off = (np.abs(t) <= np.abs(lv - t)) & (np.abs(lv) < 1.0)
-    first = np.argmax(off, axis=1)
-    hit = off.any(axis=1)
-    out[rows[hit]] = w[np.flatnonzero(hit), first[hit]]
+    lam, r = np.asarray(lam)[rows], np.asarray(r)[rows]
+    # the first sample where the term stops dominating: evaluated in growing blocks of
+    # columns, a row leaving once it is found (the samples beyond it cannot change it)
+    pending = np.arange(rows.size)
+    a, size = 0, _BAND
+    while pending.size and a < w.shape[1]:
+        b = min(a + size, w.shape[1])
+        wk = w[pending, a:b]
+        lv = batch(wk, pending)
+        t = _pair_term(pl, lam[pending, None], r[pending, None], wk)
+        off = (np.abs(t) <= np.abs(lv - t)) & (np.abs(lv) < 1.0)
+        hit = off.any(axis=1)
+        first = np.argmax(off, axis=1)
+        out[rows[pending[hit]]] = wk[np.flatnonzero(hit), first[hit]]
+        pending = pending[~hit]
+        a, size = b, 4 * size
     return out
 
 
@@ -770,12 +825,20 @@ def _rigid_reference(resp_bg, drift: float, top: float) -> float | None:
     if not top > lo:
         return None
     w = np.geomspace(lo, top, 3000)
-    f = np.abs(resp_bg(w)) - 1.0
-    idx = np.flatnonzero((f[:-1] > 0) & (f[1:] <= 0))
-    if idx.size == 0:
-        return None
-    i = idx[-1]
-    return float(brentq(lambda x: abs(resp_bg(np.array([x]))[0]) - 1.0, w[i], w[i + 1], xtol=1e-14))
+    # the highest one: samples evaluated from the top down in growing blocks (each block
+    # overlaps the one above by a sample), stopping at the first block holding a crossing
+    hi, size = w.size, 150
+    while hi > 1:
+        a = max(hi - size, 0)
+        f = np.abs(resp_bg(w[a:hi])) - 1.0
+        idx = np.flatnonzero((f[:-1] > 0) & (f[1:] <= 0))
+        if idx.size:
+            i = a + idx[-1]
+            return float(
+                brentq(lambda x: abs(resp_bg(np.array([x]))[0]) - 1.0, w[i], w[i + 1], xtol=1e-14)
+            )
+        hi, size = a + 1, 2 * size
+    return None
 
 
 def classify_margins(

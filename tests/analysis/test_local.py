@@ -118,3 +118,40 @@ def test_batched_searches_equal_the_one_mode_searches(seed):
 
             assert e == pytest.approx(cl._dominance_edge(resp, term, float(w0), float(lim)),
                                       rel=1e-12)  # fmt: skip
+
+
+def _vacuum_loop(seed: int = 0):
+    """θ̈ = μ_c δ (no aero: a Jordan block at s = 0, Schur path) with many lightly damped modes."""
+    rng = np.random.default_rng(seed)
+    freqs = 8.0 * 1.04 ** np.arange(30)
+    modes = [(w, rng.uniform(0.003, 0.02), 3.0 * rng.normal(0, 0.5)) for w in freqs]
+    return flex_loop(mu_alpha=0.0, mu_c=3.5, kp=1.5, kd=0.7, modes=modes, lowpass=(40.0, 0.7))
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.03])
+@pytest.mark.parametrize("case", ["forced", "defective"])
+def test_window_batch_on_the_schur_path_matches_dense_solves(case, delay):
+    """Schur path: near poles' residues from the eigenvectors, the far field sampled by the
+    Schur evaluation; rows that pass their check agree with the direct evaluation to its
+    rounding, and a window holding the split double integrator is never interpolated."""
+    loop = _many_mode_loop(seed=1) if case == "forced" else _vacuum_loop()
+    A, B, C, D = loop
+    pl = prepare_loop(loop, delay=delay, path="schur" if case == "forced" else "auto")
+    assert pl.path == "schur"
+    a, b = _windows(pl, np.random.default_rng(4), 30)
+    batch = WindowBatch(pl, a, b)
+    assert batch.ok.mean() > 0.5  # the interpolants are really used
+    w = np.linspace(a, b, 57, axis=1)
+    got = batch(w)
+    direct = pl.response(w.ravel()).reshape(w.shape)
+    dense = dense_response(A, B, C, D, w.ravel()).reshape(w.shape) * np.exp(-1j * w * delay)
+    ok = batch.ok
+    rel = np.abs(got - direct)[ok] / np.max(np.abs(direct[ok]), axis=1, keepdims=True)
+    assert np.max(rel) < 1e-12
+    # (the dense reference is meaningless within the split double pole's rounding, ω ≲ 1e-7)
+    far = ok & (a > 1e-3)
+    assert np.max(np.abs(got - dense)[far] / np.abs(dense[far])) < 1e-9
+    assert np.array_equal(got[~ok], direct[~ok])
+    if case == "defective":  # windows reaching the double pole at 0: evaluated directly
+        near_zero = WindowBatch(pl, np.array([1e-3, 0.05]), np.array([0.2, 1.0]))
+        assert not near_zero.ok.any()
