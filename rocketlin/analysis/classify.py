@@ -577,7 +577,7 @@ def _magnitudes_outward(batch: WindowBatch, w: np.ndarray, w0: np.ndarray) -> np
     the one a full evaluation finds."""
     m_rows, m = w.shape
     mag = np.full(w.shape, np.nan)
-    centre = np.array([np.searchsorted(w[i], w0[i]) for i in range(m_rows)], dtype=int)
+    centre = np.sum(w < w0[:, None], axis=1)  # first sample ≥ ω0 (rows sorted)
     lo_i = np.minimum(np.maximum(centre - 1, 0), m - 1)  # known band [lo_i, hi_i)
     hi_i = lo_i.copy()
     active = np.ones(m_rows, dtype=bool)
@@ -592,21 +592,17 @@ def _magnitudes_outward(batch: WindowBatch, w: np.ndarray, w0: np.ndarray) -> np
         cols = start[:, None] + np.arange(width)[None, :]
         mag[rows[:, None], cols] = np.abs(batch(w[rows[:, None], cols], rows))
         lo_i[rows], hi_i[rows] = start, start + width
-        for i in rows:
-            a, b = int(lo_i[i]), int(hi_i[i])
-            if a == 0 and b == m:
-                active[i] = False
-                continue
-            seg = mag[i, a:b]
-            inner = np.flatnonzero((seg[1:-1] >= seg[:-2]) & (seg[1:-1] >= seg[2:])) + 1 + a
-            if inner.size == 0:
-                continue
-            dist = float(np.min(np.abs(w[i, inner] - w0[i])))
-            # every sample within dist of ω0, and one more each side, must be known
-            need_lo = int(np.searchsorted(w[i], w0[i] - dist, side="left")) - 2
-            need_hi = int(np.searchsorted(w[i], w0[i] + dist, side="right")) + 2
-            if a <= max(need_lo, 0) and min(need_hi, m) <= b:
-                active[i] = False
+        # interior local maxima known so far (unknown samples are NaN: no comparison holds)
+        mr, wr = mag[rows], w[rows]
+        inner = (mr[:, 1:-1] >= mr[:, :-2]) & (mr[:, 1:-1] >= mr[:, 2:])
+        dist = np.min(np.where(inner, np.abs(wr[:, 1:-1] - w0[rows, None]), np.inf), axis=1)
+        # every sample within dist of ω0, and one more each side, must be known
+        need_lo = np.sum(wr < (w0[rows] - dist)[:, None], axis=1) - 2
+        need_hi = np.sum(wr <= (w0[rows] + dist)[:, None], axis=1) + 2
+        found = np.isfinite(dist)
+        done = found & (start <= np.maximum(need_lo, 0)) & (np.minimum(need_hi, m) <= start + width)
+        done |= (start == 0) & (start + width == m)
+        active[rows[done]] = False
         band *= 4
     return mag
 
