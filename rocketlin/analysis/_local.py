@@ -40,6 +40,7 @@ _MIN_POINTS = 48  # fewer points than this: a window is not worth an interpolant
 _CHECK = np.array([-0.9731, -0.4517, 0.1203, 0.6389, 0.9877])  # test points (between nodes)
 _CHECK_TOL = 1e-13  # accepted interpolation error relative to Σ|rᵢ|/|jω − λᵢ| of the far poles
 _CACHE = 6  # windows kept (most recent first)
+_DIRECT_WORK = 15_000  # points × states up to which WindowBatch sums residues directly
 _NEAR_KAPPA = 1e4  # largest eigenvalue condition number of a near pole on the Schur path
 _NODES = np.cos(np.pi * (np.arange(_DEGREE + 1) + 0.5) / (_DEGREE + 1))  # Chebyshev, 1st kind
 _TO_COEF = _cheb.chebvander(_NODES, _DEGREE).T * (2.0 / _NODES.size)  # values → coefficients
@@ -80,8 +81,8 @@ class LocalResponse:
 
     def __call__(self, omega) -> np.ndarray:
         w = np.atleast_1d(np.asarray(omega, dtype=float)).ravel()
-        if self._pairs is None or w.size == 0:
-            return self.pl.response(w)
+        if self._pairs is None or w.size * self.pl.nstates <= _DIRECT_WORK:
+            return self.pl.response(w)  # (few points of a small loop: the plain sum is cheaper)
         if not np.all(np.isfinite(w)):
             raise AnalysisError("frequencies omega must be finite (rad/s)")
         a, b = float(w.min()), float(w.max())
@@ -262,6 +263,9 @@ class WindowBatch:
         sel = np.arange(self.c.size) if rows is None else np.asarray(rows, dtype=int)
         if w.ndim != 2 or w.shape[0] != sel.size:
             raise AnalysisError(f"expected frequencies of shape ({sel.size}, m); got {w.shape}")
+        if pl.path == "modal" and w.size * pl.nstates <= _DIRECT_WORK:
+            # a few points of a small loop: the residue sum costs less than the recurrence
+            return pl.response(w.ravel()).reshape(w.shape)
         out = np.empty(w.shape, dtype=complex)
         good = self.ok[sel]
         bad = ~good

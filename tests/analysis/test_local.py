@@ -30,7 +30,10 @@ def _windows(pl, rng, count):
 
 @pytest.mark.parametrize("delay", [0.0, 0.03])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_window_batch_matches_dense_solves(seed, delay):
+def test_window_batch_matches_dense_solves(seed, delay, monkeypatch):
+    import rocketlin.analysis._local as local
+
+    monkeypatch.setattr(local, "_DIRECT_WORK", 0)  # the windows even for a few points
     A, B, C, D = _many_mode_loop(seed=seed)
     pl = prepare_loop((A, B, C, D), delay=delay)
     assert pl.path == "modal"
@@ -155,3 +158,24 @@ def test_window_batch_on_the_schur_path_matches_dense_solves(case, delay):
     if case == "defective":  # windows reaching the double pole at 0: evaluated directly
         near_zero = WindowBatch(pl, np.array([1e-3, 0.05]), np.array([0.2, 1.0]))
         assert not near_zero.ok.any()
+
+
+def test_few_points_of_a_small_loop_are_summed_directly():
+    """Below ``_DIRECT_WORK`` (points × states) the batch and the local response return the
+    plain residue sum, bit for bit; above it the windows (equal to rounding)."""
+    import rocketlin.analysis._local as local
+
+    A, B, C, D = _many_mode_loop(n_modes=10)
+    pl = prepare_loop((A, B, C, D), delay=0.02)
+    a, b = _windows(pl, np.random.default_rng(2), 4)
+    batch, loc = WindowBatch(pl, a, b), LocalResponse(pl)
+    few = np.linspace(a, b, 5, axis=1)
+    assert few.size * pl.nstates <= local._DIRECT_WORK
+    assert np.array_equal(batch(few), pl.response(few.ravel()).reshape(few.shape))
+    assert np.array_equal(loc(few[0]), pl.response(few[0]))
+    many = np.linspace(a, b, 801, axis=1)
+    assert many.size * pl.nstates > local._DIRECT_WORK and batch.ok.any()
+    direct = pl.response(many.ravel()).reshape(many.shape)
+    got = batch(many)
+    assert not np.array_equal(got[batch.ok], direct[batch.ok])  # the windows were used
+    assert np.max(np.abs(got - direct) / np.abs(direct)) < 1e-11
