@@ -204,8 +204,9 @@ class WindowBatch:
                 af = np.where(near_u, 0.0, alpha[None, :])
                 bf = np.where(near_u, 0.0, beta[None, :])
                 f += x * np.einsum("mkp,mp->mk", iq, af) - np.einsum("mkp,mp->mk", iq, bf)
-                size += np.einsum("mkp,mp->mk", np.abs(iq), np.abs(af)) * np.abs(x)
-                size += np.einsum("mkp,mp->mk", np.abs(iq), np.abs(bf))
+                aiq = np.abs(iq)
+                size += np.einsum("mkp,mp->mk", aiq, np.abs(af)) * np.abs(x)
+                size += np.einsum("mkp,mp->mk", aiq, np.abs(bf))
         k = _NODES.size
         coef = f[:, :k] @ _TO_COEF.T  # (M, K + 1)
         approx = coef @ _AT_CHECK.T
