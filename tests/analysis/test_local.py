@@ -179,3 +179,34 @@ def test_few_points_of_a_small_loop_are_summed_directly():
     got = batch(many)
     assert not np.array_equal(got[batch.ok], direct[batch.ok])  # the windows were used
     assert np.max(np.abs(got - direct) / np.abs(direct)) < 1e-11
+
+
+@pytest.mark.parametrize("top", [3.0, 40.0, 900.0])
+def test_rigid_reference_is_the_highest_falling_crossing(top):
+    """The top-down block scan finds the highest falling 0 dB crossing: |L| = 2 + 1.5·sin(40 ln ω)
+    falls through 1 where 40 ln ω = π + asin(2/3) + 2πk (falling branch: cosine negative);
+    crossings 17 % apart, several in each block of samples."""
+
+    def resp(w):
+        w = np.asarray(w, dtype=float)
+        return (2.0 + 1.5 * np.sin(40.0 * np.log(w))) * np.exp(0.3j * w)
+
+    drift = 0.01
+    k = np.arange(-200, 200)
+    falling = np.exp((np.pi + np.arcsin(2.0 / 3.0) + 2 * np.pi * k) / 40.0)
+    expected = falling[(falling > drift) & (falling < top)].max()
+    assert cl._rigid_reference(resp, drift, top) == pytest.approx(expected, rel=1e-12)
+    assert cl._rigid_reference(lambda w: 0.5 * np.ones(np.size(w)), drift, top) is None
+
+
+def test_rigid_reference_crossing_between_two_blocks():
+    """A single falling crossing between the samples where the first block (the top 150 of
+    3000) ends and the next begins is still found (the blocks overlap by one sample)."""
+    drift, top = 0.01, 20.0
+    w = np.geomspace(drift, top, 3000)
+    wc = np.sqrt(w[2849] * w[2850])
+
+    def resp(x):
+        return np.where(np.asarray(x, dtype=float) < wc, 2.0, 0.5) + 0j
+
+    assert cl._rigid_reference(resp, drift, top) == pytest.approx(wc, rel=1e-12)
