@@ -30,7 +30,10 @@ def _windows(pl, rng, count):
 
 @pytest.mark.parametrize("delay", [0.0, 0.03])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_window_batch_matches_dense_solves(seed, delay):
+def test_window_batch_matches_dense_solves(seed, delay, monkeypatch):
+    import rocketlin.analysis._local as local
+
+    monkeypatch.setattr(local, "_DIRECT_WORK", 0)  # the windows even for a few points
     A, B, C, D = _many_mode_loop(seed=seed)
     pl = prepare_loop((A, B, C, D), delay=delay)
     assert pl.path == "modal"
@@ -118,3 +121,92 @@ def test_batched_searches_equal_the_one_mode_searches(seed):
 
             assert e == pytest.approx(cl._dominance_edge(resp, term, float(w0), float(lim)),
                                       rel=1e-12)  # fmt: skip
+
+
+def _vacuum_loop(seed: int = 0):
+    """θ̈ = μ_c δ (no aero: a Jordan block at s = 0, Schur path) with many lightly damped modes."""
+    rng = np.random.default_rng(seed)
+    freqs = 8.0 * 1.04 ** np.arange(30)
+    modes = [(w, rng.uniform(0.003, 0.02), 3.0 * rng.normal(0, 0.5)) for w in freqs]
+    return flex_loop(mu_alpha=0.0, mu_c=3.5, kp=1.5, kd=0.7, modes=modes, lowpass=(40.0, 0.7))
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.03])
+@pytest.mark.parametrize("case", ["forced", "defective"])
+def test_window_batch_on_the_schur_path_matches_dense_solves(case, delay):
+    """Schur path: near poles' residues from the eigenvectors, the far field sampled by the
+    Schur evaluation; rows that pass their check agree with the direct evaluation to its
+    rounding, and a window holding the split double integrator is never interpolated."""
+    loop = _many_mode_loop(seed=1) if case == "forced" else _vacuum_loop()
+    A, B, C, D = loop
+    pl = prepare_loop(loop, delay=delay, path="schur" if case == "forced" else "auto")
+    assert pl.path == "schur"
+    a, b = _windows(pl, np.random.default_rng(4), 30)
+    batch = WindowBatch(pl, a, b)
+    assert batch.ok.mean() > 0.5  # the interpolants are really used
+    w = np.linspace(a, b, 57, axis=1)
+    got = batch(w)
+    direct = pl.response(w.ravel()).reshape(w.shape)
+    dense = dense_response(A, B, C, D, w.ravel()).reshape(w.shape) * np.exp(-1j * w * delay)
+    ok = batch.ok
+    rel = np.abs(got - direct)[ok] / np.max(np.abs(direct[ok]), axis=1, keepdims=True)
+    assert np.max(rel) < 1e-12
+    # (the dense reference is meaningless within the split double pole's rounding, ω ≲ 1e-7)
+    far = ok & (a > 1e-3)
+    assert np.max(np.abs(got - dense)[far] / np.abs(dense[far])) < 1e-9
+    assert np.array_equal(got[~ok], direct[~ok])
+    if case == "defective":  # windows reaching the double pole at 0: evaluated directly
+        near_zero = WindowBatch(pl, np.array([1e-3, 0.05]), np.array([0.2, 1.0]))
+        assert not near_zero.ok.any()
+
+
+def test_few_points_of_a_small_loop_are_summed_directly():
+    """Below ``_DIRECT_WORK`` (points × states) the batch and the local response return the
+    plain residue sum, bit for bit; above it the windows (equal to rounding)."""
+    import rocketlin.analysis._local as local
+
+    A, B, C, D = _many_mode_loop(n_modes=10)
+    pl = prepare_loop((A, B, C, D), delay=0.02)
+    a, b = _windows(pl, np.random.default_rng(2), 4)
+    batch, loc = WindowBatch(pl, a, b), LocalResponse(pl)
+    few = np.linspace(a, b, 5, axis=1)
+    assert few.size * pl.nstates <= local._DIRECT_WORK
+    assert np.array_equal(batch(few), pl.response(few.ravel()).reshape(few.shape))
+    assert np.array_equal(loc(few[0]), pl.response(few[0]))
+    many = np.linspace(a, b, 801, axis=1)
+    assert many.size * pl.nstates > local._DIRECT_WORK and batch.ok.any()
+    direct = pl.response(many.ravel()).reshape(many.shape)
+    got = batch(many)
+    assert not np.array_equal(got[batch.ok], direct[batch.ok])  # the windows were used
+    assert np.max(np.abs(got - direct) / np.abs(direct)) < 1e-11
+
+
+@pytest.mark.parametrize("top", [3.0, 40.0, 900.0])
+def test_rigid_reference_is_the_highest_falling_crossing(top):
+    """The top-down block scan finds the highest falling 0 dB crossing: |L| = 2 + 1.5·sin(40 ln ω)
+    falls through 1 where 40 ln ω = π + asin(2/3) + 2πk (falling branch: cosine negative);
+    crossings 17 % apart, several in each block of samples."""
+
+    def resp(w):
+        w = np.asarray(w, dtype=float)
+        return (2.0 + 1.5 * np.sin(40.0 * np.log(w))) * np.exp(0.3j * w)
+
+    drift = 0.01
+    k = np.arange(-200, 200)
+    falling = np.exp((np.pi + np.arcsin(2.0 / 3.0) + 2 * np.pi * k) / 40.0)
+    expected = falling[(falling > drift) & (falling < top)].max()
+    assert cl._rigid_reference(resp, drift, top) == pytest.approx(expected, rel=1e-12)
+    assert cl._rigid_reference(lambda w: 0.5 * np.ones(np.size(w)), drift, top) is None
+
+
+def test_rigid_reference_crossing_between_two_blocks():
+    """A single falling crossing between the samples where the first block (the top 150 of
+    3000) ends and the next begins is still found (the blocks overlap by one sample)."""
+    drift, top = 0.01, 20.0
+    w = np.geomspace(drift, top, 3000)
+    wc = np.sqrt(w[2849] * w[2850])
+
+    def resp(x):
+        return np.where(np.asarray(x, dtype=float) < wc, 2.0, 0.5) + 0j
+
+    assert cl._rigid_reference(resp, drift, top) == pytest.approx(wc, rel=1e-12)
