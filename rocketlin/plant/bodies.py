@@ -160,7 +160,7 @@ def attached_bodies(vehicle: Vehicle, ts: TimeSlice, layout: Layout) -> list[Att
             )
         )
     for k, eng in enumerate(steering_engines(vehicle, ts)):
-        i_c = eng.inertia_gimbal - eng.mass * eng.cg_offset**2
+        i_c = eng.inertia_gimbal - eng.mass * eng.cg_offset * eng.cg_offset
         if i_c < -1e-9 * max(eng.inertia_gimbal, 1e-30) or eng.mass < 0:
             raise ModelError(
                 f"{vehicle.source}: engine {eng.name!r}: inertia about the gimbal {eng.inertia_gimbal:g} "

@@ -330,11 +330,13 @@ class _Loader:
             gimballed=tab.boolean("gimballed"),
             max_deflection=tab.number("max_deflection", "angle", positive=True),
         )
-        if engine.inertia_gimbal < engine.mass * engine.cg_offset**2 * (1 - 1e-9):
+        # m·l·l, not m·l**2: a float power overflows with an OverflowError, a product gives inf
+        steiner = engine.mass * engine.cg_offset * engine.cg_offset
+        if not engine.inertia_gimbal >= steiner * (1 - 1e-9):
             raise tab.error(
                 "inertia_gimbal",
                 f"inertia about the gimbal ({engine.inertia_gimbal:.6g} kg·m² in SI) is below m_e·l_e² "
-                f"({engine.mass * engine.cg_offset**2:.6g} kg·m²): impossible for a real body (parallel-axis theorem)",
+                f"({steiner:.6g} kg·m²): impossible for a real body (parallel-axis theorem)",
             )
         tab.finish()
         return engine

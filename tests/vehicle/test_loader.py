@@ -322,3 +322,14 @@ def test_hydroelastic_declarations_survive_write_and_reload(tmp_path):
     back = load_vehicle(write_vehicle(v2, tmp_path / "h.toml"))
     assert back.slices[0].modes.kinds == kinds
     assert dict(back.slices[0].modes.hydroelastic) == {"prop": ("bend1.pitch",)}
+
+
+@pytest.mark.parametrize("cg_offset", [1.34e154, 1e200, 1.7e308])
+def test_a_huge_engine_cg_offset_is_a_rocketlin_error(cg_offset):
+    """m_e·l_e² beyond the float range (hypothesis found 1.34e154 m with a heavier engine) is an
+    error naming the key, not an OverflowError from ``l_e**2``."""
+    doc = copy.deepcopy(_BASE)
+    doc["engines"][0]["cg_offset"] = cg_offset
+    doc["engines"][0]["mass"] = 1e6
+    with pytest.raises(RocketlinError, match="inertia_gimbal"):
+        _load(doc)
