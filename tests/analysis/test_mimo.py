@@ -115,11 +115,14 @@ def test_refined_search_finds_at_least_the_grid_worst_case_and_channels_match_si
 def test_heavy_launcher_three_axis_loop_equals_python_control_and_brute_force():
     """The heavy launcher's three-axis loop at lift-off, broken at cmd.pitch/yaw/roll (delays as
     8th-order Padé, so python-control can take it): α(ω) equals control.disk_margins on the same
-    grid, and at the worst frequency μ equals a brute-force phase search."""
+    grid, and at the worst frequency μ equals a brute-force phase search. The preliminary law
+    (heavy_launcher_preliminary.toml) is flown: a fixed law whose three-axis closed loop is
+    stable at lift-off (the designed pitch/yaw filters are shared by the undesigned roll loop,
+    which they destabilise at lift-off)."""
     from rocketlin.loops import tvc_loop
     from rocketlin.vehicle import load_vehicle
 
-    v = load_vehicle(ROOT / "vehicles" / "heavy_launcher.toml")
+    v = load_vehicle(ROOT / "vehicles" / "heavy_launcher_preliminary.toml")
     loop = tvc_loop(v, v.slices[0], axis="all")
     assert loop.open_loop.at == ("cmd.pitch", "cmd.yaw", "cmd.roll")
     ss = loop.open_loop.with_pade(8)

@@ -17,7 +17,9 @@ from rocketlin.loops import tvc_loop
 from rocketlin.vehicle import AxisGains, load_vehicle, vehicle_from_dict, write_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
-HEAVY = ROOT / "vehicles" / "heavy_launcher.toml"
+# the heavy launcher with its preliminary law: the tests below start from its one command filter
+# (a 25 rad/s, ζ = 0.7 low-pass), fixed whatever the example's current design
+HEAVY = ROOT / "vehicles" / "heavy_launcher_preliminary.toml"
 DOC = tomllib.loads(HEAVY.read_text())
 
 

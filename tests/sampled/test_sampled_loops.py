@@ -43,7 +43,9 @@ def _quickstart_flying_a_fixed_law():
 
 
 QUICKSTART = _quickstart_flying_a_fixed_law()
-HEAVY = load_vehicle(ROOT / "vehicles" / "heavy_launcher.toml")
+# the heavy launcher with its preliminary law (one 25 rad/s low-pass): the folding test below
+# counts the lobes that law leaves, a fixed law independent of the example's current design
+HEAVY = load_vehicle(ROOT / "vehicles" / "heavy_launcher_preliminary.toml")
 MAXQ = QUICKSTART.slices[1]
 
 
