@@ -30,7 +30,15 @@ The file is written in in-slinch-s with x aft (the z axis flips), as a structure
 deliver it: first-stage slices' modes as NASTRAN punch files, upper-stage slices' as node
 eigenvector files (with non-unit generalised masses, renormalised on load). ``build(units=...,
 frame=...)`` writes the same vehicle in any unit system and frame (the test suite writes it in SI
-too and compares). Run: ``python vehicles/make_heavy_launcher.py``.
+too and compares).
+
+:func:`build` gives the vehicle a preliminary PD schedule by rigid-body placement (the controller
+kept in ``heavy_launcher_preliminary.toml`` for the before/after story); :func:`build_designed`
+then replaces it by the controller ``rocketlin design`` produces (gain schedule, low-pass and
+notches scheduled on the tracked bending frequencies), checked by the margins engine against the
+vehicle's criteria — with its minimum rigid crossover per flight phase — at every slice and
+design mid-point. Run: ``python vehicles/make_heavy_launcher.py`` (the design takes a few minutes on
+one core; ``--preliminary`` writes the vehicle with the preliminary controller only).
 """
 
 from __future__ import annotations
@@ -629,12 +637,47 @@ def build(
     return out
 
 
+# The design the example carries, by rocketlin's own tools; the same as the command
+#   rocketlin design vehicles/heavy_launcher.toml --method pd --objective margin \
+#       --notch bend1 --notch bend2 --midpoints 1 -o vehicles/heavy_launcher.toml
+# (the design ignores the file's own gains and filters, so re-running it on the committed file
+# regenerates the committed controller).
+DESIGN = {"method": "pd", "objective": "margin", "notches": ("bend1", "bend2"), "per_interval": 1}
+
+
+def build_designed(out: Path, *, units: str = "in-slinch-s") -> Path:
+    """:func:`build`, then replace the preliminary controller by ``rocketlin design``'s schedule
+    and filters (``DESIGN``), so the example shows a vehicle that meets its nominal criteria and
+    its minimum crossover at every slice and design mid-point (one per interval; the report's
+    whole-flight grid still finds failures between them, vehicles/README.md)."""
+    from rocketlin.design import DesignOptions, design_vehicle, write_design
+    from rocketlin.vehicle import load_vehicle
+
+    build(out, units=units)
+    design = design_vehicle(load_vehicle(out), options=DesignOptions(**DESIGN))
+    if not design.passed:
+        raise RuntimeError(
+            f"the heavy-launcher design does not meet its criteria:\n{design.summary()}"
+        )
+    how = " ".join(f"--notch {m}" for m in DESIGN["notches"])
+    return write_design(
+        out,
+        design.vehicle,
+        out,
+        note=f"controller designed by rocketlin design --method {DESIGN['method']} --objective"
+        f" {DESIGN['objective']} {how} --midpoints {DESIGN['per_interval']}",  # the CLI's note
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(Path(__file__).with_name("heavy_launcher.toml")))
     parser.add_argument("--units", default="in-slinch-s")
+    parser.add_argument("--preliminary", action="store_true",
+                        help="keep the preliminary rigid-body PD schedule (no design)")  # fmt: skip
     args = parser.parse_args()
-    print(build(Path(args.out), units=args.units))
+    make = build if args.preliminary else build_designed
+    print(make(Path(args.out), units=args.units))
 
 
 if __name__ == "__main__":

@@ -117,8 +117,8 @@ def test_heavy_launcher_three_axis_loop_equals_python_control_and_brute_force():
     8th-order Padé, so python-control can take it): α(ω) equals control.disk_margins on the same
     grid, and at the worst frequency μ equals a brute-force phase search. The preliminary law
     (heavy_launcher_preliminary.toml) is flown: a fixed law whose three-axis closed loop is
-    stable at lift-off (the designed pitch/yaw filters are shared by the undesigned roll loop,
-    which they destabilise at lift-off)."""
+    stable at lift-off (with the example's designed pitch/yaw law, the undesigned roll loop is
+    unstable there: a pole at 0.021 ± 2.27j rad/s)."""
     from rocketlin.loops import tvc_loop
     from rocketlin.vehicle import load_vehicle
 
