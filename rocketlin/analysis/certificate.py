@@ -113,7 +113,10 @@ def nyquist_certificate(
     method : str
         Crossing/scan method (see :func:`find_crossings`).
     pade_tol_deg : float
-        Largest Padé phase error (degrees) allowed up to the highest gain crossover.
+        Largest Padé phase error (degrees) allowed up to the highest gain crossover (one
+        section when there is none). When the Nyquist and eigenvalue counts disagree, the
+        eigenvalue count is repeated at a tenth, then a hundredth of it (noted) before the
+        disagreement is raised.
 
     Returns
     -------

@@ -6,7 +6,7 @@ import pytest
 
 from rocketlin import AnalysisError
 from rocketlin.analysis import nyquist_certificate, prepare_loop
-from rocketlin.analysis.certificate import certify
+from rocketlin.analysis.certificate import certify, closed_loop_matrix
 from rocketlin.analysis.crossings import crossings_and_scan
 
 from .flexloops import closed_loop_unstable_count, flex_loop, random_flex_loop
@@ -148,3 +148,91 @@ def test_a_closed_loop_pole_pair_within_the_relative_band_is_on_the_boundary():
     assert cert.marginal == 2 and not cert.stable
     np.testing.assert_allclose(np.sort(np.abs(cert.closed_loop_poles.imag)), [100.0, 100.0],
                                rtol=1e-9)  # fmt: skip
+
+
+# [4/4] Padé denominator of e^{−x} from Padé's formula, evaluated by hand:
+# D(x) = 1 + x/2 + 3x²/28 + x³/84 + x⁴/1680 (highest power first below); N(x) = D(−x).
+_D44 = np.array([1 / 1680, 1 / 84, 3 / 28, 1 / 2, 1.0])
+
+
+def _section_phase_error(y):
+    """|phase error| (rad) of one section D(−jy)/D(jy) against e^{−jy}: |2·arg D(jy) − y|, with
+    arg D(jy) = Σᵢ arg((jy − rᵢ)/(−rᵢ)) over D's roots rᵢ (all in the left half plane, so each
+    factor stays in the right half plane and its angle needs no unwrapping)."""
+    r = np.roots(_D44)
+    assert np.all(r.real < 0)
+    return abs(2.0 * float(np.sum(np.angle((1j * y - r) / -r))) - y)
+
+
+def _sections(tau, omega_top, tol_deg):
+    """Smallest number q of [4/4] sections whose phase error q·e(ω_top·τ/q) is within tol_deg."""
+    q = 1
+    while q * _section_phase_error(omega_top * tau / q) > np.radians(tol_deg):
+        q += 1
+    # the rule must not sit on a knife edge for the comparison to mean something
+    assert abs(q * _section_phase_error(omega_top * tau / q) / np.radians(tol_deg) - 1) > 0.01
+    return q
+
+
+def _second_order(wn, zeta, k):
+    """L = k·ω_n²/(s² + 2ζω_n s + ω_n²) and its highest gain crossover, from |L(jω)| = 1:
+    u² + (4ζ² − 2)ω_n² u + (1 − k²)ω_n⁴ = 0 in u = ω², the larger root."""
+    loop = ([[0.0, 1.0], [-(wn**2), -2 * zeta * wn]], [[0.0], [1.0]], [[k * wn**2, 0.0]], [[0.0]])
+    u = np.roots([1.0, (4 * zeta**2 - 2) * wn**2, (1 - k**2) * wn**4])
+    return loop, float(np.sqrt(np.max(u.real)))
+
+
+def _brute_force_unstable(wn, zeta, k, tau, wmax=400.0, n=800_001):
+    """Z = N + P of L(s)·e^{−sτ} for the stable second-order L above (P = 0): clockwise turns of
+    1 + L(jω)e^{−jωτ} about 0, twice those of the upper half (mirror image), ω from 0 to wmax on
+    a dense grid (|L| < 1e-3 beyond, so the rest of the contour adds no turn)."""
+    s = 1j * np.linspace(0.0, wmax, n)
+    f = 1.0 + k * wn**2 / (s**2 + 2 * zeta * wn * s + wn**2) * np.exp(-s * tau)
+    assert np.min(np.abs(f)) > 1e-3 and k * wn**2 / wmax**2 < 1e-3
+    turns = np.unwrap(np.angle(f))
+    return int(np.round(-2.0 * (turns[-1] - turns[0]) / (2 * np.pi)))
+
+
+def test_a_delay_loop_without_gain_crossover_gets_one_pade_section():
+    """L = 0.5/(s + 1)·e^{−10 s}: |L| ≤ 0.5 everywhere, so there is no frequency with |L| ≥ 1
+    where the Padé phase must be accurate (order rule, :mod:`rocketlin.analysis._pade`): one
+    [4/4] section, 4 states, although ωτ = 10 at 1 rad/s would need three. Small gain: |L| < 1 on
+    the whole contour, so no encirclement and the closed loop is stable like the open loop."""
+    cert = nyquist_certificate(control.tf([0.5], [1.0, 1.0]), delay=10.0)
+    assert cert.pade_order == 4 and cert.closed_loop_poles.size == 1 + 4
+    assert _sections(10.0, 1.0, 0.5) == 3  # what a 1 rad/s crossover would have needed
+    assert cert.stable and cert.encirclements == 0 and cert.open_loop_unstable == 0
+
+
+@pytest.mark.parametrize(("tau", "tol_deg"), [(0.05, 0.5), (0.3, 0.5), (1.0, 0.5), (1.0, 5.0)])
+def test_the_pade_order_is_the_smallest_cascade_meeting_the_tolerance_at_the_top_crossover(
+    tau, tol_deg
+):
+    """L = 0.05·20²/(s² + 0.8 s + 20²)·e^{−sτ}: |L| peaks at 1.25, so two gain crossovers near
+    20 rad/s, the higher one from the quadratic in ω². The cascade is the smallest q whose phase
+    error q·e(ω_top·τ/q) is within the tolerance (hand-written [4/4] phase), and the pole count is
+    the brute-force Nyquist count of the exact delay."""
+    wn, zeta, k = 20.0, 0.02, 0.05
+    loop, w_top = _second_order(wn, zeta, k)
+    cert = nyquist_certificate(loop, delay=tau, pade_tol_deg=tol_deg)
+    assert not any("tightened" in n for n in cert.notes)
+    assert cert.pade_order == 4 * _sections(tau, w_top, tol_deg)
+    assert cert.eigen_unstable == cert.nyquist_unstable == _brute_force_unstable(wn, zeta, k, tau)
+
+
+def test_a_loose_pade_tolerance_is_tightened_tenfold_then_a_hundredfold():
+    """The same loop with τ = 1 s and a 600° tolerance: the cascades for 600° (one section) and
+    60° miscount the two unstable closed-loop poles (brute-force Nyquist count of the exact
+    delay); the documented ladder tightens to 6°, i.e. the smallest cascade within 6° at the
+    top crossover, which counts right, and says so."""
+    wn, zeta, k = 20.0, 0.02, 0.05
+    loop, w_top = _second_order(wn, zeta, k)
+    assert _sections(1.0, w_top, 600.0) == 1
+    pl = prepare_loop(loop, delay=1.0)
+    for loose in (600.0, 60.0):  # premise: both cascades miscount
+        a_cl, _ = closed_loop_matrix(pl, omega_top=w_top, pade_tol_deg=loose)
+        assert np.sum(np.linalg.eigvals(a_cl).real > 0) == 0
+    cert = nyquist_certificate(loop, delay=1.0, pade_tol_deg=600.0)
+    assert "Padé tolerance tightened to 6° for the eigenvalue count" in cert.notes
+    assert cert.pade_order == 4 * _sections(1.0, w_top, 6.0)
+    assert cert.eigen_unstable == cert.nyquist_unstable == _brute_force_unstable(wn, zeta, k, 1.0)

@@ -1,5 +1,6 @@
 """Closed-loop poles from the secular equation against the dense eigenvalue oracle."""
 
+import control
 import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
@@ -144,3 +145,45 @@ def test_large_loop_uses_the_secular_count_and_agrees(monkeypatch):
     assert certificate._secular_count(pl, 2.0, 0.5) is not None
     dense, secular = _both_ways(monkeypatch, pl)
     assert (secular.eigen_unstable, secular.marginal) == (dense.eigen_unstable, dense.marginal)
+
+
+def _discrete_loop(p_cl, dt=0.01):
+    """L = N/D with D = (z − 0.5)(z − 0.2) and N = p_cl − D: 1 + L = p_cl/D, so the closed-loop
+    poles are the roots of the hand-chosen monic quadratic p_cl."""
+    den = np.array([1.0, -0.7, 0.1])
+    return control.tf((np.asarray(p_cl, float) - den)[1:], den, dt)
+
+
+def test_a_discrete_closed_loop_pair_on_the_unit_circle_falls_back_to_the_dense_count(monkeypatch):
+    """p_cl = z² − 2cos(0.3)·z + 1: the closed-loop pair e^{±0.3j} lies on the unit circle. No
+    inclusion disc can be proven off the band 1 ± 1e-8, so the secular count declines and the
+    dense solve reports the pair on the boundary (not stable). A band edge at 1 + 1e-8 on the
+    stable side would count the pair as stable."""
+    monkeypatch.setattr(certificate, "SECULAR_MIN_ORDER", 0)
+    theta = 0.3
+    pl = prepare_loop(_discrete_loop([1.0, -2.0 * np.cos(theta), 1.0]))
+    assert pl.path == "modal" and pl.dt == 0.01
+    assert certificate._secular_count(pl, 2.0, 0.5) is None
+    cert = nyquist_certificate(pl)
+    assert cert.marginal == 2 and cert.eigen_unstable == 0 and not cert.stable
+    np.testing.assert_allclose(np.sort(np.angle(cert.closed_loop_poles)), [-theta, theta],
+                               rtol=1e-9)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("roots", "unstable"), [((1.2, 0.5), 1), ((0.9 + 0.3j, 0.9 - 0.3j), 0), ((-1.1, 1.05), 2)]
+)
+def test_discrete_secular_count_of_hand_placed_closed_loops(monkeypatch, roots, unstable):
+    """Closed-loop poles placed by hand, at least 0.05 from the unit circle: the secular path
+    counts them itself (no fallback) and finds them where they were put."""
+    monkeypatch.setattr(certificate, "SECULAR_MIN_ORDER", 0)
+    p_cl = np.real(np.poly(roots))
+    pl = prepare_loop(_discrete_loop(p_cl))
+    found = certificate._secular_count(pl, 2.0, 0.5)
+    assert found is not None
+    z, marginal, z_unstable, extra = found
+    assert (marginal, z_unstable, extra) == (0, unstable, 0)
+    err, _, _ = _match(np.asarray(z), np.array(roots, complex))
+    assert z.size == 2 and err.max() <= 1e-12
+    cert = nyquist_certificate(pl)
+    assert (cert.eigen_unstable, cert.marginal, cert.stable) == (unstable, 0, unstable == 0)
