@@ -114,9 +114,9 @@ def nyquist_certificate(
         Crossing/scan method (see :func:`find_crossings`).
     pade_tol_deg : float
         Largest Padé phase error (degrees) allowed up to the highest gain crossover (one
-        section when there is none). When the Nyquist and eigenvalue counts disagree, the
-        eigenvalue count is repeated at a tenth, then a hundredth of it (noted) before the
-        disagreement is raised.
+        section when there is none). When the Nyquist and eigenvalue counts disagree (also
+        when the Nyquist count is unresolved), the eigenvalue count is repeated at a tenth, then
+        a hundredth of it (noted) before the disagreement is raised.
 
     Returns
     -------
@@ -210,10 +210,11 @@ def certify(
     omega_top = float(max(crossings.gain_frequencies, default=0.0))
     # The Padé cascade is sized for the axis up to the highest gain crossover; unstable roots
     # off the axis can need more. When the counts disagree, tighten the tolerance (more
-    # sections) before calling it a disagreement.
+    # sections) before calling it a disagreement. An unresolved Nyquist count (the contour
+    # through −1) is checked the same way, though its disagreement is no error (below).
     for tol in (pade_tol_deg, pade_tol_deg / 10.0, pade_tol_deg / 100.0):
         lam, marginal, z_eig, extra = _closed_loop_count(pl, omega_top, tol)
-        if not (resolved and pl.delay and pl.dt is None) or z_eig <= N + P <= z_eig + marginal:
+        if not (pl.delay and pl.dt is None) or z_eig <= N + P <= z_eig + marginal:
             break
     if tol != pade_tol_deg:
         notes.append(f"Padé tolerance tightened to {tol:g}° for the eigenvalue count")

@@ -3,6 +3,7 @@
 import control
 import numpy as np
 import pytest
+from scipy.optimize import linear_sum_assignment
 
 from rocketlin import AnalysisError
 from rocketlin.analysis import nyquist_certificate, prepare_loop
@@ -17,7 +18,7 @@ def test_aero_unstable_pd_loop_is_stable_with_one_counterclockwise_encirclement(
     cert = nyquist_certificate(flex_loop(mu_alpha=mu_a, mu_c=mu_c, kp=2 * mu_a / mu_c,
                                          kd=np.sqrt(mu_a) / mu_c, actuator=None))  # fmt: skip
     assert cert.open_loop_unstable == 1  # the pole at +√μ_α
-    assert cert.encirclements == -1
+    assert cert.encirclements == -1 and cert.winding == pytest.approx(-1.0, abs=1e-9)
     assert cert.nyquist_unstable == 0 == cert.eigen_unstable
     assert cert.stable and cert.certified
     # closed loop s² + √μ_α s + μ_α (docs/theory/design.md)
@@ -76,6 +77,26 @@ def test_discrete_delay_is_a_shift_register():
     cert = nyquist_certificate(dsys, delay=k * dt)
     assert cert.nyquist_unstable == closed_loop_unstable_count(Ar, Br, Cr, Dr, dt=dt)
     assert cert.closed_loop_poles.size == A.shape[0] + k
+    # the poles themselves, not only their count: eigenvalues of the explicit series closed loop
+    ref_poles = np.linalg.eigvals(Ar - Br @ Cr / (1.0 + Dr[0, 0]))
+    cost = np.abs(cert.closed_loop_poles[:, None] - ref_poles[None, :])
+    i, j = linear_sum_assignment(cost)
+    assert cost[i, j].max() <= 1e-9
+
+
+def test_a_rounding_residue_delay_of_a_discrete_loop_is_no_delay():
+    """A delay of 0.1 + 0.2 − 0.3 s (5.6e-17 s, floating-point residue) on a loop sampled at
+    10 ms is a whole number of samples, zero: the certificate is the delay-free one (same poles,
+    no Padé states; a continuous Padé cascade must never enter a discrete loop)."""
+    A, B, C, D = flex_loop(mu_alpha=1.0, mu_c=2.0, kp=1.5, kd=0.9)
+    dsys = control.c2d(control.ss(A, B, C, D), 0.01)
+    residue = 0.1 + 0.2 - 0.3
+    assert 0 < residue < 1e-16
+    cert = nyquist_certificate(dsys, delay=residue)
+    plain = nyquist_certificate(dsys)
+    assert cert.pade_order == 0 and cert.closed_loop_poles.size == A.shape[0]
+    np.testing.assert_array_equal(cert.closed_loop_poles, plain.closed_loop_poles)
+    assert cert.stable == plain.stable and cert.eigen_unstable == plain.eigen_unstable
 
 
 def test_open_loop_integrator_is_indented():
@@ -236,3 +257,74 @@ def test_a_loose_pade_tolerance_is_tightened_tenfold_then_a_hundredfold():
     assert "Padé tolerance tightened to 6° for the eigenvalue count" in cert.notes
     assert cert.pade_order == 4 * _sections(1.0, w_top, 6.0)
     assert cert.eigen_unstable == cert.nyquist_unstable == _brute_force_unstable(wn, zeta, k, 1.0)
+
+
+def test_a_closed_loop_pair_on_the_axis_of_a_delayed_loop_cannot_be_certified():
+    """L = √2/(s + 1)·e^{−3πs/4}: |L(j1)| = 1 and ∠L(j1) = −π/4 − 3π/4 = −π, so 1 + L vanishes
+    at ω = 1 and the exact closed loop has the pair ±j on the axis: the Nyquist count is not
+    resolved there. The Padé cascade moves the pair off the axis by its phase error, so no
+    eigenvalue is on the boundary either: nothing certifies the loop, which is an error."""
+    loop = control.tf([np.sqrt(2.0)], [1.0, 1.0])
+    with pytest.raises(AnalysisError, match="could not be resolved .* no closed-loop pole lies"):
+        nyquist_certificate(loop, delay=3 * np.pi / 4)
+
+
+@pytest.mark.parametrize("tau", [0.5, 2.0])
+def test_a_closed_loop_pole_at_the_origin_of_a_delayed_loop_is_marginal(tau):
+    """L = −e^{−sτ}/(s + 1): L(0) = −1, so the closed loop s + 1 − e^{−sτ} = 0 has a root at
+    s = 0 (kept by every Padé cascade, whose value at 0 is 1) and no other with Re s ≥ 0
+    (|s + 1| > 1 ≥ |e^{−sτ}| there). The Nyquist count through −1 is unresolved, the
+    eigenvalue count sees the one pole on the boundary: not stable, not an error."""
+    cert = nyquist_certificate(control.tf([-1.0], [1.0, 1.0]), delay=tau)
+    assert (cert.stable, cert.marginal, cert.eigen_unstable) == (False, 1, 0)
+    assert np.min(np.abs(cert.closed_loop_poles)) < 1e-12
+    assert any("not resolved" in n for n in cert.notes) and not cert.certified
+
+
+def test_a_disagreement_states_both_counts_and_the_pade_order():
+    """The aero-unstable PD loop above (P = 1, its pole at +√μ_α; N = −1, closed loop
+    s² + √μ_α s + μ_α stable) with the winding forged by two more clockwise encirclements:
+    N = +1, so the message states Z = 1 + 1 = 2 against 0 eigenvalues; with a 0.01 s delay it
+    names the Padé cascade (one section: 4 states), without a delay nothing more."""
+    mu_a, mu_c = 2.0, 3.0
+    loop = flex_loop(mu_alpha=mu_a, mu_c=mu_c, kp=2 * mu_a / mu_c, kd=np.sqrt(mu_a) / mu_c,
+                     actuator=None)  # fmt: skip
+    for delay, tail in ((0.0, "on the boundary)"), (0.01, "on the boundary); Padé order 4")):
+        pl = prepare_loop(loop, delay=delay)
+        crossings, scan = crossings_and_scan(pl)
+        forged = type(scan)(**{**scan.__dict__, "winding_half": scan.winding_half - 2 * np.pi})
+        with pytest.raises(AnalysisError) as err:
+            certify(pl, crossings, forged)
+        msg = str(err.value)
+        assert "Nyquist gives Z = N + P = 1 + 1 = 2 unstable closed-loop poles" in msg
+        assert msg.endswith("eigenvalues give 0 (+0 " + tail)
+
+
+def _brute_force_unstable_with_origin_root(wn, zeta, tau, wmax=400.0, n=800_001):
+    """Roots with Re s > 0 of h(s) = s² + 2ζω_n s + ω_n² − ω_n² e^{−sτ} (the closed loop of
+    L = −ω_n²e^{−sτ}/(s² + 2ζω_n s + ω_n²)), which has a simple root at s = 0: the clockwise
+    turns of F = h/(s(s + 1)) along the imaginary axis (F is analytic in Re s ≥ 0, real positive
+    at 0 and → 1 on the closing arc), twice those of ω from 0 to wmax by the mirror image."""
+    w = np.linspace(1e-9, wmax, n)
+    s = 1j * w
+    f = (s**2 + 2 * zeta * wn * s + wn**2 - wn**2 * np.exp(-s * tau)) / (s * (s + 1))
+    assert np.min(np.abs(f)) > 1e-3 and abs(f[-1] - 1) < 0.05
+    turns = np.unwrap(np.angle(f))
+    return int(np.round(-2.0 * (turns[-1] - turns[0]) / (2 * np.pi)))
+
+
+def test_a_coarse_pade_is_tightened_also_when_the_nyquist_count_is_unresolved():
+    """L = −20²/(s² + 0.8 s + 20²)·e^{−s}: L(0) = −1 puts a closed-loop pole at the origin, so the
+    Nyquist count runs through −1 (unresolved, Z = 8 or 9 with the pole on the boundary). The
+    exact delayed loop has 8 unstable roots (brute-force argument principle). With a 600°
+    tolerance the one-section cascade counts 6: inconsistent with the Nyquist count, so the
+    tolerance is tightened as when the count is resolved, until the eigenvalues agree."""
+    wn, zeta = 20.0, 0.02
+    truth = _brute_force_unstable_with_origin_root(wn, zeta, 1.0)
+    assert truth == 8
+    loop = control.tf([-(wn**2)], [1.0, 2 * zeta * wn, wn**2])
+    for tol in (0.5, 600.0):
+        cert = nyquist_certificate(loop, delay=1.0, pade_tol_deg=tol)
+        assert (cert.eigen_unstable, cert.marginal, cert.stable) == (truth, 1, False)
+        assert cert.eigen_unstable <= cert.nyquist_unstable <= cert.eigen_unstable + 1
+        assert any("not resolved" in n for n in cert.notes)
