@@ -141,7 +141,11 @@ def test_a_too_coarse_pade_is_tightened_before_a_disagreement_is_declared():
     coarse = nyquist_certificate(loop, delay=1.0, pade_tol_deg=60.0)
     assert reference.eigen_unstable == reference.nyquist_unstable == 2
     assert (coarse.eigen_unstable, coarse.nyquist_unstable, coarse.stable) == (2, 2, False)
-    assert any("tightened" in n for n in coarse.notes)
+    # the first tightening (tenfold, to 6°) suffices: the smallest cascade within 6° at the top
+    # crossover (hand-written [4/4] phase, analytic crossover)
+    assert "Padé tolerance tightened to 6° for the eigenvalue count" in coarse.notes
+    _, w_top = _second_order(wn, z, k)
+    assert coarse.pade_order == 4 * _sections(1.0, w_top, 6.0)
 
 
 def test_a_slow_closed_loop_pole_beside_a_fast_one_is_stable_not_marginal():
@@ -265,7 +269,10 @@ def test_a_closed_loop_pair_on_the_axis_of_a_delayed_loop_cannot_be_certified():
     resolved there. The Padé cascade moves the pair off the axis by its phase error, so no
     eigenvalue is on the boundary either: nothing certifies the loop, which is an error."""
     loop = control.tf([np.sqrt(2.0)], [1.0, 1.0])
-    with pytest.raises(AnalysisError, match="could not be resolved .* no closed-loop pole lies"):
+    with pytest.raises(
+        AnalysisError,
+        match="could not be resolved .* no closed-loop pole lies on the stability boundary$",
+    ):
         nyquist_certificate(loop, delay=3 * np.pi / 4)
 
 
@@ -328,3 +335,16 @@ def test_a_coarse_pade_is_tightened_also_when_the_nyquist_count_is_unresolved():
         assert (cert.eigen_unstable, cert.marginal, cert.stable) == (truth, 1, False)
         assert cert.eigen_unstable <= cert.nyquist_unstable <= cert.eigen_unstable + 1
         assert any("not resolved" in n for n in cert.notes)
+
+
+def test_an_open_loop_unstable_delayed_loop_keeps_its_first_pade_cascade():
+    """The aero-unstable PD loop (P = 1, N = −1: Z = N + P = 0, closed loop stable) with a 0.05 s
+    delay: the counts agree at once, so no tightening, and the cascade is the smallest within
+    0.5° at the gain crossover, from μ_c²(K_P² + K_D²ω²) = (ω² + μ_α)²: ω² = √13 − 1."""
+    mu_a, mu_c = 2.0, 3.0
+    loop = flex_loop(mu_alpha=mu_a, mu_c=mu_c, kp=2 * mu_a / mu_c, kd=np.sqrt(mu_a) / mu_c,
+                     actuator=None)  # fmt: skip
+    cert = nyquist_certificate(loop, delay=0.05)
+    assert (cert.open_loop_unstable, cert.encirclements, cert.stable) == (1, -1, True)
+    assert not any("tightened" in n for n in cert.notes)
+    assert cert.pade_order == 4 * _sections(0.05, np.sqrt(np.sqrt(13.0) - 1.0), 0.5)
