@@ -348,3 +348,13 @@ def test_an_open_loop_unstable_delayed_loop_keeps_its_first_pade_cascade():
     assert (cert.open_loop_unstable, cert.encirclements, cert.stable) == (1, -1, True)
     assert not any("tightened" in n for n in cert.notes)
     assert cert.pade_order == 4 * _sections(0.05, np.sqrt(np.sqrt(13.0) - 1.0), 0.5)
+
+
+def test_the_crossing_method_reaches_the_scan():
+    """method='sampled' is the unproven dense-grid scan (``certified`` False) on a loop the
+    default proves; the counts are the same."""
+    loop = flex_loop(mu_alpha=2.0, mu_c=3.0, kp=4.0 / 3.0, kd=np.sqrt(2.0) / 3.0, actuator=None)
+    proven = nyquist_certificate(loop)
+    sampled = nyquist_certificate(loop, method="sampled")
+    assert proven.certified and not sampled.certified
+    assert (sampled.encirclements, sampled.stable) == (proven.encirclements, proven.stable)

@@ -187,3 +187,42 @@ def test_discrete_secular_count_of_hand_placed_closed_loops(monkeypatch, roots, 
     assert z.size == 2 and err.max() <= 1e-12
     cert = nyquist_certificate(pl)
     assert (cert.eigen_unstable, cert.marginal, cert.stable) == (unstable, 0, unstable == 0)
+
+
+def test_the_secular_count_declines_schur_loops_and_discrete_delays(monkeypatch):
+    """Below any size threshold the secular count applies only to modal loops without a sample
+    delay: a defective loop (rigid double integrator θ̈ = μ_c δ, Schur path, closed loop
+    s² + μ_c K_D s + μ_c K_P) and a discrete loop with a 3-sample delay go to the dense solve,
+    whose poles are the hand-derived ones and those of the explicit series of unit delays."""
+    monkeypatch.setattr(certificate, "SECULAR_MIN_ORDER", 0)
+    mu_c, kp, kd = 2.0, 1.0, 0.8
+    pl = prepare_loop(flex_loop(mu_alpha=0.0, mu_c=mu_c, kp=kp, kd=kd, actuator=None))
+    assert pl.path == "schur"
+    assert certificate._secular_count(pl, 2.0, 0.5) is None
+    err, _, _ = _match(np.asarray(nyquist_certificate(pl).closed_loop_poles),
+                       np.roots([1.0, mu_c * kd, mu_c * kp]))  # fmt: skip
+    assert err.max() <= 1e-9
+    A, B, C, D = flex_loop(mu_alpha=1.0, mu_c=2.0, kp=1.5, kd=0.9)
+    dt, k = 0.01, 3
+    dsys = control.c2d(control.ss(A, B, C, D), dt)
+    pl = prepare_loop(dsys, delay=k * dt)
+    assert pl.path == "modal" and pl.delay_samples == k
+    assert certificate._secular_count(pl, 2.0, 0.5) is None
+    delay = control.ss(np.eye(k, k, -1), np.eye(k, 1), np.eye(1, k, k - 1), 0, dt)
+    ref = control.series(delay, dsys)
+    ref_poles = np.linalg.eigvals(np.asarray(ref.A) - np.asarray(ref.B) @ np.asarray(ref.C))
+    err, _, _ = _match(np.asarray(nyquist_certificate(pl).closed_loop_poles), ref_poles)
+    assert err.max() <= 1e-9
+
+
+def test_secular_count_with_a_many_section_pade_agrees_with_the_dense_path(monkeypatch):
+    """L = 0.05·20²/(s² + 0.8 s + 20²)·e^{−s}: the top crossover (20.3 rad/s) needs 7 Padé
+    sections of τ/7 each; the secular path's roots (Padé sections inside the secular equation)
+    match the dense closed loop of the series cascade, and both count 2 unstable poles."""
+    wn, zeta, k = 20.0, 0.02, 0.05
+    loop = ([[0.0, 1.0], [-(wn**2), -2 * zeta * wn]], [[0.0], [1.0]], [[k * wn**2, 0.0]], [[0.0]])
+    dense, secular = _both_ways(monkeypatch, loop, delay=1.0)
+    assert dense.pade_order == secular.pade_order == 28
+    assert (secular.eigen_unstable, secular.marginal) == (dense.eigen_unstable, 0) == (2, 0)
+    err, _, _ = _match(np.asarray(secular.closed_loop_poles), np.asarray(dense.closed_loop_poles))
+    assert err.max() <= 1e-8 * np.abs(dense.closed_loop_poles).max()
