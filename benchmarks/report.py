@@ -13,6 +13,10 @@ full report). Two runs per tree and vehicle:
 - **warm**: the same command again with that cache: what a rerun with unchanged data costs
   (a tree without the figure cache simply draws again).
 
+Each tree's ``rocketlin`` package is byte-compiled first (``compileall``), as an installed
+package is: an environment with ``PYTHONDONTWRITEBYTECODE`` set would otherwise compile every
+module of it again in every run (about a second here). ``--no-compile`` skips that.
+
 Reported per tree, vehicle and kind: the best wall-clock time and the CPU time of that run (the
 process and its children: the figure workers), seconds. With several ``--tree`` the trees are
 interleaved in every repeat (before, after, before, after, ...), so a change of the machine's
@@ -64,6 +68,8 @@ def main(argv=None) -> None:
                    help="checkout(s) to time, interleaved (default: this one)")  # fmt: skip
     p.add_argument("--vehicles", nargs="+", default=list(VEHICLES))
     p.add_argument("--cold-only", action="store_true", help="skip the warm-cache runs")
+    p.add_argument("--no-compile", action="store_true",
+                   help="do not byte-compile the trees' rocketlin packages first")  # fmt: skip
     p.add_argument(
         "--report-args",
         default="",
@@ -74,6 +80,10 @@ def main(argv=None) -> None:
     extra = tuple(args.report_args.split())
     trees = [t.resolve() for t in (args.tree or [ROOT])]
     kinds = ("cold",) if args.cold_only else ("cold", "warm")
+    if not args.no_compile:
+        for tree in trees:
+            subprocess.run([sys.executable, "-m", "compileall", "-q", str(tree / "rocketlin")],
+                           check=False, stdout=subprocess.DEVNULL)  # fmt: skip
     runs: dict[tuple, list] = {}
     for _ in range(args.repeat):
         for v in args.vehicles:
@@ -86,7 +96,8 @@ def main(argv=None) -> None:
                         )
     print(f"{'tree':<28} {'vehicle':<16} {'cache':<5} {'wall [s]':>9} {'cpu [s]':>9} {'ratio':>6}"
           f"   (best of {args.repeat}; {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f};"
-          f" report args {' '.join(extra) or 'none'})")  # fmt: skip
+          f" report args {' '.join(extra) or 'none'};"
+          f" {'not ' if args.no_compile else ''}byte-compiled)")  # fmt: skip
     for v in args.vehicles:
         for kind in kinds:
             base = min(runs[(trees[0], v, kind)])[0]

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..plot.flight import flight_figure
 from .html import esc, facts_table, png_img
-from .render import figure_png
+from .render import FigureJob, figure_png
 from .section import ReportSection
 
 __all__ = ["flight_section", "flight_json"]
@@ -57,7 +57,9 @@ def _worst_table(flight) -> str:
     return f"<table>{head}{''.join(rows)}</table>"
 
 
-def flight_section(flight, *, criteria=None, seconds: float | None = None) -> ReportSection:
+def flight_section(
+    flight, *, criteria=None, seconds: float | None = None, draw: bool = True
+) -> ReportSection:
     """A :class:`ReportSection` of ``flight`` (module docstring).
 
     Parameters
@@ -67,9 +69,21 @@ def flight_section(flight, *, criteria=None, seconds: float | None = None) -> Re
         Requirement lines where no point carries a verdict.
     seconds : float, optional
         Wall time of the analysis, shown in the facts.
+    draw : bool
+        True: the chart is drawn here (the section's ``figures`` and ``pngs``); False: it is
+        left to the report as the section's one ``jobs`` entry (drawn with the report's other
+        charts, from its figure cache when unchanged).
     """
-    fig = flight_figure(flight, criteria)
-    png = figure_png(fig, 100)  # drawn once, for the HTML and the PDF
+    if draw:
+        fig = flight_figure(flight, criteria)
+        png = figure_png(fig, 100)  # drawn once, for the HTML and the PDF
+        image, drawn = (
+            png_img(png, alt="margins over the flight"),
+            {"figures": (fig,), "pngs": (png,)},
+        )
+    else:
+        image = ReportSection.slot(0)
+        drawn = {"jobs": (FigureJob("flight", flight_figure, (flight, criteria)),)}
     n_t = flight.times.size
     n_i = len({p.t for p in flight.points if p.interpolated})
     w = flight.worst
@@ -111,7 +125,7 @@ def flight_section(flight, *, criteria=None, seconds: float | None = None) -> Re
         "are large markers, interpolated points small ones; a cross marks an interpolated "
         "slice that kept a mode with no match in the other delivery.</p>",
         facts_table(facts),
-        png_img(png, alt="margins over the flight"),
+        image,
         "<h3>Worst margin of each criterion over the flight</h3>",
         _worst_table(flight),
     ]
@@ -126,4 +140,4 @@ def flight_section(flight, *, criteria=None, seconds: float | None = None) -> Re
                     items.append(f"<li>{esc(n)} (e.g. t = {p.t:g} s)</li>")
         body += ["<h3>Flagged interpolated slices</h3>", f"<ul>{''.join(items)}</ul>"]
     return ReportSection(title=f"Margins over the flight — {flight.vehicle}", html="\n".join(body),
-                         figures=(fig,), pngs=(png,))  # fmt: skip
+                         **drawn)  # fmt: skip

@@ -12,6 +12,10 @@ drawn here.
 Identical jobs (same builder, same arguments) are drawn once: they are keyed by the job key.
 With a :class:`~rocketlin.report.cache.FigureCache`, a figure drawn by an earlier run from the
 same data and the same code is taken from it instead of being drawn.
+
+:class:`FigurePool` does the same in the background: ``rocketlin report`` submits the slices'
+charts as soon as their margins exist and computes the flight-wide margins while the workers
+draw (:func:`render_figures` is a pool used at once).
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
-__all__ = ["FigureJob", "render_figures", "default_workers", "figure_png"]
+__all__ = ["FigureJob", "FigurePool", "render_figures", "default_workers", "figure_png"]
 
 
 @dataclass(frozen=True)
@@ -114,72 +118,135 @@ def render_figures(
     -------
     dict of str to bytes
     """
-    unique: dict[str, FigureJob] = {}
-    for job in jobs:
-        unique.setdefault(job.key, job)
-    out: dict[str, bytes] = {}
-    digests: dict[str, str | None] = {}
-    if cache is not None:
-        from .cache import job_digest, source_fingerprint
+    with FigurePool(dpi=dpi, workers=workers, on_done=on_done, cache=cache) as pool:
+        pool.submit(jobs)
+        return pool.result()
 
-        fingerprint = source_fingerprint()
-        for job in unique.values():
-            if not job.cacheable:
+
+class FigurePool:
+    """Figures drawn in the background while this process goes on (module docstring).
+
+    :meth:`submit` returns at once: the figures it is given are looked up in the cache and the
+    others start drawing in worker processes forked at that moment (each batch of jobs is
+    inherited by its own workers, nothing is pickled but the PNG bytes coming back), so the
+    caller can compute something else meanwhile; :meth:`result` waits for them. A batch that
+    gets one worker (one figure, one core, no ``fork``), or comes while an earlier batch's
+    workers run, is drawn in this process by :meth:`result`, before it waits for the workers. Used as a context manager, the workers are stopped and the cache pruned
+    on exit.
+
+    Parameters
+    ----------
+    dpi : float
+        Resolution, dots per inch.
+    workers : int, optional
+        Worker processes per batch (default :func:`default_workers`); 1 draws in this process.
+    on_done : callable, optional
+        Called with each key as its figure is finished.
+    cache : FigureCache, optional
+        Figures found there are not drawn; those drawn are stored there.
+    """
+
+    def __init__(self, *, dpi: float = 100.0, workers: int | None = None,
+                 on_done: Callable[[str], None] | None = None, cache=None) -> None:  # fmt: skip
+        self.dpi = float(dpi)
+        self.workers = workers
+        self.on_done = on_done
+        self.cache = cache
+        self._jobs: dict[str, FigureJob] = {}
+        self._png: dict[str, bytes] = {}
+        self._digest: dict[str, str | None] = {}
+        self._futures: dict[str, object] = {}
+        self._local: list[str] = []
+        self._executors: list = []
+        self._fingerprint: bytes | None = None
+
+    def __enter__(self) -> FigurePool:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def submit(self, jobs: Sequence[FigureJob]) -> None:
+        """Start drawing ``jobs`` (those with a key not seen before; cache hits are not drawn)."""
+        todo = []
+        for job in jobs:
+            if job.key in self._jobs:
                 continue
-            digests[job.key] = job_digest(job.builder, job.args, dpi, fingerprint)
-            hit = cache.get(digests[job.key])
-            if hit is not None:
-                out[job.key] = hit
-                if on_done is not None:
-                    on_done(job.key)
-    todo = [job for job in unique.values() if job.key not in out]
-    drawn = _draw(todo, dpi, workers, on_done)
-    if cache is not None:
-        for key, png in drawn.items():
-            cache.put(digests.get(key), png)
-        cache.prune()
-    return {**out, **drawn}
+            self._jobs[job.key] = job
+            if self.cache is not None and job.cacheable:
+                from .cache import job_digest, source_fingerprint
 
+                if self._fingerprint is None:
+                    self._fingerprint = source_fingerprint()
+                self._digest[job.key] = job_digest(
+                    job.builder, job.args, self.dpi, self._fingerprint
+                )
+                hit = self.cache.get(self._digest[job.key])
+                if hit is not None:
+                    self._done(job.key, hit, store=False)
+                    continue
+            todo.append(job)
+        if not todo:
+            return
+        n = (default_workers(len(todo)) if self.workers is None
+             else max(1, min(int(self.workers), len(todo))))  # fmt: skip
+        can_fork = (
+            sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+        )
+        if n <= 1 or not can_fork or self._executors:  # no fork beside a running pool's thread
+            self._local += [job.key for job in todo]
+            return
+        from concurrent.futures import ProcessPoolExecutor
 
-def _draw(todo, dpi, workers, on_done) -> dict[str, bytes]:
-    n = default_workers(len(todo)) if workers is None else max(1, min(int(workers), len(todo) or 1))
-    can_fork = (
-        sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
-    )
-    out: dict[str, bytes] = {}
-    if not todo:
-        return out
-    if n <= 1 or not can_fork:
-        for job in todo:
-            out[job.key] = _png(job, dpi)
-            if on_done is not None:
-                on_done(job.key)
-        return out
-    from concurrent.futures import ProcessPoolExecutor
-    from concurrent.futures.process import BrokenProcessPool
+        import matplotlib.backends.backend_agg  # noqa: F401 - imported once here, not in every worker
+        import matplotlib.figure  # noqa: F401
 
-    import matplotlib.backends.backend_agg  # noqa: F401 - imported once here, not in every worker
-    import matplotlib.figure  # noqa: F401
+        ctx = multiprocessing.get_context("fork")
+        pool = ProcessPoolExecutor(n, mp_context=ctx, initializer=_init_worker, initargs=(todo,))
+        self._executors.append(pool)
+        # heaviest first keeps the cores busy to the end (the history and overlay figures)
+        for i in sorted(range(len(todo)), key=lambda i: -_weight(todo[i])):
+            self._futures[todo[i].key] = pool.submit(_render_index, (i, self.dpi))
 
-    ctx = multiprocessing.get_context("fork")
-    # heaviest first keeps the cores busy to the end (the history and overlay figures)
-    order = sorted(range(len(todo)), key=lambda i: -_weight(todo[i]))
-    try:
-        with ProcessPoolExecutor(n, mp_context=ctx, initializer=_init_worker,
-                                 initargs=(todo,)) as pool:  # fmt: skip
-            futures = {i: pool.submit(_render_index, (i, dpi)) for i in order}
-            for i in order:
-                out[todo[i].key] = futures[i].result()
-                if on_done is not None:
-                    on_done(todo[i].key)
-    except BrokenProcessPool:
-        pass  # a worker died (killed, out of memory): draw what is missing here
-    for job in todo:
-        if job.key not in out:
-            out[job.key] = _png(job, dpi)
-            if on_done is not None:
-                on_done(job.key)
-    return out
+    def result(self, keys: Sequence[str] | None = None) -> dict[str, bytes]:
+        """PNG bytes by key of ``keys`` (default: every job submitted), waiting for them.
+
+        Figures of a worker that died (killed, out of memory) are drawn here.
+        """
+        from concurrent.futures.process import BrokenProcessPool
+
+        wanted = list(self._jobs) if keys is None else list(keys)
+        for key in [k for k in self._local if k in wanted]:  # this process' share first
+            self._local.remove(key)
+            self._done(key, _png(self._jobs[key], self.dpi))
+        for key in wanted:
+            fut = self._futures.pop(key, None)
+            if fut is not None:
+                try:
+                    self._done(key, fut.result())
+                except BrokenProcessPool:
+                    pass  # drawn below
+            if key not in self._png:
+                self._done(key, _png(self._jobs[key], self.dpi))
+        return {k: self._png[k] for k in wanted}
+
+    def close(self) -> None:
+        """Stop the workers (figures not fetched are dropped) and prune the cache."""
+        for pool in self._executors:
+            pool.shutdown(wait=True, cancel_futures=True)
+        self._executors.clear()
+        self._futures.clear()
+        if self.cache is not None:
+            self.cache.prune()
+
+    def _done(self, key: str, png: bytes, *, store: bool = True) -> None:
+        if key in self._png:
+            return
+        self._png[key] = png
+        if store and self.cache is not None:
+            self.cache.put(self._digest.get(key), png)
+        if self.on_done is not None:
+            self.on_done(key)
 
 
 def _weight(job: FigureJob) -> int:

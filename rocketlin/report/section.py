@@ -1,7 +1,10 @@
 """The extension point of the margin report: extra sections supplied by other tools.
 
 A :class:`ReportSection` is a titled HTML body fragment for ``index.html`` plus the matplotlib
-figures that carry the same content in ``report.pdf``. :func:`rocketlin.report.write_report`
+figures that carry the same content in ``report.pdf``; or figures still to draw
+(:class:`~rocketlin.report.render.FigureJob`), which the report draws with its own (parallel,
+cached) figures and places at their :meth:`ReportSection.slot` markers in the HTML and on pages
+of the PDF. :func:`rocketlin.report.write_report`
 appends every section it is given (``extra_sections=``) after the built-in content, e.g. the
 dispersion analysis's section.
 """
@@ -33,12 +36,21 @@ class ReportSection:
     pngs : tuple of bytes
         The figures already rendered as PNG (same order, e.g. those the section's ``html``
         embeds): the PDF uses them instead of drawing the figures again. Empty: drawn.
+    jobs : tuple of FigureJob
+        Figures the report draws (after ``figures`` in the PDF); the i-th one's image replaces
+        the marker :meth:`slot` ``(i)`` in ``html``.
     """
 
     title: str
     html: str
     figures: tuple = ()
     pngs: tuple = ()
+    jobs: tuple = ()
+
+    @staticmethod
+    def slot(i: int) -> str:
+        """The marker in ``html`` that the image of ``jobs[i]`` replaces."""
+        return f"<!--rocketlin-figure-{int(i)}-->"
 
     def __post_init__(self) -> None:
         if not isinstance(self.title, str) or not isinstance(self.html, str):
@@ -48,6 +60,11 @@ class ReportSection:
             )
         object.__setattr__(self, "figures", tuple(self.figures))
         object.__setattr__(self, "pngs", tuple(self.pngs))
+        object.__setattr__(self, "jobs", tuple(self.jobs))
+        from .render import FigureJob
+
+        if not all(isinstance(j, FigureJob) for j in self.jobs):
+            raise ReportError(f"ReportSection {self.title!r}: jobs must be FigureJob objects")
         if self.pngs and len(self.pngs) != len(self.figures):
             raise ReportError(
                 f"ReportSection {self.title!r}: {len(self.pngs)} PNG images for"

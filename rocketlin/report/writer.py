@@ -18,7 +18,7 @@ import stat
 import tempfile
 import uuid
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .. import __version__
@@ -30,12 +30,20 @@ from .errors import ReportError
 from .export import margins_csv, margins_json
 from .html import index_body, page, png_img, slice_body
 from .pdf import write_pdf
-from .render import FigureJob, render_figures
+from .render import FigureJob, FigurePool, render_figures
 from .section import ReportSection
 from .tables import status_counts
 from .views import loop_view, slice_facts
 
-__all__ = ["FORMATS", "MARKER", "ReportFiles", "write_report", "default_report_folder"]
+__all__ = [
+    "FORMATS",
+    "MARKER",
+    "ReportFiles",
+    "FigurePlan",
+    "plan_figures",
+    "write_report",
+    "default_report_folder",
+]
 
 FORMATS: tuple[str, ...] = ("html", "pdf", "json", "csv")
 MARKER = ".rocketlin-report"
@@ -140,6 +148,8 @@ def write_report(
     dpi: int = 100,
     workers: int | None = None,
     cache=None,
+    figures: FigurePool | None = None,
+    plan: FigurePlan | None = None,
 ) -> ReportFiles:
     """Write the margin report of ``vehicle`` into the folder ``out``.
 
@@ -163,6 +173,13 @@ def write_report(
     cache : FigureCache or path, optional
         A cross-run figure cache (:mod:`rocketlin.report.cache`; a path names its folder):
         charts drawn before from the same data and code are taken from it. Default: none.
+    figures : FigurePool, optional
+        Draw the charts with this pool (its resolution, workers and cache; ``dpi``,
+        ``workers`` and ``cache`` are then not used): charts submitted to it before (e.g.
+        ``plan.jobs`` while the caller computed something else) are not drawn again.
+    plan : FigurePlan, optional
+        :func:`plan_figures` of these ``results`` (made by the caller to submit its jobs early);
+        default: made here.
 
     Returns
     -------
@@ -209,7 +226,7 @@ def write_report(
         raise ReportError(f"cannot write the report folder {str(out)!r}: {_why(exc)}") from None
     try:
         files, pages = _write_all(vehicle, results, tmp, fmts, sections, progress, dpi, workers,
-                                  cache)  # fmt: skip
+                                  cache, figures, plan)  # fmt: skip
         (tmp / MARKER).write_text(f"rocketlin {__version__} margin report of {vehicle.name}\n")
         os.chmod(tmp, _folder_mode(out))
         _move_into_place(tmp, out)
@@ -223,8 +240,79 @@ def write_report(
     return ReportFiles(out, files, passed, len(results), pages)
 
 
+@dataclass(frozen=True)
+class FigurePlan:
+    """The built-in charts of a report of ``results`` (:func:`plan_figures`).
+
+    Attributes
+    ----------
+    results : tuple of SliceMargins
+    views : tuple of LoopView
+        One per result, same order.
+    axes : tuple of str
+        The axes of ``results``, in order of appearance.
+    index_jobs : tuple of (str, FigureJob)
+        The index page's charts with their headings.
+    loop_jobs : tuple of tuple of (str, FigureJob)
+        Per view, its slice page's charts (none for a view without a response).
+    """
+
+    results: tuple
+    views: tuple
+    axes: tuple[str, ...]
+    index_jobs: tuple
+    loop_jobs: tuple
+
+    @property
+    def jobs(self) -> tuple[FigureJob, ...]:
+        """Every chart of the plan, index charts first."""
+        return tuple(j for _, j in self.index_jobs) + tuple(
+            j for js in self.loop_jobs for _, j in js
+        )
+
+
+def plan_figures(vehicle: Vehicle, results: Sequence) -> FigurePlan:
+    """The charts :func:`write_report` draws for ``results`` of ``vehicle`` (HTML and PDF).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    results : sequence of SliceMargins
+
+    Returns
+    -------
+    FigurePlan
+    """
+    results = tuple(results)
+    views = tuple(loop_view(r) for r in results)
+    axes = tuple(dict.fromkeys(r.axis for r in results))
+    index_jobs: list[tuple[str, FigureJob]] = []
+    if results:
+        index_jobs.append(("Margins against flight time",
+                           FigureJob("history", F.history_figure, (results, vehicle.criteria))))  # fmt: skip
+    index_jobs.append(("Gain schedule", FigureJob("schedule", F.schedule_figure, (vehicle, axes))))
+    windows = {axis: F.overlay_window(views, axis) for axis in axes}  # one phase window per axis
+    for axis in axes:
+        if windows[axis] is not None:
+            index_jobs.append((f"Nichols overlay — {axis}", FigureJob(f"overlay.{axis}", F.overlay_figure,
+                               (views, vehicle.criteria, axis, *windows[axis]))))  # fmt: skip
+    loop_jobs = []
+    for v in views:
+        if v.response is None:
+            loop_jobs.append(())
+            continue
+        k = f"{v.result.slice_name}.{v.result.axis}"
+        w = windows[v.result.axis]
+        loop_jobs.append((
+            ("Bode", FigureJob(f"{k}.bode", F.bode_figure, (v, *w))),
+            ("Nichols", FigureJob(f"{k}.nichols", F.nichols_figure, (v, vehicle.criteria, *w))),
+            ("Nyquist and s-plane", FigureJob(f"{k}.nyquist", F.nyquist_figure, (v,))),
+        ))  # fmt: skip
+    return FigurePlan(results, views, axes, tuple(index_jobs), tuple(loop_jobs))
+
+
 def _write_all(
-    vehicle, results, tmp: Path, fmts, sections, progress, dpi, workers, cache
+    vehicle, results, tmp: Path, fmts, sections, progress, dpi, workers, cache, figures, plan
 ) -> tuple[tuple[str, ...], tuple[str, ...]]:
     files: list[str] = []
     if "json" in fmts:
@@ -236,56 +324,45 @@ def _write_all(
     if "html" not in fmts and "pdf" not in fmts:
         return tuple(files), ()
     html_on, pdf_on = "html" in fmts, "pdf" in fmts
-    views = [loop_view(r) for r in results]
-    axes = list(dict.fromkeys(r.axis for r in results))
+    if plan is None:
+        plan = plan_figures(vehicle, results)
+    elif len(plan.results) != len(results) or any(
+        a is not b for a, b in zip(plan.results, results, strict=True)
+    ):
+        raise ReportError("write_report: the figure plan was made for other results")
+    views, axes = plan.views, plan.axes
     slice_names = list(dict.fromkeys(r.slice_name for r in results))
     order = {s.name: i for i, s in enumerate(vehicle.slices)}
     slice_names.sort(key=lambda n: order.get(n, len(order)))
     links = {n: f"slice_{order.get(n, k):02d}_{_safe(n)}.html" for k, n in enumerate(slice_names)}
+    index_jobs, loop_jobs = plan.index_jobs, plan.loop_jobs
 
     # every figure of the report, drawn once (in parallel) for both the HTML and the PDF
-    index_jobs: list[tuple[str, FigureJob]] = []
-    if results:
-        index_jobs.append(("Margins against flight time",
-                           FigureJob("history", F.history_figure, (results, vehicle.criteria))))  # fmt: skip
-    index_jobs.append(("Gain schedule", FigureJob("schedule", F.schedule_figure, (vehicle, axes))))
-    windows = {axis: F.overlay_window(views, axis) for axis in axes}  # one phase window per axis
-    for axis in axes:
-        if windows[axis] is not None:
-            index_jobs.append((f"Nichols overlay — {axis}", FigureJob(f"overlay.{axis}", F.overlay_figure,
-                               (views, vehicle.criteria, axis, *windows[axis]))))  # fmt: skip
-    loop_jobs: dict[int, list[tuple[str, FigureJob]]] = {}
-    for i, v in enumerate(views):
-        if v.response is None:
-            loop_jobs[i] = []
-            continue
-        k = f"{v.result.slice_name}.{v.result.axis}"
-        loop_jobs[i] = [
-            ("Bode", FigureJob(f"{k}.bode", F.bode_figure, (v, *windows[v.result.axis]))),
-            (
-                "Nichols",
-                FigureJob(
-                    f"{k}.nichols", F.nichols_figure, (v, vehicle.criteria, *windows[v.result.axis])
-                ),
-            ),  # fmt: skip
-            ("Nyquist and s-plane", FigureJob(f"{k}.nyquist", F.nyquist_figure, (v,))),
-        ]
     section_jobs = [
-        (s.title, [FigureJob(f"section.{k}.{j}", _given, (fig,), cacheable=False)
-                   for j, fig in enumerate(s.figures)])
+        [FigureJob(f"section.{k}.{j}", _given, (fig,), cacheable=False)
+         for j, fig in enumerate(s.figures)] if not s.pngs else []
         for k, s in enumerate(sections)
-        if not s.pngs
     ]  # fmt: skip
-    jobs = [j for _, j in index_jobs] + [j for js in loop_jobs.values() for _, j in js]
-    jobs += [j for _, js in section_jobs for j in js]
-    if cache is not None and not isinstance(cache, FigureCache):
-        cache = FigureCache(cache)
-    png = render_figures(jobs, dpi=dpi, workers=workers, cache=cache)
-    drawn = iter(section_jobs)
-    section_pngs = [
-        (s.title, list(s.pngs) if s.pngs else [png[j.key] for j in next(drawn)[1]])
-        for s in sections
-    ]
+    section_lazy = [[replace(job, key=f"section.{k}.job.{job.key}") for job in s.jobs]
+                    for k, s in enumerate(sections)]  # fmt: skip
+    jobs = list(plan.jobs) + [j for js in section_jobs + section_lazy for j in js]
+    if figures is None:
+        if cache is not None and not isinstance(cache, FigureCache):
+            cache = FigureCache(cache)
+        png = render_figures(jobs, dpi=dpi, workers=workers, cache=cache)
+    else:
+        figures.submit(jobs)
+        png = figures.result([j.key for j in jobs])
+    section_pngs = []
+    placed = []
+    for s, drawn, lazy in zip(sections, section_jobs, section_lazy, strict=True):
+        mine = list(s.pngs) if s.pngs else [png[j.key] for j in drawn]
+        section_pngs.append((s.title, mine + [png[j.key] for j in lazy]))
+        html = s.html
+        for i, j in enumerate(lazy):
+            html = html.replace(ReportSection.slot(i), png_img(png[j.key], alt=s.title))
+        placed.append(replace(s, html=html) if lazy else s)
+    sections = tuple(placed)
 
     slice_parts = []
     for name in slice_names:

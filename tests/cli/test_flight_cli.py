@@ -65,6 +65,9 @@ def test_report_writes_the_flight_section_and_json(tmp_path, capsys):
     assert "flight-wide margins at" in text
     index = (out / "index.html").read_text(encoding="utf-8")
     assert "Margins over the flight" in index
+    flight = index[index.index("<h2>Margins over the flight") :]
+    assert "rocketlin-figure-" not in index  # the chart, drawn with the others, is in its place
+    assert '<img alt="Margins over the flight' in flight.split("<h3>")[0]
     doc = json.loads((out / "flight_margins.json").read_text(encoding="utf-8"))
     assert {p["kind"] for p in doc["points"]} >= {"slice", "grid", "event"}
 

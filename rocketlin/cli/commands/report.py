@@ -81,9 +81,17 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     """Compute, write, print a summary; exit code from the criteria."""
     from ...errors import SelectionError
-    from ...report import FORMATS, default_cache_folder, default_report_folder, write_report
+    from ...report import (
+        FORMATS,
+        FigureCache,
+        default_cache_folder,
+        default_report_folder,
+        write_report,
+    )
     from ...report.progress import progress_bar
+    from ...report.render import FigurePool
     from ...report.tables import status_counts
+    from ...report.writer import plan_figures
     from ...vehicle import load_vehicle
 
     formats = tuple(dict.fromkeys(f.strip() for f in args.format.split(",") if f.strip()))
@@ -100,24 +108,26 @@ def run(args: argparse.Namespace) -> int:
     check_axes(vehicle, axes)
     results = margins_with_progress(vehicle, args.slices, axes, quiet=args.quiet)
     slices = list(dict.fromkeys(r.slice_name for r in results))
-    flight_sections: tuple = ()
-    flight = None
-    if step is not None and len(vehicle.slices) > 1:
-        from ...report.flight import flight_section
-
-        flight, seconds = flight_analysis(vehicle, axes, step, quiet=args.quiet, results=results)
-        flight_sections = (flight_section(flight, criteria=vehicle.criteria, seconds=seconds),)
     out = args.out or default_report_folder(vehicle)
-    with progress_bar(len(slices), description="report", quiet=args.quiet) as advance:
-        files = write_report(
-            vehicle,
-            results,
-            out,
-            formats=formats,
-            progress=advance,
-            extra_sections=flight_sections + _extra_sections(vehicle, args, results),
-            cache=None if getattr(args, "no_cache", False) else default_cache_folder(),
-        )
+    cache = None if getattr(args, "no_cache", False) else default_cache_folder()
+    charts = "html" in formats or "pdf" in formats
+    plan = plan_figures(vehicle, results) if charts else None
+    with FigurePool(cache=None if cache is None else FigureCache(cache)) as pool:
+        if plan is not None:
+            pool.submit(plan.jobs)  # the slices' charts draw in worker processes meanwhile
+        flight_sections: tuple = ()
+        flight = None
+        if step is not None and len(vehicle.slices) > 1:
+            from ...report.flight import flight_section
+
+            flight, seconds = flight_analysis(vehicle, axes, step, quiet=args.quiet,
+                                              results=results)  # fmt: skip
+            flight_sections = (flight_section(flight, criteria=vehicle.criteria, seconds=seconds,
+                                              draw=False),)  # fmt: skip
+        extra = flight_sections + _extra_sections(vehicle, args, results)
+        with progress_bar(len(slices), description="report", quiet=args.quiet) as advance:
+            files = write_report(vehicle, results, out, formats=formats, progress=advance,
+                                 extra_sections=extra, figures=pool, plan=plan)  # fmt: skip
     if flight is not None:
         from ...report.flight import flight_json
 
