@@ -85,18 +85,25 @@ def parse_every(text) -> float | None:
     return step
 
 
-def flight_analysis(vehicle, axes, step: float, *, quiet: bool, results=()):
-    """flight_margins with a progress bar; returns (FlightMargins, seconds)."""
+def flight_analysis(vehicle, axes, step: float, *, quiet: bool, results=(), run=None):
+    """flight_margins with a progress bar; returns (FlightMargins, seconds).
+
+    The axes are analysed in parallel processes (:class:`rocketlin.cli._flight.FlightRun`,
+    the serial call's result); ``run`` is one started earlier by the caller (its time counts
+    from here).
+    """
     import time
 
-    from ..analysis.flight import flight_margins
     from ..report.progress import progress_bar
+    from ._flight import FlightRun
 
     t0 = time.perf_counter()
+    if run is None:
+        run = FlightRun(vehicle, axes, step, results=results)
     span = float(vehicle.times[-1] - vehicle.times[0])
     estimate = (int(span / step) + len(vehicle.slices) + 3) * len(axes)
     with progress_bar(estimate, description="flight", quiet=quiet) as advance:
-        fm = flight_margins(vehicle, step=step, axes=axes, progress=advance, results=results)
+        fm = run.result(progress=advance)
     return fm, time.perf_counter() - t0
 
 

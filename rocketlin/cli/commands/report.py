@@ -112,16 +112,22 @@ def run(args: argparse.Namespace) -> int:
     cache = None if getattr(args, "no_cache", False) else default_cache_folder()
     charts = "html" in formats or "pdf" in formats
     plan = plan_figures(vehicle, results) if charts else None
+    run_flight = None
+    if step is not None and len(vehicle.slices) > 1:
+        from .._flight import FlightRun
+
+        # forked before the figure pool's workers (while this process has no other thread)
+        run_flight = FlightRun(vehicle, axes, step, results=results)
     with FigurePool(cache=None if cache is None else FigureCache(cache)) as pool:
         if plan is not None:
             pool.submit(plan.jobs)  # the slices' charts draw in worker processes meanwhile
         flight_sections: tuple = ()
         flight = None
-        if step is not None and len(vehicle.slices) > 1:
+        if run_flight is not None:
             from ...report.flight import flight_section
 
             flight, seconds = flight_analysis(vehicle, axes, step, quiet=args.quiet,
-                                              results=results)  # fmt: skip
+                                              results=results, run=run_flight)  # fmt: skip
             flight_sections = (flight_section(flight, criteria=vehicle.criteria, seconds=seconds,
                                               draw=False),)  # fmt: skip
         extra = flight_sections + _extra_sections(vehicle, args, results)
