@@ -159,6 +159,7 @@ class FigurePool:
         self._local: list[str] = []
         self._executors: list = []
         self._fingerprint: bytes | None = None
+        self._pending: list[FigureJob] = []
 
     def __enter__(self) -> FigurePool:
         return self
@@ -166,9 +167,14 @@ class FigurePool:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def submit(self, jobs: Sequence[FigureJob]) -> None:
-        """Start drawing ``jobs`` (those with a key not seen before; cache hits are not drawn)."""
-        todo = []
+    def submit(self, jobs: Sequence[FigureJob], *, start: bool = True) -> None:
+        """Start drawing ``jobs`` (those with a key not seen before; cache hits are not drawn).
+
+        ``start=False`` only looks them up in the cache: the others wait (:attr:`pending`)
+        until :meth:`start`, the next submission or :meth:`result`.
+        """
+        todo = self._pending
+        self._pending = []
         for job in jobs:
             if job.key in self._jobs:
                 continue
@@ -186,6 +192,9 @@ class FigurePool:
                     self._done(job.key, hit, store=False)
                     continue
             todo.append(job)
+        if not start:
+            self._pending = todo
+            return
         if not todo:
             return
         n = (default_workers(len(todo)) if self.workers is None
@@ -208,6 +217,15 @@ class FigurePool:
         for i in sorted(range(len(todo)), key=lambda i: -_weight(todo[i])):
             self._futures[todo[i].key] = pool.submit(_render_index, (i, self.dpi))
 
+    @property
+    def pending(self) -> int:
+        """Figures submitted with ``start=False`` and not in the cache: still to draw."""
+        return len(self._pending)
+
+    def start(self) -> None:
+        """Start drawing the :attr:`pending` figures."""
+        self.submit(())
+
     def result(self, keys: Sequence[str] | None = None) -> dict[str, bytes]:
         """PNG bytes by key of ``keys`` (default: every job submitted), waiting for them.
 
@@ -215,6 +233,8 @@ class FigurePool:
         """
         from concurrent.futures.process import BrokenProcessPool
 
+        if self._pending:
+            self.start()
         wanted = list(self._jobs) if keys is None else list(keys)
         for key in [k for k in self._local if k in wanted]:  # this process' share first
             self._local.remove(key)

@@ -130,3 +130,18 @@ def test_the_flight_sections_chart_is_a_cacheable_job_of_the_same_image():
     assert job_digest(job.builder, job.args, 100, source_fingerprint()) is not None
     assert figure_png(job.builder(*job.args), 100) == drawn.pngs[0]
     assert figure_png(flight_figure(fm, v.criteria), 100) == drawn.pngs[0]
+
+
+def test_submitting_without_start_only_looks_up_the_cache(tmp_path):
+    jobs = _jobs(3)
+    cache = FigureCache(tmp_path / "c")
+    render_figures(jobs[:1], dpi=40, workers=1, cache=cache)
+    with FigurePool(dpi=40, workers=2, cache=FigureCache(tmp_path / "c")) as pool:
+        pool.submit(jobs, start=False)
+        assert pool.pending == 2 and not pool._executors  # the hit is not pending, nothing runs
+        pool.start()
+        assert pool.pending == 0
+        assert pool.result() == _serial(jobs)
+    with FigurePool(dpi=40, workers=1) as pool:
+        pool.submit(jobs, start=False)
+        assert pool.result(["f2"]) == {"f2": _serial(jobs)["f2"]}  # result() starts them

@@ -112,15 +112,19 @@ def run(args: argparse.Namespace) -> int:
     cache = None if getattr(args, "no_cache", False) else default_cache_folder()
     charts = "html" in formats or "pdf" in formats
     plan = plan_figures(vehicle, results) if charts else None
-    run_flight = None
-    if step is not None and len(vehicle.slices) > 1:
-        from .._flight import FlightRun
-
-        # forked before the figure pool's workers (while this process has no other thread)
-        run_flight = FlightRun(vehicle, axes, step, results=results)
     with FigurePool(cache=None if cache is None else FigureCache(cache)) as pool:
         if plan is not None:
-            pool.submit(plan.jobs)  # the slices' charts draw in worker processes meanwhile
+            pool.submit(plan.jobs, start=False)  # cache look-ups only, for now
+        run_flight = None
+        if step is not None and len(vehicle.slices) > 1:
+            from .._flight import FlightRun
+
+            # one process per axis only where the cores are not drawing charts meanwhile (the
+            # axes' processes each interpolate the slices: more CPU time, less wall time);
+            # forked before the figure workers, while this process has no other thread
+            run_flight = FlightRun(vehicle, axes, step, results=results,
+                                   parallel=pool.pending <= 1)  # fmt: skip
+        pool.start()  # the slices' charts draw in worker processes meanwhile
         flight_sections: tuple = ()
         flight = None
         if run_flight is not None:
