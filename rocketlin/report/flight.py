@@ -140,4 +140,18 @@ def flight_section(
                     items.append(f"<li>{esc(n)} (e.g. t = {p.t:g} s)</li>")
         body += ["<h3>Flagged interpolated slices</h3>", f"<ul>{''.join(items)}</ul>"]
     return ReportSection(title=f"Margins over the flight — {flight.vehicle}", html="\n".join(body),
-                         **drawn)  # fmt: skip
+                         verdict=_headline(flight), **drawn)  # fmt: skip
+
+
+def _headline(flight) -> tuple[bool, str]:
+    """(passed, one line) of the whole-flight check, for the report's headline."""
+    n = len(flight.points)
+    if flight.passed:
+        return True, f"whole flight: every one of {n} points meets every criterion"
+    bad = flight.failures
+    between = sorted({p.t for p in bad if p.interpolated})
+    text = f"whole flight: FAILS at {len(bad)} of {n} points"
+    if between:
+        shown = ", ".join(f"{t:g}" for t in between[:6]) + (", …" if len(between) > 6 else "")
+        text += f" ({len(between)} times between slices: {shown} s)"
+    return False, text

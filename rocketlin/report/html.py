@@ -140,9 +140,14 @@ def index_body(
         Header facts (source, version, axes …).
     """
     n_pass = sum(status_of(r) == "pass" for r in results)
-    ok = n_pass == len(results) and results
-    banner = (f'<div class="banner {"pass" if ok else "fail"}">{n_pass} of {len(results)} loops meet every'
-              f' criterion{"" if ok else " — criteria violated"}</div>')  # fmt: skip
+    ok = bool(results) and n_pass == len(results)
+    headline = [f"{n_pass} of {len(results)} loops meet every criterion"]
+    for s in sections:
+        if s.verdict is not None:
+            ok = ok and s.verdict[0]
+            headline.append(s.verdict[1])
+    banner = (f'<div class="banner {"pass" if ok else "fail"}">{esc("; ".join(headline))}'
+              f'{"" if ok else " — criteria violated"}</div>')  # fmt: skip
     errors = [r for r in results if r.report is None]
     err_html = ""
     if errors:

@@ -257,9 +257,9 @@ def _facts_table(title: str, facts) -> _Table:
     return _Table(title, ("", ""), tuple((k, v) for k, v in facts), left=(0, 1))
 
 
-def _title_page(vehicle, results, created: str) -> _Page:
+def _title_page(vehicle, results, created: str, verdicts=()) -> _Page:
     counts = status_counts(results)
-    ok = bool(results) and counts["pass"] == len(results)
+    ok = bool(results) and counts["pass"] == len(results) and all(v[0] for v in verdicts)
 
     def draw(page) -> None:
         _text(page, 0.06, 0.80, f"{vehicle.name}", 26, bold=True)
@@ -270,6 +270,9 @@ def _title_page(vehicle, results, created: str) -> _Page:
                    + ("" if ok else " — criteria violated"))  # fmt: skip
         colour = _rgb(PASS_COLOUR if ok else FAIL_COLOUR)
         _text(page, 0.06, 0.60, verdict, 13, bold=True, colour=colour)
+        for k, (passed, text) in enumerate(verdicts):
+            _text(page, 0.06, 0.575 - 0.02 * k, text[:110], 10,
+                  colour=_rgb(PASS_COLOUR if passed else FAIL_COLOUR))  # fmt: skip
         facts = (
             ("vehicle file", str(vehicle.source or "—")),
             ("SHA-256", file_digest(vehicle.source)),
@@ -295,6 +298,7 @@ def write_pdf(
     ],
     sections: Sequence[tuple[str, Sequence[bytes]]] = (),
     created: str | None = None,
+    verdicts: Sequence[tuple[bool, str]] = (),
 ) -> int:
     """Write report.pdf; returns the number of pages.
 
@@ -308,9 +312,12 @@ def write_pdf(
     sections : sequence of (title, [PNG bytes])
     created : str, optional
         Creation time shown on the title page (default: now, UTC, to the second).
+    verdicts : sequence of (bool, str)
+        Headline verdicts of the sections (:attr:`ReportSection.verdict`), under the slices'
+        one on the title page; a failing one turns the headline red.
     """
     created = created or _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
-    plan: list[tuple[str, _Page]] = [("title", _title_page(vehicle, results, created))]
+    plan: list[tuple[str, _Page]] = [("title", _title_page(vehicle, results, created, verdicts))]
     plan += [("summary", p) for p in _tables_pages([_summary_table(results)])]
     plan += [(h, _image_page(png)) for h, png in index_figures]
     for name, facts, axes in slices:

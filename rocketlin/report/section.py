@@ -39,6 +39,10 @@ class ReportSection:
     jobs : tuple of FigureJob
         Figures the report draws (after ``figures`` in the PDF); the i-th one's image replaces
         the marker :meth:`slot` ``(i)`` in ``html``.
+    verdict : tuple of (bool, str), optional
+        A verdict that belongs in the report's headline (the index banner and the PDF's title
+        page) beside the slices' own: whether it holds, and one line saying what it is (e.g.
+        the whole-flight check). A failing one turns the headline red.
     """
 
     title: str
@@ -46,6 +50,7 @@ class ReportSection:
     figures: tuple = ()
     pngs: tuple = ()
     jobs: tuple = ()
+    verdict: tuple[bool, str] | None = None
 
     @staticmethod
     def slot(i: int) -> str:
@@ -61,6 +66,12 @@ class ReportSection:
         object.__setattr__(self, "figures", tuple(self.figures))
         object.__setattr__(self, "pngs", tuple(self.pngs))
         object.__setattr__(self, "jobs", tuple(self.jobs))
+        if self.verdict is not None:
+            ok, text = self.verdict
+            if not isinstance(ok, bool) or not isinstance(text, str):
+                raise ReportError(
+                    f"ReportSection {self.title!r}: verdict must be (bool, str); got {self.verdict!r}"
+                )
         from .render import FigureJob
 
         if not all(isinstance(j, FigureJob) for j in self.jobs):

@@ -387,6 +387,7 @@ def _write_all(
             index_figures=[(h, png[j.key]) for h, j in index_jobs],
             slices=slice_parts,
             sections=section_pngs,
+            verdicts=[s.verdict for s in sections if s.verdict is not None],
         )
     if html_on:
         meta = (
