@@ -152,9 +152,10 @@ def variant_vehicles(
     sched = ctl.schedule
     if sched is None or not np.allclose(sched.times, designed.times):
         raise ModelError("variant_vehicles: need a gain schedule tabulated at the slice times")
+    plants = {a: [rigid_plant(designed, s, axis=a) for s in designed.slices] for a in axes}
     filters = ctl.filters
     if not any(f.path == "accel" for f in filters):
-        omega = _default_accel_lowpass(designed, axes) if accel_lowpass is None else accel_lowpass
+        omega = _default_accel_lowpass(designed, plants) if accel_lowpass is None else accel_lowpass
         filters = (*filters, accelerometer_lowpass(omega))
     out = {"attitude": designed}
     rules = {
@@ -165,29 +166,27 @@ def variant_vehicles(
         gains = {a: dict(g) for a, g in sched.gains.items()}
         for axis in axes:
             kp = np.asarray(gains[axis]["kp"], dtype=float)
-            ka = [
-                rule(rigid_plant(designed, s, axis=axis), float(kp[k]))
-                for k, s in enumerate(designed.slices)
-            ]
+            ka = [rule(p, float(kp[k])) for k, p in enumerate(plants[axis])]
             gains[axis]["ka"] = np.asarray(ka)
         new = GainSchedule(times=sched.times, gains=gains, interpolation=sched.interpolation)
         out[name] = replace(designed, controller=replace(ctl, schedule=new, filters=filters))
     return out
 
 
-def _default_accel_lowpass(vehicle: Vehicle, axes: Sequence[PlanarAxis]) -> dict:
-    """A tenth of the attitude law's rigid crossover at each slice (the lowest over ``axes``),
-    rad/s, as a table over the slice times: the accelerometer feedback stays a decade below the
-    attitude loop's bandwidth, where the attitude margins are set by kp and kd."""
+def _default_accel_lowpass(vehicle: Vehicle, plants: Mapping[str, Sequence]) -> dict:
+    """A tenth of the attitude law's rigid crossover at each slice (the lowest over the axes of
+    ``plants``, each axis' rigid plants in slice order), rad/s, as a table over the slice
+    times: the accelerometer feedback stays a decade below the attitude loop's bandwidth, where
+    the attitude margins are set by kp and kd."""
     sched = vehicle.controller.schedule
     omegas = []
     for k, s in enumerate(vehicle.slices):
         w = []
-        for axis in axes:
+        for axis, ps in plants.items():
             g = AxisGains(
                 kp=float(sched.gains[axis]["kp"][k]), kd=float(sched.gains[axis]["kd"][k])
             )
-            w.append(rigid_margins(rigid_plant(vehicle, s, axis=axis), g).crossover)
+            w.append(rigid_margins(ps[k], g).crossover)
         w = [x for x in w if np.isfinite(x) and x > 0.0]
         if not w:
             raise ModelError(

@@ -142,10 +142,9 @@ def index_body(
     n_pass = sum(status_of(r) == "pass" for r in results)
     ok = bool(results) and n_pass == len(results)
     headline = [f"{n_pass} of {len(results)} loops meet every criterion"]
-    for s in sections:
-        if s.verdict is not None:
-            ok = ok and s.verdict[0]
-            headline.append(s.verdict[1])
+    for passed, text in (s.verdict for s in sections if s.verdict is not None):
+        ok = ok and passed
+        headline.append(text)
     banner = (f'<div class="banner {"pass" if ok else "fail"}">{esc("; ".join(headline))}'
               f'{"" if ok else " — criteria violated"}</div>')  # fmt: skip
     errors = [r for r in results if r.report is None]
