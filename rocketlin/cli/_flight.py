@@ -14,19 +14,13 @@ Without ``fork`` (Windows, macOS' default), with one core or one axis, everythin
 from __future__ import annotations
 
 import multiprocessing
-import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 
+from .._cores import available_cores
+
 __all__ = ["FlightRun"]
-
-
-def _cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
 
 
 def _child(conn, vehicle, step: float, axis: str, results) -> None:
@@ -67,7 +61,7 @@ class FlightRun:
         can_fork = (
             sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
         )
-        if parallel and can_fork and len(self.axes) > 1 and _cores() > 1:
+        if parallel and can_fork and len(self.axes) > 1 and available_cores() > 1:
             ctx = multiprocessing.get_context("fork")
             for axis in self.axes[1:]:
                 parent, child = ctx.Pipe(duplex=False)

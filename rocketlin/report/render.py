@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import io
 import multiprocessing
-import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -54,11 +53,9 @@ class FigureJob:
 
 def default_workers(n_jobs: int) -> int:
     """Worker processes for ``n_jobs`` figures: the usable cores, at most 8, at most the jobs."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        cores = os.cpu_count() or 1
-    return max(1, min(cores, 8, n_jobs))
+    from .._cores import available_cores
+
+    return max(1, min(available_cores(), 8, n_jobs))
 
 
 def figure_png(fig, dpi: float) -> bytes:
