@@ -14,11 +14,10 @@ Without ``fork`` (Windows, macOS' default), with one core or one axis, everythin
 from __future__ import annotations
 
 import multiprocessing
-import sys
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 
-from .._cores import available_cores
+from .._processes import available_cores, can_fork
 
 __all__ = ["FlightRun"]
 
@@ -58,10 +57,7 @@ class FlightRun:
         self.vehicle, self.axes, self.step = vehicle, tuple(axes), float(step)
         self.results = tuple(results)
         self._children: list[tuple[str, object, object]] = []
-        can_fork = (
-            sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
-        )
-        if parallel and can_fork and len(self.axes) > 1 and available_cores() > 1:
+        if parallel and can_fork() and len(self.axes) > 1 and available_cores() > 1:
             ctx = multiprocessing.get_context("fork")
             for axis in self.axes[1:]:
                 parent, child = ctx.Pipe(duplex=False)

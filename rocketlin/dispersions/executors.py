@@ -34,8 +34,8 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
-from .._cores import available_cores
 from .._frozen import value_object
+from .._processes import available_cores
 from ..errors import RocketlinError
 from ._errors import DispersionRunError
 

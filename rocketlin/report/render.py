@@ -22,9 +22,10 @@ from __future__ import annotations
 
 import io
 import multiprocessing
-import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+
+from .._processes import available_cores, can_fork
 
 __all__ = ["FigureJob", "FigurePool", "render_figures", "default_workers", "figure_png"]
 
@@ -53,8 +54,6 @@ class FigureJob:
 
 def default_workers(n_jobs: int) -> int:
     """Worker processes for ``n_jobs`` figures: the usable cores, at most 8, at most the jobs."""
-    from .._cores import available_cores
-
     return max(1, min(available_cores(), 8, n_jobs))
 
 
@@ -196,10 +195,7 @@ class FigurePool:
             return
         n = (default_workers(len(todo)) if self.workers is None
              else max(1, min(int(self.workers), len(todo))))  # fmt: skip
-        can_fork = (
-            sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
-        )
-        if n <= 1 or not can_fork or self._executors:  # no fork beside a running pool's thread
+        if n <= 1 or not can_fork() or self._executors:  # no fork beside a running pool's thread
             self._local += [job.key for job in todo]
             return
         from concurrent.futures import ProcessPoolExecutor
